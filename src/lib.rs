@@ -7,6 +7,7 @@ pub mod analysis;
 pub mod bench;
 pub mod case;
 pub mod control;
+pub mod env;
 pub mod kernel;
 pub mod math;
 pub mod output;

@@ -1,0 +1,51 @@
+//! The control environment (SPEC §5): one tank is one environment; many tanks form a vector
+//! environment driven through [`VecEnv`] on either backend. The learner sees only this trait.
+
+/// What one environment reports for one step (SPEC §5 `info`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StepInfo {
+    /// Left and right gauge heights (m).
+    pub eta_l: f64,
+    pub eta_r: f64,
+    /// Applied actuator value at the end of the interval: base velocity `u_x` (m/s) or χ.
+    pub command: f64,
+    /// Base displacement X_b (m).
+    pub base_displacement: f64,
+    /// The action was clipped to `[-1, 1]`, or the command to its limits.
+    pub action_clipped: bool,
+    pub command_clipped: bool,
+    /// The base reached `|X_b| = 0.2 m` and stopped there.
+    pub base_clipped: bool,
+    /// A guard tripped in this tank during the step; the tank was reset from its warm start and
+    /// `obs` is the first observation of the new episode. The message says what, where and when.
+    pub blow_up: Option<String>,
+}
+
+/// The result of one step of one environment, in the usual vector-env contract.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// Observation after the step; after an automatic reset, the first one of the new episode.
+    pub obs: Vec<f32>,
+    pub reward: f32,
+    pub terminated: bool,
+    /// The episode hit its length (200 actions).
+    pub truncated: bool,
+    /// When the episode ended (terminated or truncated), the last observation of that episode
+    /// (before the automatic reset), for the learner's bootstrap target.
+    pub final_obs: Option<Vec<f32>>,
+    pub info: StepInfo,
+}
+
+/// N environments stepped together (SPEC §5): automatic reset of finished ones.
+pub trait VecEnv {
+    fn num_envs(&self) -> usize;
+    /// Length of one observation (65 elastic, 61 rigid and active strain).
+    fn observation_len(&self) -> usize;
+    /// Length of one action (1 for the baffle).
+    fn action_len(&self) -> usize;
+    /// Resets every environment; the same seed gives the same trajectories on the CPU path.
+    fn reset(&mut self, seed: u64) -> anyhow::Result<Vec<Vec<f32>>>;
+    /// Steps every environment with its action (`actions[k]` has `action_len` values in
+    /// `[-1, 1]`; values outside are clipped and reported).
+    fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>>;
+}
