@@ -209,11 +209,6 @@ pub struct Baffle {
     /// Poisson ratio ν_s (default: 0.47).
     #[serde(default = "default_poisson_ratio")]
     pub poisson_ratio: f64,
-    /// Couple the elastic baffle to the fluid (SPEC §3.3–3.4) in the moving and active-strain
-    /// modes (default: false, the baffle is then held fixed as a rigid wall). Experimental: the
-    /// explicit coupling is unstable at solid/fluid density ratios near 1 (see README).
-    #[serde(default)]
-    pub experimental_coupling: bool,
 }
 
 fn default_mode() -> BaffleMode {
@@ -258,6 +253,15 @@ pub struct Probes {
     /// Velocity probes `[x, y]` (m, default: none).
     #[serde(default)]
     pub velocity: Vec<[f64; 2]>,
+    /// Baffle deformation probes: heights above the tank bottom (m) of the centre-line points
+    /// whose horizontal displacement relative to the base is measured (default: 0.05, 0.10,
+    /// 0.15, 0.195, SPEC §5). Read only when the baffle deforms or moves.
+    #[serde(default = "default_deformation_probes")]
+    pub deformation: Vec<f64>,
+}
+
+fn default_deformation_probes() -> Vec<f64> {
+    vec![0.05, 0.10, 0.15, 0.195]
 }
 
 fn default_left_gauge() -> f64 {
@@ -274,6 +278,7 @@ impl Default for Probes {
             right_gauge: default_right_gauge(),
             heights: Vec::new(),
             velocity: Vec::new(),
+            deformation: default_deformation_probes(),
         }
     }
 }
@@ -431,6 +436,11 @@ pub struct EffectiveBaffle {
 }
 
 impl Baffle {
+    /// Whether the baffle deforms under the fluid load (moving elastic or active strain).
+    pub fn is_elastic(&self) -> bool {
+        matches!(self.mode, BaffleMode::MovingElastic | BaffleMode::ActiveStrain)
+    }
+
     /// The thickness, Young's modulus and density the model uses (SPEC §2):
     /// `l_eq = model_thickness` (default `thickness`), `E_eq = E (l/l_eq)³`, `ρ_eq = ρ_s l/l_eq`.
     pub fn effective(&self) -> EffectiveBaffle {

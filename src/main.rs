@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use slosh::case::Case;
+use slosh::case::{BaffleMode, Case};
 use slosh::simulate::{simulate, SimulateOptions};
 
 #[derive(Parser)]
@@ -19,6 +19,25 @@ struct Cli {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Backend {
     Cpu,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Mode {
+    Fixed,
+    MovingElastic,
+    MovingRigid,
+    ActiveStrain,
+}
+
+impl From<Mode> for BaffleMode {
+    fn from(m: Mode) -> Self {
+        match m {
+            Mode::Fixed => BaffleMode::Fixed,
+            Mode::MovingElastic => BaffleMode::MovingElastic,
+            Mode::MovingRigid => BaffleMode::MovingRigid,
+            Mode::ActiveStrain => BaffleMode::ActiveStrain,
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -39,12 +58,21 @@ enum Command {
         /// Override the particle spacing dp (m).
         #[arg(long)]
         dp: Option<f64>,
+        /// Baffle controller: `none` (base still, baffle straight) or `expert` (SPEC §5).
+        #[arg(long, default_value = "none")]
+        policy: String,
+        /// Time at which the controller takes over (s).
+        #[arg(long, default_value_t = 0.0)]
+        control_start: f64,
+        /// Override the baffle mode of the case.
+        #[arg(long, value_enum)]
+        mode: Option<Mode>,
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,
     },
     /// Run a validation case and print its JSON report; exits non-zero when it fails.
     Validate {
-        /// One of: hydrostatic, dam-break, standing-wave, oscillating-plate.
+        /// One of: hydrostatic, dam-break, standing-wave, oscillating-plate, baffle-tank.
         name: String,
         /// Override the particle spacing dp (m), e.g. to run finer than the default.
         #[arg(long)]
@@ -83,14 +111,6 @@ fn load_case(path: Option<&PathBuf>, dp: Option<f64>) -> Result<Case> {
     };
     if let Some(b) = &case.baffle {
         eprintln!("{}", b.summary());
-        if b.mode != slosh::case::BaffleMode::Fixed && !b.experimental_coupling {
-            eprintln!(
-                "note: baffle mode {:?} needs the fluid-structure coupling, which is still \
-                 experimental (baffle.experimental_coupling = true); the baffle is held fixed as \
-                 a rigid wall",
-                b.mode
-            );
-        }
     }
     Ok(case)
 }
@@ -115,8 +135,26 @@ fn main() -> Result<()> {
         .init();
     let cli = Cli::parse();
     match cli.command {
-        Command::Simulate { case, duration, out, vtp_every, dp, backend: _ } => {
-            let case = load_case(case.as_ref(), dp)?;
+        Command::Simulate {
+            case,
+            duration,
+            out,
+            vtp_every,
+            dp,
+            policy,
+            control_start,
+            mode,
+            backend: _,
+        } => {
+            let mut case = load_case(case.as_ref(), dp)?;
+            if let Some(m) = mode {
+                let b = case.baffle.as_mut().context("--mode: the case has no baffle")?;
+                b.mode = m.into();
+            }
+            anyhow::ensure!(
+                control_start >= 0.0 && control_start.is_finite(),
+                "--control-start must be a non-negative number of seconds, got {control_start}"
+            );
             let duration = duration.unwrap_or(case.output.duration);
             anyhow::ensure!(
                 duration > 0.0 && duration.is_finite(),
@@ -126,7 +164,12 @@ fn main() -> Result<()> {
                 anyhow::ensure!(v > 0.0 && v.is_finite(), "--vtp-every must be positive, got {v}");
             }
             let bar = progress_bar(duration, &case.name);
-            let opts = SimulateOptions { duration, out: out.clone(), vtp_every };
+            let opts = SimulateOptions {
+                vtp_every,
+                policy,
+                control_start,
+                ..SimulateOptions::new(duration, out.clone())
+            };
             let summary = simulate(&case, &opts, |t| {
                 bar.set_position((t * 1000.0).round() as u64);
                 bar.set_message(format!("{t:.2} s"));

@@ -12,6 +12,23 @@ pub struct ProbeLayout {
     pub gauges: Vec<f32>,
     /// Velocity probe points (m).
     pub velocity: Vec<Vec2>,
+    /// Heights of the baffle deformation probes (m).
+    pub deformation: Vec<f32>,
+}
+
+/// The baffle's part of a sample (SPEC §4–5), for a moving or deforming baffle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaffleSample {
+    /// Base displacement X_b (m) and velocity u_x (m/s).
+    pub base_displacement: f64,
+    pub base_velocity: f64,
+    /// Horizontal displacement relative to the base at each deformation probe (m).
+    pub deflection: Vec<f32>,
+    /// Total fluid force on the baffle (N per metre of depth).
+    pub force: Vec2,
+    /// Baffle kinetic energy BK and elastic energy BE (J per metre of depth).
+    pub kinetic_energy: f64,
+    pub elastic_energy: f64,
 }
 
 /// One sample of the probe block.
@@ -43,7 +60,8 @@ impl ProbeLayout {
         gauges.extend(p.heights.iter().map(|&x| x as f32));
         gauges.push(p.right_gauge as f32);
         let velocity = p.velocity.iter().map(|v| Vec2::new(v[0] as f32, v[1] as f32)).collect();
-        Self { gauges, velocity }
+        let deformation = p.deformation.iter().map(|&y| y as f32).collect();
+        Self { gauges, velocity, deformation }
     }
 
     /// CSV column names matching [`ProbeLayout::row`].
@@ -82,6 +100,37 @@ impl ProbeLayout {
             row.push(v.x as f64);
             row.push(v.y as f64);
         }
+        row
+    }
+
+    /// The baffle block, `None` without a moving or deforming baffle.
+    pub fn sample_baffle(&self, sim: &TankSimulation) -> Option<BaffleSample> {
+        let b = sim.baffle.as_ref()?;
+        Some(BaffleSample {
+            base_displacement: b.base_displacement,
+            base_velocity: b.base_velocity(),
+            deflection: self.deformation.iter().map(|&y| b.deflection_at(y)).collect(),
+            force: b.fluid_force(),
+            kinetic_energy: b.solid.kinetic_energy(),
+            elastic_energy: b.solid.strain_energy(),
+        })
+    }
+
+    /// CSV column names of [`ProbeLayout::baffle_row`].
+    pub fn baffle_header(&self) -> Vec<String> {
+        let mut h = vec!["X_b_m".to_string(), "u_x_mps".into()];
+        h.extend(self.deformation.iter().map(|y| format!("deflection_y{y:.3}_m")));
+        h.push("force_x_N_per_m".into());
+        h.push("force_y_N_per_m".into());
+        h
+    }
+
+    /// The baffle columns appended to a probe row.
+    pub fn baffle_row(&self, b: &BaffleSample) -> Vec<f64> {
+        let mut row = vec![b.base_displacement, b.base_velocity];
+        row.extend(b.deflection.iter().map(|&d| d as f64));
+        row.push(b.force.x as f64);
+        row.push(b.force.y as f64);
         row
     }
 }

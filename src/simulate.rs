@@ -24,6 +24,17 @@ pub struct SimulateOptions {
     pub out: PathBuf,
     /// Interval between VTK snapshots (s); none without it.
     pub vtp_every: Option<f64>,
+    /// Controller of the baffle (`none` or `expert`, see [`crate::control::by_name`]).
+    pub policy: String,
+    /// Time at which control starts (s); the baffle holds its neutral command before.
+    pub control_start: f64,
+}
+
+impl SimulateOptions {
+    /// Defaults: no snapshots, no control.
+    pub fn new(duration: f64, out: PathBuf) -> Self {
+        Self { duration, out, vtp_every: None, policy: "none".into(), control_start: 0.0 }
+    }
 }
 
 /// `summary.json`.
@@ -55,6 +66,8 @@ pub enum SimulateError {
     Guard(#[from] GuardError),
     #[error("cannot write {path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
+    #[error("{0}")]
+    Policy(String),
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SimulateError + '_ {
@@ -68,29 +81,56 @@ pub fn simulate(
     opts: &SimulateOptions,
     mut progress: impl FnMut(f64),
 ) -> Result<Summary, SimulateError> {
+    let mut controller =
+        crate::control::by_name(&opts.policy, case).map_err(SimulateError::Policy)?;
     std::fs::create_dir_all(&opts.out).map_err(io_err(&opts.out))?;
     let start = Instant::now();
     let mut sim = TankSimulation::new(case);
     let layout = ProbeLayout::from_case(case);
+    let has_baffle = sim.baffle.is_some();
     let probes_path = opts.out.join("probes.csv");
-    let mut probes =
-        CsvWriter::create(&probes_path, &layout.header()).map_err(io_err(&probes_path))?;
+    let mut header = layout.header();
+    let mut energy_header = vec!["t_s".to_string(), "FK_J".into(), "FP_J".into()];
+    if has_baffle {
+        header.extend(layout.baffle_header());
+        energy_header.extend(["BK_J".to_string(), "BE_J".into()]);
+    }
+    let mut probes = CsvWriter::create(&probes_path, &header).map_err(io_err(&probes_path))?;
     let energies_path = opts.out.join("energies.csv");
-    let energy_header = ["t_s", "FK_J", "FP_J"].map(String::from);
     let mut energies =
         CsvWriter::create(&energies_path, &energy_header).map_err(io_err(&energies_path))?;
+    let strain_path = opts.out.join("von_mises.csv");
+    let mut strain = match sim.baffle.as_ref() {
+        Some(b) => {
+            let mut h = vec!["t_s".to_string()];
+            h.extend(b.von_mises_by_row().iter().map(|(y, _)| format!("y{y:.4}_m")));
+            Some(CsvWriter::create(&strain_path, &h).map_err(io_err(&strain_path))?)
+        }
+        None => None,
+    };
     let mut pvd = opts.vtp_every.map(|_| PvdWriter::new(&opts.out.join("particles.pvd")));
     let mut samples: Vec<ProbeSample> = Vec::new();
     let interval = case.output.interval;
     let mut next_sample = 0.0;
     let mut next_snapshot = 0.0;
+    let mut controlling = false;
     loop {
         let t = sim.time();
         if t + 1e-9 >= next_sample {
             let s = layout.sample(&sim);
-            probes.row(&layout.row(&s)).map_err(io_err(&probes_path))?;
-            let e = [t, sim.kinetic_energy(), sim.potential_energy()];
+            let mut row = layout.row(&s);
+            let mut e = vec![t, sim.kinetic_energy(), sim.potential_energy()];
+            if let Some(b) = layout.sample_baffle(&sim) {
+                row.extend(layout.baffle_row(&b));
+                e.extend([b.kinetic_energy, b.elastic_energy]);
+            }
+            probes.row(&row).map_err(io_err(&probes_path))?;
             energies.row(&e).map_err(io_err(&energies_path))?;
+            if let (Some(w), Some(b)) = (strain.as_mut(), sim.baffle.as_ref()) {
+                let mut r = vec![t];
+                r.extend(b.von_mises_by_row().iter().map(|&(_, e)| e as f64));
+                w.row(&r).map_err(io_err(&strain_path))?;
+            }
             samples.push(s);
             next_sample += interval;
             progress(t);
@@ -104,10 +144,22 @@ pub fn simulate(
         if t + 0.5 * sim.params.advection_dt as f64 > opts.duration {
             break;
         }
+        if t + 1e-9 >= opts.control_start {
+            if !controlling {
+                if let Some(b) = sim.baffle.as_mut() {
+                    b.control_time = 0.0;
+                }
+                controlling = true;
+            }
+            sim.set_command(controller.command(t - opts.control_start));
+        }
         sim.step(None)?;
     }
     probes.finish().map_err(io_err(&probes_path))?;
     energies.finish().map_err(io_err(&energies_path))?;
+    if let Some(w) = strain {
+        w.finish().map_err(io_err(&strain_path))?;
+    }
 
     let summary = summarize(case, &sim, &samples, start.elapsed().as_secs_f64());
     let summary_path = opts.out.join("summary.json");

@@ -15,16 +15,26 @@ fn simulate_writes_probes_summary_and_snapshots() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for f in ["probes.csv", "energies.csv", "summary.json", "particles.pvd", "particles_00000.vtp"]
-    {
+    for f in [
+        "probes.csv",
+        "energies.csv",
+        "von_mises.csv",
+        "summary.json",
+        "particles.pvd",
+        "particles_00000.vtp",
+    ] {
         assert!(dir.path().join(f).exists(), "missing {f}");
     }
     let probes = std::fs::read_to_string(dir.path().join("probes.csv")).unwrap();
     let header = probes.lines().next().unwrap();
     assert!(header.starts_with("t_s,eta_l_m,"), "{header}");
     assert!(header.contains("eta_r_m"), "{header}");
-    // 11 gauges and 24 velocity probes × (u, v) in the default case.
-    assert_eq!(header.split(',').count(), 1 + 11 + 48, "{header}");
+    // 11 gauges, 24 velocity probes × (u, v), then the elastic baffle of the default case: X_b,
+    // u_x, 4 deformation probes, the force (x, y).
+    assert_eq!(header.split(',').count(), 1 + 11 + 48 + 8, "{header}");
+    assert!(header.ends_with("X_b_m,u_x_mps,deflection_y0.050_m,deflection_y0.100_m,deflection_y0.150_m,deflection_y0.195_m,force_x_N_per_m,force_y_N_per_m"), "{header}");
+    let energies = std::fs::read_to_string(dir.path().join("energies.csv")).unwrap();
+    assert_eq!(energies.lines().next().unwrap(), "t_s,FK_J,FP_J,BK_J,BE_J");
     assert!(probes.lines().count() >= 3);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
@@ -33,6 +43,31 @@ fn simulate_writes_probes_summary_and_snapshots() {
     assert!(summary["fluid_particles"].as_u64().unwrap() > 1000);
     let pvd = std::fs::read_to_string(dir.path().join("particles.pvd")).unwrap();
     assert!(pvd.contains("particles_00000.vtp"));
+}
+
+#[test]
+fn simulate_with_the_expert_policy_moves_the_base() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = slosh()
+        .args(["simulate", "--duration", "0.02", "--dp", "0.01", "--policy", "expert", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let probes = std::fs::read_to_string(dir.path().join("probes.csv")).unwrap();
+    let header: Vec<&str> = probes.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let last: Vec<f64> =
+        probes.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    // u_x = A_b cos(ω t) with A_b = 0.15 m/s: the base has moved by about A_b t.
+    let (t, x_b, u_x) = (last[0], last[col("X_b_m")], last[col("u_x_mps")]);
+    assert!(t > 0.015, "{t}");
+    assert!((u_x - 0.15 * (2.0 * std::f64::consts::PI * 1.1 * t).cos()).abs() < 2e-3, "{u_x}");
+    assert!((x_b - 0.15 * t).abs() < 0.1 * 0.15 * t, "X_b = {x_b} at t = {t}");
+
+    let out = slosh().args(["simulate", "--duration", "0.01", "--policy", "sideways"]).output();
+    let err = String::from_utf8_lossy(&out.unwrap().stderr).to_string();
+    assert!(err.contains("unknown policy `sideways`"), "{err}");
 }
 
 #[test]

@@ -6,6 +6,7 @@ use slosh::math::Vec2;
 use slosh::sph::neighbors::NeighborLists;
 use slosh::sph::passes::acoustic_first_half::acoustic_first_half;
 use slosh::sph::passes::acoustic_second_half::acoustic_second_half;
+use slosh::sph::passes::fsi_dissipation_force::fsi_dissipation_force;
 use slosh::sph::passes::fsi_pressure_force::fsi_pressure_force;
 use slosh::sph::passes::fsi_viscous_force::fsi_viscous_force;
 use slosh::sph::passes::viscous_force::viscous_force;
@@ -47,8 +48,7 @@ fn residual(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 #[test]
 fn momentum_exchange_between_fluid_and_baffle_is_equal_and_opposite() {
-    let mut case = Case::default_case();
-    case.baffle.as_mut().unwrap().experimental_coupling = true;
+    let case = Case::default_case();
     let mut sim = TankSimulation::new(&case);
     // A few steps of shaking so the fluid moves against the baffle and the baffle deforms.
     for _ in 0..8 {
@@ -86,19 +86,25 @@ fn momentum_exchange_between_fluid_and_baffle_is_equal_and_opposite() {
     let dissipation_on_fluid = force_difference(&second, &second_bare);
     let on_baffle = sum(&baffle.pressure_force);
     let scale = baffle.pressure_force.iter().map(|f| f.norm() as f64).sum::<f64>();
-    let on_fluid = [
-        pressure_on_fluid[0] + dissipation_on_fluid[0],
-        pressure_on_fluid[1] + dissipation_on_fluid[1],
-    ];
     assert!(scale > 1.0, "water presses on the baffle: {scale} N/m");
-    let r = residual(on_fluid, on_baffle);
-    assert!(r <= 1e-4 * scale, "pressure {on_fluid:?} vs {on_baffle:?}: residual {r}");
+    let r = residual(pressure_on_fluid, on_baffle);
+    assert!(r <= 1e-4 * scale, "pressure {pressure_on_fluid:?} vs {on_baffle:?}: residual {r}");
+
+    // Dissipation (second half), against the baffle's dissipation force from the same state.
+    fsi_dissipation_force(&params, &second, boundary, baffle);
+    let on_baffle = sum(&baffle.dissipation_force);
+    let scale = baffle.dissipation_force.iter().map(|f| f.norm() as f64).sum::<f64>();
+    assert!(scale > 0.0, "the water moves against the baffle");
+    let r = residual(dissipation_on_fluid, on_baffle);
+    assert!(
+        r <= 1e-4 * scale,
+        "dissipation {dissipation_on_fluid:?} vs {on_baffle:?}: residual {r}"
+    );
 }
 
 #[test]
 fn coupled_baffle_base_follows_its_command_exactly() {
-    let mut case = Case::default_case();
-    case.baffle.as_mut().unwrap().experimental_coupling = true;
+    let case = Case::default_case();
     let mut sim = TankSimulation::new(&case);
     let u = 0.05;
     sim.set_command(u);
@@ -116,4 +122,50 @@ fn coupled_baffle_base_follows_its_command_exactly() {
             assert_eq!(b.solid.body.vel[i], Vec2::new(u as f32, 0.0));
         }
     }
+}
+
+#[test]
+fn coupled_elastic_baffle_stays_stable_under_forcing() {
+    // The explicit coupling diverged within 30 advection steps before the added-mass step bound
+    // and the fluid-side ordering (solid between the fluid's halves, no ā_s feedback).
+    let case = Case::default_case();
+    let mut sim = TankSimulation::new(&case);
+    let mut max_tip = 0.0f32;
+    for _ in 0..600 {
+        sim.step(None).unwrap();
+        let b = sim.baffle.as_ref().unwrap();
+        max_tip = max_tip.max(b.deflection_at(0.195).abs());
+    }
+    let b = sim.baffle.as_ref().unwrap();
+    assert!(b.solid.strain_energy().is_finite() && b.solid.kinetic_energy().is_finite());
+    assert!(max_tip > 1e-4, "the water bends the baffle: tip {max_tip} m");
+    assert!(max_tip < 0.05, "tip {max_tip} m over {} s", sim.time());
+}
+
+/// Tip deflection and drop (m) of the coarse baffle, without fluid or gravity, after 0.2 s at
+/// full active strain with parameter χ.
+fn active_strain_tip(chi: f64) -> (f32, f32) {
+    let mut case = Case::default_case();
+    case.baffle.as_mut().unwrap().mode = slosh::case::BaffleMode::ActiveStrain;
+    let mut sim = TankSimulation::new(&case);
+    let b = sim.baffle.as_mut().unwrap();
+    b.command = chi;
+    b.control_time = 10.0; // the onset 1 - e^(-2 t_c) is complete
+    b.update_active_strain();
+    let still = b.base_motion(0.0);
+    for _ in 0..(0.2 / b.sub_dt as f64) as usize {
+        b.solid.sub_step(b.sub_dt, Vec2::ZERO, still, still);
+    }
+    let r = &b.solid.reference;
+    let top = (0..b.solid.len()).max_by(|&i, &j| r.pos0[i].y.total_cmp(&r.pos0[j].y)).unwrap();
+    (b.deflection_at(0.195), r.pos0[top].y - b.solid.body.pos[top].y)
+}
+
+#[test]
+fn neutral_active_strain_leaves_the_baffle_straight() {
+    let (straight, drop) = active_strain_tip(0.03);
+    let (bent, _) = active_strain_tip(0.045);
+    assert!(drop > 1e-3, "both layers shorten: the tip drops {drop} m");
+    assert!(bent < -1e-3, "a shorter left layer bends the baffle to the left: {bent} m");
+    assert!(straight.abs() < 1e-3 * bent.abs(), "χ = 0.03: tip {straight} m vs {bent} m");
 }

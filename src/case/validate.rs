@@ -246,6 +246,10 @@ impl Probes {
         for (i, &x) in self.heights.iter().enumerate() {
             check(&format!("probes.heights[{i}]"), x, closed(0.0), right)?;
         }
+        let top = named("tank.height", closed(tank.height));
+        for (i, &y) in self.deformation.iter().enumerate() {
+            check(&format!("probes.deformation[{i}]"), y, closed(0.0), top)?;
+        }
         for (i, &p) in self.velocity.iter().enumerate() {
             let [x, y] = p;
             if !(x > 0.0 && x < tank.length && y > 0.0 && y < tank.height) {

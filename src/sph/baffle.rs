@@ -22,8 +22,11 @@ pub struct TankBaffle {
     pub fluid_neighbors: NeighborLists,
     /// Viscous force of the fluid on each baffle particle (N), per advection step.
     pub viscous_force: Vec<Vec2>,
-    /// Pressure and dissipation force of the fluid on each baffle particle (N), per acoustic step.
+    /// Pressure force of the fluid on each baffle particle (N), per acoustic step.
     pub pressure_force: Vec<Vec2>,
+    /// Riemann dissipation force of the fluid on each baffle particle (N), from the last second
+    /// half, applied in the next acoustic step (as the fluid applies its opposite).
+    pub dissipation_force: Vec<Vec2>,
     /// Solid sub-steps per acoustic step, and their length dt_s (s): `Σ dt_s = dt`.
     pub sub_steps: u32,
     pub sub_dt: f32,
@@ -40,17 +43,15 @@ pub struct TankBaffle {
 }
 
 impl TankBaffle {
-    /// Builds the solid from the scene's baffle particles; `None` for no baffle, a fixed one, or
-    /// one whose case does not ask for the (experimental) coupling: those are static walls.
+    /// Builds the solid from the scene's baffle particles; `None` for no baffle or a fixed one:
+    /// those are static walls.
     pub fn new(
         case: &Case,
         scene: &Scene,
         params: &SimParams,
         boundary_offset: usize,
     ) -> Result<Option<Self>, SolidError> {
-        let coupled =
-            |b: &&crate::case::Baffle| b.mode != BaffleMode::Fixed && b.experimental_coupling;
-        let Some(b) = case.baffle.as_ref().filter(coupled) else {
+        let Some(b) = case.baffle.as_ref().filter(|b| b.mode != BaffleMode::Fixed) else {
             return Ok(None);
         };
         let eff = b.effective();
@@ -78,6 +79,7 @@ impl TankBaffle {
             fluid_neighbors: NeighborLists::new(FSI_NEIGHBOR_CAPACITY),
             viscous_force: vec![Vec2::ZERO; n],
             pressure_force: vec![Vec2::ZERO; n],
+            dissipation_force: vec![Vec2::ZERO; n],
             sub_steps,
             sub_dt: params.acoustic_dt / sub_steps as f32,
             base_displacement: 0.0,
@@ -135,12 +137,14 @@ impl TankBaffle {
         }
     }
 
+    /// Fluid force on each baffle particle (N): pressure, dissipation and viscous.
+    pub fn particle_fluid_force(&self, i: usize) -> Vec2 {
+        self.pressure_force[i] + self.dissipation_force[i] + self.viscous_force[i]
+    }
+
     /// Total fluid force on the baffle (N per metre of depth): pressure, dissipation, viscous.
     pub fn fluid_force(&self) -> Vec2 {
-        self.pressure_force
-            .iter()
-            .zip(&self.viscous_force)
-            .fold(Vec2::ZERO, |acc, (p, v)| acc + *p + *v)
+        (0..self.solid.len()).fold(Vec2::ZERO, |acc, i| acc + self.particle_fluid_force(i))
     }
 
     /// Horizontal displacement of the centre line relative to the base at height `y` (m): the

@@ -8,6 +8,7 @@ use crate::sph::passes::acoustic_first_half::acoustic_first_half;
 use crate::sph::passes::acoustic_second_half::acoustic_second_half;
 use crate::sph::passes::cell_binning::{cell_binning, reorder_fluid};
 use crate::sph::passes::density_summation::density_summation;
+use crate::sph::passes::fsi_dissipation_force::fsi_dissipation_force;
 use crate::sph::passes::fsi_pressure_force::fsi_pressure_force;
 use crate::sph::passes::fsi_viscous_force::fsi_viscous_force;
 use crate::sph::passes::guards::{guards, Trip};
@@ -140,24 +141,30 @@ pub fn advection_step(
         timed(&mut timings, "fsi_viscous_force", || fsi_viscous_force(&params, fluid, boundary, b));
     }
 
-    // 6. Acoustic sub-steps covering Dt exactly; the baffle sub-cycles inside each.
+    // 6. Acoustic sub-steps covering Dt exactly; the baffle sub-cycles inside each, between the
+    //    fluid's halves.
     let dt = params.acoustic_dt;
     for k in 0..params.acoustic_steps {
         timed(&mut timings, "acoustic_first_half", || {
             acoustic_first_half(&params, dt, fluid, boundary, inner, contact)
         });
+        // The baffle moves over the same interval the fluid drifts over in its second half, so
+        // the fluid's continuity sees the baffle velocity of this step, not the last one.
         if let Some(b) = baffle.as_mut() {
             timed(&mut timings, "fsi_pressure_force", || {
                 fsi_pressure_force(&params, fluid, boundary, b)
+            });
+            let offset = k as f64 * dt as f64;
+            timed(&mut timings, "solid_sub_cycle", || {
+                solid_sub_cycle(b, boundary, dt, offset, body_acceleration)
             });
         }
         timed(&mut timings, "acoustic_second_half", || {
             acoustic_second_half(&params, dt, fluid, boundary, inner, contact)
         });
         if let Some(b) = baffle.as_mut() {
-            let offset = k as f64 * dt as f64;
-            timed(&mut timings, "solid_sub_cycle", || {
-                solid_sub_cycle(b, boundary, dt, offset, body_acceleration)
+            timed(&mut timings, "fsi_dissipation_force", || {
+                fsi_dissipation_force(&params, fluid, boundary, b)
             });
         }
     }

@@ -1,6 +1,7 @@
 //! `slosh validate NAME`: physics checks against published data and closed forms. Each prints one
 //! JSON object `{"case", "metrics", "reference", "tolerance", "pass"}`.
 
+pub mod baffle_tank;
 pub mod dam_break;
 pub mod hydrostatic;
 pub mod oscillating_plate;
@@ -13,8 +14,8 @@ use crate::case::{Case, CaseError};
 use crate::sph::simulation::GuardError;
 
 /// The validation cases, by the name `slosh validate` takes.
-pub const VALIDATIONS: [&str; 4] =
-    ["hydrostatic", "dam-break", "standing-wave", "oscillating-plate"];
+pub const VALIDATIONS: [&str; 5] =
+    ["hydrostatic", "dam-break", "standing-wave", "oscillating-plate", "baffle-tank"];
 
 /// The outcome of one validation.
 #[derive(Debug, Clone, Serialize)]
@@ -54,6 +55,13 @@ pub fn run(
         "dam-break" => dam_break::run(&case(dam_break::CASE, dp)?, progress),
         "standing-wave" => standing_wave::run(&case(standing_wave::CASE, dp)?, progress),
         "oscillating-plate" => oscillating_plate::run(dp, progress),
+        "baffle-tank" => {
+            let case = match dp {
+                Some(dp) => case(crate::case::DEFAULT_CASE_TOML, Some(dp))?,
+                None => Case::default_case(),
+            };
+            baffle_tank::run(&case, baffle_tank::DURATION, progress)
+        }
         other => Err(ValidateError::Unknown(other.to_string())),
     }
 }

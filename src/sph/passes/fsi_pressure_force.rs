@@ -1,10 +1,13 @@
-//! Pressure and dissipation force of the fluid on the baffle, once per acoustic step, between the
-//! fluid's two halves (SPEC §3.4):
-//! `f_s = -V_s Σ_f [D(u) n_s + (p_f + p*) B_f e_sf] dW V_f`, `u = 2(v_f - v̄_s)·n_s`,
-//! `p* = p_f + ρ_f r (f_prior,f/m_f - ā_s)·e_sf` (clipped at zero like the fluid's wall term when
-//! the case asks). Pair for pair it is the exact opposite of the wall terms the fluid feels from
-//! the baffle in `acoustic_first_half` (pressure) and `acoustic_second_half` (dissipation); SPEC
-//! writes it without the fluid's correction `B_f`, which slosh keeps for that reason.
+//! Pressure force of the fluid on the baffle (SPEC §3.4), once per acoustic step right after the
+//! fluid's first half, from the same state:
+//! `f_p,s = -V_s Σ_f (p_f + p*) B_f e_sf dW V_f`, `p* = p_f + ρ_f r (f_prior,f/m_f - ā_s)·e_sf`
+//! (clipped at zero where the case asks). Pair for pair it is the exact opposite of the wall
+//! pressure term the fluid feels from the baffle in `acoustic_first_half`, and both sides apply
+//! it in the same step. SPEC writes it without the fluid's correction `B_f`, which slosh keeps
+//! for that reason. The dissipation part is `fsi_dissipation_force`.
+//!
+//! `ā_s` is the baffle's acceleration only where its motion is prescribed (the base, a rigid
+//! baffle); free elastic particles report zero (see `solid_sub_cycle`).
 
 use rayon::prelude::*;
 
@@ -23,8 +26,7 @@ pub fn fsi_pressure_force(
     let lists = &baffle.fluid_neighbors;
     let mass = params.mass;
     baffle.pressure_force.par_iter_mut().enumerate().for_each(|(s, force)| {
-        let k = offset + s;
-        let (vs, acc_s, normal) = (boundary.vel_ave[k], boundary.acc_ave[k], boundary.normal[k]);
+        let acc_s = boundary.acc_ave[offset + s];
         let mut sum = Vec2::ZERO;
         for n in lists.of(s) {
             let f = n.j as usize;
@@ -33,10 +35,8 @@ pub fn fsi_pressure_force(
             let face_acc = if params.clip_wall_pressure { face_acc.max(0.0) } else { face_acc };
             let p_wall = fluid.p[f] + fluid.rho[f] * n.r * face_acc;
             let pressure = fluid.correction[f].mul_vec(n.e) * (fluid.p[f] + p_wall);
-            let u = (fluid.vel[f] - vs).dot(normal) * 2.0;
-            let dissipation = normal * params.dissipation(u);
-            sum -= (pressure + dissipation) * (n.dw * fluid.volume[f]);
+            sum -= pressure * (n.dw * fluid.volume[f]);
         }
-        *force = sum * boundary.volume[k];
+        *force = sum * boundary.volume[offset + s];
     });
 }

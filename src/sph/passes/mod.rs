@@ -5,6 +5,7 @@ pub mod acoustic_first_half;
 pub mod acoustic_second_half;
 pub mod cell_binning;
 pub mod density_summation;
+pub mod fsi_dissipation_force;
 pub mod fsi_pressure_force;
 pub mod fsi_viscous_force;
 pub mod guards;
@@ -14,7 +15,7 @@ pub mod solid_sub_cycle;
 pub mod viscous_force;
 
 /// Pass names in schedule order (benchmark ids, progress labels, shader file names).
-pub const PASS_NAMES: [&str; 11] = [
+pub const PASS_NAMES: [&str; 12] = [
     "cell_binning",
     "neighbor_search",
     "density_summation",
@@ -23,11 +24,12 @@ pub const PASS_NAMES: [&str; 11] = [
     "fsi_viscous_force",
     "acoustic_first_half",
     "fsi_pressure_force",
-    "acoustic_second_half",
     "solid_sub_cycle",
+    "acoustic_second_half",
+    "fsi_dissipation_force",
     "guards",
 ];
 
 /// Passes that run only with an elastic or moving baffle.
-pub const BAFFLE_PASS_NAMES: [&str; 3] =
-    ["fsi_viscous_force", "fsi_pressure_force", "solid_sub_cycle"];
+pub const BAFFLE_PASS_NAMES: [&str; 4] =
+    ["fsi_viscous_force", "fsi_pressure_force", "solid_sub_cycle", "fsi_dissipation_force"];

@@ -1,7 +1,17 @@
-//! The solid sub-cycle of one acoustic step (SPEC §3.3–3.4): the fluid force held fixed, the
+//! The solid sub-cycle of one acoustic step (SPEC §3.3–3.4): the fluid force held fixed (this
+//! step's pressure, the last second half's dissipation, this advection step's viscous part), the
 //! baffle advanced by `sub_steps` sub-steps of `dt_s` (`Σ dt_s = dt`) with its base following the
 //! commanded motion, then the velocity and acceleration averaged over the step handed to the
 //! fluid through the boundary arrays. On the device this whole loop is one workgroup.
+//!
+//! The fluid gets `ā_s` only where the motion is prescribed (the base, a rigid baffle). For a free
+//! elastic particle SPEC §3.4 feeds its own averaged acceleration back into the wall pressure
+//! that loads it, `p* = p_f + ρ_f r (a_f - ā_s)·e`: an explicit added-mass loop whose gain is the
+//! mass of water within `r` of the wall over the particle's mass. For the polyurethane baffle that
+//! gain is above one at every resolution (ρ_s l = 7.5 kg/m² against ~ρ0 · 2h of water per side),
+//! and the loop diverges within 20–80 advection steps (measured on the coarse and the paper
+//! resolutions). Without it the wall pressure misses `ρ_f r ā_s`, a few pascals for the
+//! accelerations a controlled base imposes (~1 m/s², against ~2 kPa hydrostatic at the base).
 
 use crate::math::Vec2;
 use crate::sph::baffle::TankBaffle;
@@ -17,10 +27,8 @@ pub fn solid_sub_cycle(
     body_acceleration: Vec2,
 ) {
     let body = &mut baffle.solid.body;
-    for ((f, p), v) in
-        body.force_from_fluid.iter_mut().zip(&baffle.pressure_force).zip(&baffle.viscous_force)
-    {
-        *f = *p + *v;
+    for (i, f) in body.force_from_fluid.iter_mut().enumerate() {
+        *f = baffle.pressure_force[i] + baffle.dissipation_force[i] + baffle.viscous_force[i];
     }
     baffle.solid.begin_acoustic_step();
     let sub_dt = baffle.sub_dt as f64;
@@ -33,5 +41,10 @@ pub fn solid_sub_cycle(
     baffle.solid.end_acoustic_step(dt);
     let range = baffle.boundary_offset..baffle.boundary_offset + baffle.solid.len();
     boundary.vel_ave[range.clone()].copy_from_slice(&baffle.solid.body.vel_ave);
-    boundary.acc_ave[range].copy_from_slice(&baffle.solid.body.acc_ave);
+    let prescribed = &baffle.solid.reference.constrained;
+    for ((acc, a), &fixed) in
+        boundary.acc_ave[range].iter_mut().zip(&baffle.solid.body.acc_ave).zip(prescribed)
+    {
+        *acc = if fixed { *a } else { Vec2::ZERO };
+    }
 }

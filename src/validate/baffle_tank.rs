@@ -1,0 +1,89 @@
+//! The baseline sloshing tank with its elastic baffle, the base held still (the uncontrolled
+//! case), for `duration` of forcing (30 s by default): the coupled solver must stay stable, the
+//! left-gauge amplitude must settle, and the baffle's elastic energy must stay bounded. Reports
+//! `eta_mean` and the tank's response frequency (the largest peak of η_l over the last 20 s).
+
+use serde_json::json;
+
+use super::{ValidateError, ValidationReport};
+use crate::analysis::{dominant_frequency, eta_mean, period_amplitudes, settled};
+use crate::case::Case;
+use crate::probes::ProbeLayout;
+use crate::simulate::ETA_MEAN_PERIODS;
+use crate::sph::simulation::TankSimulation;
+
+/// Default forcing duration (s).
+pub const DURATION: f64 = 30.0;
+/// Largest allowed period-to-period change of the left-gauge amplitude over the last 10 periods.
+pub const SETTLE_TOLERANCE: f64 = 0.10;
+/// The elastic energy is bounded when its peak over the last third of the run is at most this
+/// factor times its peak over the middle third (a growing instability fails it).
+pub const ENERGY_GROWTH_LIMIT: f64 = 2.0;
+
+pub fn run(
+    case: &Case,
+    duration: f64,
+    progress: &mut dyn FnMut(f64),
+) -> Result<ValidationReport, ValidateError> {
+    let mut sim = TankSimulation::new(case);
+    let layout = ProbeLayout::from_case(case);
+    let (mut t, mut eta_l, mut elastic, mut tip) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut next_sample = 0.0;
+    loop {
+        if sim.time() + 1e-9 >= next_sample {
+            let s = layout.sample(&sim);
+            t.push(s.t);
+            eta_l.push(s.eta_left() as f64);
+            if let Some(b) = layout.sample_baffle(&sim) {
+                elastic.push(b.elastic_energy);
+                tip.push(b.deflection.last().copied().unwrap_or(0.0) as f64);
+            }
+            next_sample += case.output.interval;
+            progress(sim.time() / duration);
+        }
+        if sim.time() + 0.5 * sim.params.advection_dt as f64 > duration {
+            break;
+        }
+        sim.step(None)?;
+    }
+    let period = 1.0 / case.excitation.frequency;
+    let amplitudes = period_amplitudes(&t, &eta_l, period, 0.0);
+    let (is_settled, change) = settled(&amplitudes, ETA_MEAN_PERIODS, SETTLE_TOLERANCE);
+    let tail = t.iter().position(|&ti| ti >= t.last().unwrap_or(&0.0) - 20.0).unwrap_or(0);
+    let response = dominant_frequency(&t[tail..], &eta_l[tail..]);
+    let third = |k: usize| {
+        let (a, b) = (k * elastic.len() / 3, (k + 1) * elastic.len() / 3);
+        elastic[a..b].iter().copied().fold(0.0f64, f64::max)
+    };
+    let (middle, last) = if elastic.is_empty() { (0.0, 0.0) } else { (third(1), third(2)) };
+    let bounded = last.is_finite() && last <= ENERGY_GROWTH_LIMIT * middle;
+    let max_tip = tip.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mean = eta_mean(&amplitudes, ETA_MEAN_PERIODS);
+    Ok(ValidationReport {
+        case: "baffle-tank".into(),
+        metrics: json!({
+            "dp_m": case.resolution.dp,
+            "baffle_mode": case.baffle.as_ref().map(|b| format!("{:?}", b.mode)),
+            "fluid_particles": sim.fluid.len(),
+            "duration_s": sim.time(),
+            "acoustic_dt_s": sim.params.acoustic_dt,
+            "stable": true,
+            "eta_mean_m": mean,
+            "period_amplitudes_m": amplitudes,
+            "amplitude_change_last_10_max_rel": change,
+            "response_frequency_hz": response,
+            "elastic_energy_peak_middle_third_j": middle,
+            "elastic_energy_peak_last_third_j": last,
+            "tip_deflection_max_abs_m": max_tip,
+        }),
+        reference: json!({
+            "excitation_frequency_hz": case.excitation.frequency,
+            "note": "no published series; the checks are stability, settling and bounded energy",
+        }),
+        tolerance: json!({
+            "amplitude_change_last_10_max_rel": SETTLE_TOLERANCE,
+            "elastic_energy_growth_max": ENERGY_GROWTH_LIMIT,
+        }),
+        pass: is_settled && bounded && mean.is_some() && !elastic.is_empty(),
+    })
+}
