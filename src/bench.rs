@@ -9,7 +9,7 @@ use crate::case::{Case, CaseError};
 use crate::sph::schedule::PassTimings;
 use crate::sph::simulation::{GuardError, TankSimulation};
 
-/// The bench case: the baseline tank at dp = 2 mm, baffle fixed.
+/// The bench case: the baseline tank at dp = 2 mm with the moving elastic baffle (base still).
 pub const BENCH_CASE: &str = include_str!("../assets/cases/bench.toml");
 
 /// `slosh bench --json`.
@@ -27,6 +27,12 @@ pub struct BenchReport {
     /// Mean seconds per call of each pass.
     pub passes: BTreeMap<String, f64>,
     pub threads: usize,
+    /// Baffle particles (0 with a fixed baffle).
+    pub solid_particles: usize,
+    /// Solid sub-steps per acoustic step.
+    pub solid_sub_steps: u32,
+    /// Mean seconds per solid sub-step (the sub-cycle's time over its sub-steps).
+    pub solid_sub_step_s: Option<f64>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -60,6 +66,10 @@ pub fn bench_cpu(
     }
     let wall = start.elapsed().as_secs_f64();
     let acoustic_steps = advection_steps * sim.params.acoustic_steps as u64;
+    let passes: BTreeMap<String, f64> =
+        timings.per_call().into_iter().map(|(n, s)| (n.to_string(), s)).collect();
+    let solid_sub_steps = sim.baffle.as_ref().map_or(0, |b| b.sub_steps);
+    let solid_sub_step_s = passes.get("solid_sub_cycle").map(|s| s / solid_sub_steps as f64);
     Ok(BenchReport {
         backend: "cpu".into(),
         adapter: format!("rayon ({} threads)", rayon::current_num_threads()),
@@ -69,7 +79,10 @@ pub fn bench_cpu(
         acoustic_steps,
         wall_time_s: wall,
         particle_steps_per_s: sim.fluid.len() as f64 * acoustic_steps as f64 / wall,
-        passes: timings.per_call().into_iter().map(|(n, s)| (n.to_string(), s)).collect(),
+        passes,
         threads: rayon::current_num_threads(),
+        solid_particles: sim.baffle.as_ref().map_or(0, |b| b.solid.len()),
+        solid_sub_steps,
+        solid_sub_step_s,
     })
 }

@@ -217,6 +217,15 @@ fn main() -> Result<()> {
                 for (pass, s) in &report.passes {
                     println!("  {pass:<22} {:.3} ms/call", s * 1e3);
                 }
+                if let Some(s) = report.solid_sub_step_s {
+                    println!(
+                        "  solid sub-step         {:.4} ms ({} baffle particles, {} sub-steps \
+                         per acoustic step)",
+                        s * 1e3,
+                        report.solid_particles,
+                        report.solid_sub_steps
+                    );
+                }
             }
         }
     }

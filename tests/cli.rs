@@ -103,14 +103,27 @@ fn bench_prints_json_with_throughput_and_passes() {
         assert!(v.get(key).is_some(), "missing {key}: {v}");
     }
     assert!(v["particle_steps_per_s"].as_f64().unwrap() > 0.0);
-    // The bench case's baffle is fixed: every pass but the baffle's runs and is timed.
-    use slosh::sph::passes::{BAFFLE_PASS_NAMES, PASS_NAMES};
-    for pass in PASS_NAMES.iter().filter(|p| !BAFFLE_PASS_NAMES.contains(p)) {
+    // The bench case has the elastic baffle: every pass runs and is timed, the solid sub-step too.
+    for pass in slosh::sph::passes::PASS_NAMES {
         assert!(v["passes"][pass].as_f64().unwrap() > 0.0, "pass {pass} not timed: {v}");
     }
-    for pass in BAFFLE_PASS_NAMES {
+    assert!(v["solid_sub_step_s"].as_f64().unwrap() > 0.0, "{v}");
+    assert!(v["solid_particles"].as_u64().unwrap() > 100, "{v}");
+}
+
+#[test]
+fn bench_of_a_fixed_baffle_reports_only_the_passes_that_ran() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fixed.toml");
+    let text = slosh::bench::BENCH_CASE.replace("mode = \"moving_elastic\"", "mode = \"fixed\"");
+    std::fs::write(&path, text).unwrap();
+    let out = slosh().arg("bench").arg(&path).args(["--steps", "1", "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for pass in slosh::sph::passes::BAFFLE_PASS_NAMES {
         assert!(v["passes"].get(pass).is_none(), "{pass} reported but never ran: {v}");
     }
+    assert!(v["solid_sub_step_s"].is_null(), "{v}");
 }
 
 #[test]
