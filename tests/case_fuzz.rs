@@ -177,7 +177,11 @@ fn mutated_case_files_load_or_are_refused_naming_the_field() {
         for kind in 0..MUTATIONS {
             let mut v = base.clone();
             if mutate(&mut v, path, kind) {
-                tally(check(&toml::to_string(&v).unwrap(), &[path.clone()], kind as u64));
+                tally(check(
+                    &toml::to_string(&v).unwrap(),
+                    std::slice::from_ref(path),
+                    kind as u64,
+                ));
                 total += 1;
             }
         }
