@@ -8,6 +8,7 @@ pub mod bench;
 pub mod case;
 pub mod control;
 pub mod env;
+pub mod gpu;
 pub mod kernel;
 pub mod math;
 pub mod output;

@@ -19,6 +19,8 @@ struct Cli {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Backend {
     Cpu,
+    /// wgpu compute shaders (any Vulkan/Metal/DX12 adapter, or lavapipe).
+    Gpu,
 }
 
 #[derive(Subcommand)]
@@ -41,6 +43,18 @@ enum Command {
         dp: Option<f64>,
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,
+        /// Tanks advanced together (GPU backend); outputs go to OUT/env_KK when more than one.
+        #[arg(long, default_value_t = 1)]
+        envs: usize,
+        /// Use the GPU adapter whose name contains NAME (see `slosh info`).
+        #[arg(long, value_name = "NAME")]
+        adapter: Option<String>,
+    },
+    /// List GPU adapters, backends and limits.
+    Info {
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
     },
     /// Run a validation case and print its JSON report; exits non-zero when it fails.
     Validate {
@@ -65,6 +79,15 @@ enum Command {
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
+        /// Tanks advanced together (GPU backend).
+        #[arg(long, default_value_t = 1)]
+        envs: usize,
+        /// Use the GPU adapter whose name contains NAME (see `slosh info`).
+        #[arg(long, value_name = "NAME")]
+        adapter: Option<String>,
+        /// GPU backend: also time the CPU path on the same case, in the same run.
+        #[arg(long)]
+        compare_cpu: bool,
     },
 }
 
@@ -115,7 +138,7 @@ fn main() -> Result<()> {
         .init();
     let cli = Cli::parse();
     match cli.command {
-        Command::Simulate { case, duration, out, vtp_every, dp, backend: _ } => {
+        Command::Simulate { case, duration, out, vtp_every, dp, backend, envs, adapter } => {
             let case = load_case(case.as_ref(), dp)?;
             let duration = duration.unwrap_or(case.output.duration);
             anyhow::ensure!(
@@ -125,6 +148,35 @@ fn main() -> Result<()> {
             if let Some(v) = vtp_every {
                 anyhow::ensure!(v > 0.0 && v.is_finite(), "--vtp-every must be positive, got {v}");
             }
+            if backend == Backend::Gpu {
+                anyhow::ensure!(envs >= 1, "--envs must be at least 1");
+                anyhow::ensure!(
+                    vtp_every.is_none(),
+                    "--vtp-every is not available with --backend gpu yet"
+                );
+                let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
+                eprintln!(
+                    "adapter: {} ({})",
+                    runtime.ctx.adapter.name, runtime.ctx.adapter.backend
+                );
+                let bar = progress_bar(duration, &case.name);
+                let summaries = slosh::gpu::simulate::simulate_gpu(
+                    runtime,
+                    &case,
+                    envs,
+                    duration,
+                    &out,
+                    |t| {
+                        bar.set_position((t * 1000.0).round() as u64);
+                        bar.set_message(format!("{t:.2} s"));
+                    },
+                )?;
+                bar.finish_and_clear();
+                println!("{}", serde_json::to_string_pretty(&summaries)?);
+                eprintln!("wrote {}", out.display());
+                return Ok(());
+            }
+            anyhow::ensure!(envs == 1, "--envs needs --backend gpu");
             let bar = progress_bar(duration, &case.name);
             let opts = SimulateOptions { duration, out: out.clone(), vtp_every };
             let summary = simulate(&case, &opts, |t| {
@@ -152,12 +204,96 @@ fn main() -> Result<()> {
                 std::process::exit(1);
             }
         }
-        Command::Bench { case, backend: _, steps, json } => {
+        Command::Info { json } => {
+            let report = slosh::gpu::device::info_report();
+            if json {
+                println!("{}", serde_json::to_string(&report)?);
+            } else {
+                println!("backends built in: {}", report.backends.join(", "));
+                if report.adapters.is_empty() {
+                    println!(
+                        "no GPU adapter found (lavapipe: apt-get install mesa-vulkan-drivers)"
+                    );
+                }
+                for a in &report.adapters {
+                    println!(
+                        "{} [{}; {}; driver {} {}]{}",
+                        a.name,
+                        a.backend,
+                        a.device_type,
+                        a.driver,
+                        a.driver_info,
+                        if a.usable { "" } else { " (not usable for compute)" }
+                    );
+                    println!(
+                        "  storage binding {} MiB, {} storage buffers/stage, workgroup {} threads",
+                        a.max_storage_buffer_binding_size >> 20,
+                        a.max_storage_buffers_per_shader_stage,
+                        a.max_compute_invocations_per_workgroup
+                    );
+                }
+                if let Some(d) = &report.default_adapter {
+                    println!("--backend gpu uses: {d}");
+                }
+            }
+        }
+        Command::Bench { case, backend, steps, json, envs, adapter, compare_cpu } => {
             anyhow::ensure!(steps > 0, "--steps must be at least 1");
             let case = match case {
                 Some(p) => Case::load(&p)?,
                 None => slosh::bench::bench_case(),
             };
+            if backend == Backend::Gpu {
+                anyhow::ensure!(envs >= 1, "--envs must be at least 1");
+                let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
+                let bar = ProgressBar::new(steps);
+                let report = slosh::gpu::bench::bench_gpu(runtime, &case, envs, 5, steps, |k| {
+                    bar.set_position(k)
+                })?;
+                bar.finish_and_clear();
+                let cpu = if compare_cpu {
+                    Some(slosh::bench::bench_cpu(&case, 5, steps, |_| {})?)
+                } else {
+                    None
+                };
+                let ratio = cpu
+                    .as_ref()
+                    .map(|c| report.report.particle_steps_per_s / c.particle_steps_per_s);
+                if json {
+                    let mut v = serde_json::to_value(&report)?;
+                    if let Some(c) = &cpu {
+                        v["cpu_particle_steps_per_s"] = c.particle_steps_per_s.into();
+                        v["gpu_to_cpu_ratio"] = ratio.into();
+                    }
+                    println!("{}", serde_json::to_string(&v)?);
+                } else {
+                    let r = &report.report;
+                    println!(
+                        "{} on {}: {} tanks, {} fluid particles, {} acoustic steps in {:.2} s: \
+                         {:.3} M particle-steps/s ({:.3} M per tank), {:.1} MB per tank",
+                        r.case,
+                        r.adapter,
+                        r.envs,
+                        r.fluid_particles,
+                        r.acoustic_steps,
+                        r.wall_time_s,
+                        r.particle_steps_per_s / 1e6,
+                        report.particle_steps_per_s_per_tank / 1e6,
+                        report.device_memory_per_tank_bytes as f64 / 1e6
+                    );
+                    if let (Some(c), Some(ratio)) = (&cpu, ratio) {
+                        println!(
+                            "CPU path, same case: {:.3} M particle-steps/s; GPU/CPU = {ratio:.2}",
+                            c.particle_steps_per_s / 1e6
+                        );
+                    }
+                    for (pass, s) in &r.passes {
+                        println!("  {pass:<22} {:.3} ms/call", s * 1e3);
+                    }
+                }
+                return Ok(());
+            }
+            anyhow::ensure!(envs == 1, "--envs needs --backend gpu");
             let bar = ProgressBar::new(steps);
             let report = slosh::bench::bench_cpu(&case, 5, steps, |k| bar.set_position(k))?;
             bar.finish_and_clear();

@@ -1,0 +1,225 @@
+// Shared by every pass of the GPU path: the parameter structs (mirrored field for field by
+// `src/gpu/layout.rs`, checked by `tests/gpu_layout.rs`), the bindings of the one buffer set that
+// holds all tanks, the Wendland C2 kernel and the cell grid. Each pass file is compiled with this
+// prelude in front of it.
+
+// Threads per workgroup of the per-particle and per-cell passes.
+const WORKGROUP_SIZE: u32 = 128u;
+// Threads of the per-tank scan workgroup of `cell_binning`.
+const SCAN_WORKGROUP_SIZE: u32 = 256u;
+// Guard words per tank: 0 non-finite, 1 speed, 2 left the grid, 3 neighbour overflow. Each holds
+// `step << 20 | particle` of the first trip (0xffffffff: none), particle counted within its tank.
+const GUARD_WORDS: u32 = 4u;
+const GUARD_NON_FINITE: u32 = 0u;
+const GUARD_SPEED: u32 = 1u;
+const GUARD_LEFT_DOMAIN: u32 = 2u;
+const GUARD_NEIGHBOR_OVERFLOW: u32 = 3u;
+const GUARD_PARTICLE_BITS: u32 = 20u;
+
+// Constants of the batch, derived on the host from `SimParams` (same f32 values as the CPU path).
+struct Params {
+    // Lower-left corner of every tank's cell grid (m).
+    grid_origin: vec2<f32>,
+    // Cell size 2h (m).
+    cell_size: f32,
+    grid_nx: u32,
+    grid_ny: u32,
+    // nx · ny.
+    cells_per_tank: u32,
+    n_tanks: u32,
+    // Fluid particles of all tanks.
+    n_fluid: u32,
+    // Boundary particles (walls and fixed baffle), stored once for all tanks.
+    n_boundary: u32,
+    // Smoothing length h (m).
+    h: f32,
+    // (2h)² (m²).
+    cutoff_sq: f32,
+    // Wendland C2 factor 7/(4π h²) = W(0) (1/m²).
+    kernel_factor: f32,
+    rho0: f32,
+    mu: f32,
+    c0: f32,
+    // Fluid particle mass m (kg per m of width).
+    mass: f32,
+    // ρ0/σ0 (kg m⁰): the density summation's scale.
+    density_scale: f32,
+    // 1/V0 (1/m²).
+    inv_volume0: f32,
+    // 1/(ρ0 c0).
+    inv_rho0_c0: f32,
+    // Acoustic step dt (s).
+    acoustic_dt: f32,
+    // 0.01 h (m), the viscous term's regulariser.
+    viscous_eps: f32,
+    // U_ref² (m²/s²), the guards' speed limit squared.
+    speed_limit_sq: f32,
+    // Neighbour-list capacities of the CPU path (overflow is a guard trip on both paths).
+    inner_capacity: u32,
+    contact_capacity: u32,
+    // 1: clip the wall-pressure extrapolation at zero (fluid.clip_wall_pressure).
+    clip_wall_pressure: u32,
+    // Probe block: gauges (x in probe_points[0 .. n_gauges]), then velocity probes.
+    n_gauges: u32,
+    n_velocity_probes: u32,
+    // dp/2 (m), added to the highest particle for the free-surface height.
+    half_dp: f32,
+    // m g (N per m of width), for the potential energy.
+    weight: f32,
+    _pad0: u32,
+}
+
+// One tank of the batch for the current advection step.
+struct TankParams {
+    // Gravity and excitation at this advection step (m/s²).
+    body_acceleration: vec2<f32>,
+    // First fluid particle of this tank and their count.
+    fluid_offset: u32,
+    fluid_count: u32,
+    // First cell of this tank in the batch's cell arrays.
+    cell_offset: u32,
+    // Advection step within the current submission (guards record it).
+    step: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read_write> tanks: array<TankParams>;
+// Tank of every fluid particle.
+@group(0) @binding(2) var<storage, read_write> particle_tank: array<u32>;
+// Fluid fields (structure of arrays, SPEC §7), all tanks one after the other.
+@group(0) @binding(3) var<storage, read_write> pos: array<vec2<f32>>;
+@group(0) @binding(4) var<storage, read_write> vel: array<vec2<f32>>;
+@group(0) @binding(5) var<storage, read_write> rho: array<f32>;
+@group(0) @binding(6) var<storage, read_write> p: array<f32>;
+@group(0) @binding(7) var<storage, read_write> drho_dt: array<f32>;
+@group(0) @binding(8) var<storage, read_write> force: array<vec2<f32>>;
+@group(0) @binding(9) var<storage, read_write> force_prior: array<vec2<f32>>;
+@group(0) @binding(10) var<storage, read_write> correction: array<mat2x2<f32>>;
+@group(0) @binding(11) var<storage, read_write> volume: array<f32>;
+// Positions at the start of the advection step: the pairs and their kernel values are those of
+// these positions for the whole step, as the CPU path's frozen neighbour lists.
+@group(0) @binding(12) var<storage, read_write> pos_frozen: array<vec2<f32>>;
+// Cell-linked list of the fluid (per-step scratch).
+@group(0) @binding(13) var<storage, read_write> cell_of: array<u32>;
+// cell_start[c]..cell_start[c + 1]: the fluid particles of global cell c (after the reorder).
+@group(0) @binding(14) var<storage, read_write> cell_start: array<u32>;
+// Counts, then scatter cursors, of the counting sort.
+@group(0) @binding(15) var<storage, read_write> cell_count: array<atomic<u32>>;
+@group(0) @binding(16) var<storage, read_write> sorted: array<u32>;
+// Destination of the reorder, copied back after it.
+@group(0) @binding(17) var<storage, read_write> spare_pos: array<vec2<f32>>;
+@group(0) @binding(18) var<storage, read_write> spare_vel: array<vec2<f32>>;
+@group(0) @binding(19) var<storage, read_write> spare_rho: array<f32>;
+@group(0) @binding(20) var<storage, read_write> spare_p: array<f32>;
+@group(0) @binding(21) var<storage, read_write> spare_drho_dt: array<f32>;
+@group(0) @binding(22) var<storage, read_write> spare_force: array<vec2<f32>>;
+// Boundary particles, shared by all tanks, and their (static) cell list over one tank's grid.
+@group(0) @binding(23) var<storage, read_write> boundary_pos: array<vec2<f32>>;
+@group(0) @binding(24) var<storage, read_write> boundary_normal: array<vec2<f32>>;
+@group(0) @binding(25) var<storage, read_write> boundary_vel_ave: array<vec2<f32>>;
+@group(0) @binding(26) var<storage, read_write> boundary_acc_ave: array<vec2<f32>>;
+@group(0) @binding(27) var<storage, read_write> boundary_volume: array<f32>;
+@group(0) @binding(28) var<storage, read_write> boundary_cell_start: array<u32>;
+@group(0) @binding(29) var<storage, read_write> boundary_sorted: array<u32>;
+// GUARD_WORDS per tank.
+@group(0) @binding(30) var<storage, read_write> guard: array<atomic<u32>>;
+// Probe block per tank (see probes.wgsl), and the probe points.
+@group(0) @binding(31) var<storage, read_write> probe: array<f32>;
+@group(0) @binding(32) var<storage, read_write> probe_points: array<vec2<f32>>;
+
+fn is_finite_f32(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+fn is_finite_vec2(v: vec2<f32>) -> bool {
+    return is_finite_f32(v.x) && is_finite_f32(v.y);
+}
+
+// Wendland C2, as `kernel.rs` writes it: W(r) (1/m²), zero at and beyond 2h.
+fn kernel_w(r: f32) -> f32 {
+    let q = r / params.h;
+    if q >= 2.0 {
+        return 0.0;
+    }
+    let s = 1.0 - 0.5 * q;
+    let s2 = s * s;
+    return params.kernel_factor * s2 * s2 * (1.0 + 2.0 * q);
+}
+
+// ∂W/∂r (1/m³, ≤ 0), zero at and beyond 2h.
+fn kernel_dw(r: f32) -> f32 {
+    let q = r / params.h;
+    if q >= 2.0 {
+        return 0.0;
+    }
+    let s = 1.0 - 0.5 * q;
+    return -5.0 * params.kernel_factor * q * s * s * s / params.h;
+}
+
+// Cell coordinates of a position, clamped to the grid (NaN goes to 0), as `CellGrid::index_clamped`.
+fn cell_coords(x: vec2<f32>) -> vec2<u32> {
+    var f = (x - params.grid_origin) / params.cell_size;
+    // `!(f >= 0)` also catches NaN.
+    if !(f.x >= 0.0) {
+        f.x = 0.0;
+    }
+    if !(f.y >= 0.0) {
+        f.y = 0.0;
+    }
+    let cx = min(u32(f.x), params.grid_nx - 1u);
+    let cy = min(u32(f.y), params.grid_ny - 1u);
+    return vec2<u32>(cx, cy);
+}
+
+// Whether a position lies inside the grid, as `CellGrid::coords(p).is_some()`.
+fn inside_grid(x: vec2<f32>) -> bool {
+    let f = (x - params.grid_origin) / params.cell_size;
+    return f.x >= 0.0 && f.y >= 0.0 && f.x < f32(params.grid_nx) && f.y < f32(params.grid_ny);
+}
+
+// The 3 × 3 cells around a particle: rows y0..=y1, columns x0..=x1 (contiguous in a row).
+struct CellWindow {
+    x0: u32,
+    x1: u32,
+    y0: u32,
+    y1: u32,
+}
+
+fn cell_window(x: vec2<f32>) -> CellWindow {
+    let c = cell_coords(x);
+    var w: CellWindow;
+    w.x0 = select(c.x - 1u, 0u, c.x == 0u);
+    w.x1 = min(c.x + 1u, params.grid_nx - 1u);
+    w.y0 = select(c.y - 1u, 0u, c.y == 0u);
+    w.y1 = min(c.y + 1u, params.grid_ny - 1u);
+    return w;
+}
+
+// A neighbour pair of the frozen positions, with its kernel values (as `Neighbor`).
+struct Pair {
+    w: f32,
+    dw: f32,
+    r: f32,
+    e: vec2<f32>,
+}
+
+fn make_pair(d: vec2<f32>, r2: f32) -> Pair {
+    var n: Pair;
+    n.r = sqrt(r2);
+    // Coincident particles get no direction (and no gradient).
+    n.e = select(vec2<f32>(0.0), d / n.r, n.r > 0.0);
+    n.w = kernel_w(n.r);
+    n.dw = kernel_dw(n.r);
+    return n;
+}
+
+fn squared(d: vec2<f32>) -> f32 {
+    return d.x * d.x + d.y * d.y;
+}
+
+fn record_trip(tank: u32, word: u32, local_particle: u32) {
+    let key = (tanks[tank].step << GUARD_PARTICLE_BITS) | local_particle;
+    atomicMin(&guard[tank * GUARD_WORDS + word], key);
+}

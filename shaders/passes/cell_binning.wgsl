@@ -1,0 +1,117 @@
+// Cell binning (twin of src/sph/passes/cell_binning.rs): a counting sort of every tank's fluid
+// particles into that tank's cells, then the fluid data reordered by cell. Cells are indexed per
+// tank (tank t owns cells cell_offset .. cell_offset + cells_per_tank), so no cell holds
+// particles of two tanks. Entry points run in this order:
+//   cell_binning_count    count per cell (cell_count cleared by the host)
+//   cell_binning_scan     exclusive prefix scan per tank (one workgroup per tank)
+//   cell_binning_scatter  particles into their cells' slots
+//   cell_binning_sort     each cell's slots by particle index: the stable order of the CPU's scatter
+//   cell_binning          reorder (gather) of the fluid fields into the spare buffers, and the
+//                         frozen positions of this advection step
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn cell_binning_count(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= params.n_fluid {
+        return;
+    }
+    let t = particle_tank[i];
+    let x = pos[i];
+    if !inside_grid(x) {
+        record_trip(t, GUARD_LEFT_DOMAIN, i - tanks[t].fluid_offset);
+    }
+    let c = cell_coords(x);
+    let cell = tanks[t].cell_offset + c.y * params.grid_nx + c.x;
+    cell_of[i] = cell;
+    atomicAdd(&cell_count[cell], 1u);
+}
+
+var<workgroup> scan_buffer: array<u32, SCAN_WORKGROUP_SIZE>;
+
+@compute @workgroup_size(SCAN_WORKGROUP_SIZE)
+fn cell_binning_scan(
+    @builtin(workgroup_id) wid: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+) {
+    let t = wid.x;
+    let cells = params.cells_per_tank;
+    let offset = tanks[t].cell_offset;
+    let chunk = (cells + SCAN_WORKGROUP_SIZE - 1u) / SCAN_WORKGROUP_SIZE;
+    let begin = min(lid * chunk, cells);
+    let end = min(begin + chunk, cells);
+    var sum = 0u;
+    for (var c = begin; c < end; c++) {
+        sum += atomicLoad(&cell_count[offset + c]);
+    }
+    // Inclusive Hillis–Steele scan of the chunk sums.
+    scan_buffer[lid] = sum;
+    workgroupBarrier();
+    for (var stride = 1u; stride < SCAN_WORKGROUP_SIZE; stride *= 2u) {
+        var add = 0u;
+        if lid >= stride {
+            add = scan_buffer[lid - stride];
+        }
+        workgroupBarrier();
+        scan_buffer[lid] += add;
+        workgroupBarrier();
+    }
+    // Cells of tank t hold exactly its particles, so its prefix starts at its fluid offset.
+    var run = tanks[t].fluid_offset + scan_buffer[lid] - sum;
+    for (var c = begin; c < end; c++) {
+        let n = atomicLoad(&cell_count[offset + c]);
+        cell_start[offset + c] = run;
+        // The count becomes the scatter cursor of the cell.
+        atomicStore(&cell_count[offset + c], run);
+        run += n;
+    }
+    if lid == SCAN_WORKGROUP_SIZE - 1u {
+        // The end of the tank's last cell (the next tank's first start, the same value).
+        cell_start[offset + cells] = run;
+    }
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn cell_binning_scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= params.n_fluid {
+        return;
+    }
+    let slot = atomicAdd(&cell_count[cell_of[i]], 1u);
+    sorted[slot] = i;
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn cell_binning_sort(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let c = gid.x;
+    if c >= params.cells_per_tank * params.n_tanks {
+        return;
+    }
+    let start = cell_start[c];
+    let end = cell_start[c + 1u];
+    // Insertion sort: a cell holds a handful of particles.
+    for (var k = start + 1u; k < end; k++) {
+        let v = sorted[k];
+        var m = k;
+        while m > start && sorted[m - 1u] > v {
+            sorted[m] = sorted[m - 1u];
+            m -= 1u;
+        }
+        sorted[m] = v;
+    }
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn cell_binning(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let k = gid.x;
+    if k >= params.n_fluid {
+        return;
+    }
+    let i = sorted[k];
+    spare_pos[k] = pos[i];
+    pos_frozen[k] = pos[i];
+    spare_vel[k] = vel[i];
+    spare_rho[k] = rho[i];
+    spare_p[k] = p[i];
+    spare_drho_dt[k] = drho_dt[i];
+    spare_force[k] = force[i];
+}

@@ -1,0 +1,886 @@
+//! `GpuBatch`: N tanks in one buffer set, advanced by whole advection steps on the device.
+//!
+//! State (`GpuFluid`, the particle fields) is kept apart from the per-step scratch
+//! (`GpuScratch`: cells, reorder targets, step table, guard and probe blocks) and from the
+//! pipelines (`WgPasses`). The tanks of a batch share the geometry (walls stored once, one cell
+//! grid per tank) and the time steps; they may differ by fluid layout and excitation.
+
+use std::sync::Arc;
+
+use bytemuck::Pod;
+
+use crate::gpu::device::GpuContext;
+use crate::gpu::layout::{GpuParams, GpuTankParams};
+use crate::gpu::pipelines::WgPasses;
+use crate::gpu::{GpuError, GpuGuardError, GpuTripKind};
+use crate::math::{Mat2, Vec2};
+use crate::probes::{ProbeLayout, ProbeSample};
+use crate::sph::neighbors::{CellGrid, CellList};
+use crate::sph::params::SimParams;
+use crate::sph::passes::cell_binning::cell_binning;
+use crate::sph::simulation::{TankSimulation, BOUNDARY_NEIGHBOR_CAPACITY, FLUID_NEIGHBOR_CAPACITY};
+use crate::sph::state::{BoundaryParticles, FluidParticles};
+
+/// Threads per workgroup of the per-particle passes (`WORKGROUP_SIZE` in common.wgsl).
+const WORKGROUP_SIZE: u32 = 128;
+/// Guard words per tank (`GUARD_WORDS`).
+const GUARD_WORDS: usize = 4;
+/// Bits of the particle index in a guard word (`GUARD_PARTICLE_BITS`).
+const GUARD_PARTICLE_BITS: u32 = 20;
+/// Advection steps encoded in one submission at most (the guard word keeps 12 bits of step).
+pub const MAX_STEPS_PER_SUBMISSION: usize = 1 << (32 - GUARD_PARTICLE_BITS);
+
+/// The device's compiled passes on one device, shared by every batch on it.
+#[derive(Debug)]
+pub struct GpuRuntime {
+    pub ctx: GpuContext,
+    pub passes: WgPasses,
+}
+
+impl GpuRuntime {
+    /// Opens the adapter (`--adapter NAME` substring) and compiles every shader.
+    pub fn new(adapter: Option<&str>) -> Result<Arc<Self>, GpuError> {
+        let ctx = GpuContext::new(adapter)?;
+        let passes = WgPasses::new(&ctx.device)?;
+        Ok(Arc::new(Self { ctx, passes }))
+    }
+}
+
+/// The passes of one advection step on the device, in schedule order (names as the CPU twins).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GpuPass {
+    CellBinning,
+    NeighborSearch,
+    DensitySummation,
+    KernelCorrection,
+    ViscousForce,
+    AcousticFirstHalf,
+    AcousticSecondHalf,
+    Guards,
+    Probes,
+}
+
+impl GpuPass {
+    /// Every pass of the schedule, then the probe block.
+    pub const ALL: [GpuPass; 9] = [
+        GpuPass::CellBinning,
+        GpuPass::NeighborSearch,
+        GpuPass::DensitySummation,
+        GpuPass::KernelCorrection,
+        GpuPass::ViscousForce,
+        GpuPass::AcousticFirstHalf,
+        GpuPass::AcousticSecondHalf,
+        GpuPass::Guards,
+        GpuPass::Probes,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            GpuPass::CellBinning => "cell_binning",
+            GpuPass::NeighborSearch => "neighbor_search",
+            GpuPass::DensitySummation => "density_summation",
+            GpuPass::KernelCorrection => "kernel_correction",
+            GpuPass::ViscousForce => "viscous_force",
+            GpuPass::AcousticFirstHalf => "acoustic_first_half",
+            GpuPass::AcousticSecondHalf => "acoustic_second_half",
+            GpuPass::Guards => "guards",
+            GpuPass::Probes => "probes",
+        }
+    }
+}
+
+fn storage_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        // A binding must not be empty.
+        size: bytes.max(16).next_multiple_of(4),
+        usage: wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    })
+}
+
+/// Particle state of every tank on the device (one buffer per field).
+#[derive(Debug)]
+pub struct GpuFluid {
+    pub particle_tank: wgpu::Buffer,
+    pub pos: wgpu::Buffer,
+    pub vel: wgpu::Buffer,
+    pub rho: wgpu::Buffer,
+    pub p: wgpu::Buffer,
+    pub drho_dt: wgpu::Buffer,
+    pub force: wgpu::Buffer,
+    pub force_prior: wgpu::Buffer,
+    pub correction: wgpu::Buffer,
+    pub volume: wgpu::Buffer,
+    pub pos_frozen: wgpu::Buffer,
+}
+
+/// Boundary particles shared by all tanks, with their static cell list.
+#[derive(Debug)]
+pub struct GpuBoundary {
+    pub pos: wgpu::Buffer,
+    pub normal: wgpu::Buffer,
+    pub vel_ave: wgpu::Buffer,
+    pub acc_ave: wgpu::Buffer,
+    pub volume: wgpu::Buffer,
+    pub cell_start: wgpu::Buffer,
+    pub sorted: wgpu::Buffer,
+}
+
+/// Per-step buffers that can be rebuilt from the state at any time.
+#[derive(Debug)]
+pub struct GpuScratch {
+    pub params: wgpu::Buffer,
+    pub tanks: wgpu::Buffer,
+    /// `TankParams` of every tank for every step of a submission, copied into `tanks` per step.
+    pub tank_table: wgpu::Buffer,
+    pub cell_of: wgpu::Buffer,
+    pub cell_start: wgpu::Buffer,
+    pub cell_count: wgpu::Buffer,
+    pub sorted: wgpu::Buffer,
+    pub spare_pos: wgpu::Buffer,
+    pub spare_vel: wgpu::Buffer,
+    pub spare_rho: wgpu::Buffer,
+    pub spare_p: wgpu::Buffer,
+    pub spare_drho_dt: wgpu::Buffer,
+    pub spare_force: wgpu::Buffer,
+    pub guard: wgpu::Buffer,
+    pub probe: wgpu::Buffer,
+    pub probe_points: wgpu::Buffer,
+}
+
+/// One tank's probe block as read back from the device.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpuProbeBlock {
+    /// Free-surface height at each gauge (m).
+    pub eta: Vec<f32>,
+    /// Shepard velocity at each probe point (m/s).
+    pub velocity: Vec<Vec2>,
+    /// Fluid kinetic energy Σ ½ m v² (J per m of width), summed in f32 on the device.
+    pub kinetic_energy: f64,
+    /// Fluid potential energy Σ m g y - its value at t = 0 (J per m of width).
+    pub potential_energy: f64,
+}
+
+/// N tanks on one device.
+#[derive(Debug)]
+pub struct GpuBatch {
+    runtime: Arc<GpuRuntime>,
+    pub fluid: GpuFluid,
+    pub boundary: GpuBoundary,
+    pub scratch: GpuScratch,
+    bind_group: wgpu::BindGroup,
+    /// Parameters of each tank (they agree on everything but the excitation).
+    tank_params: Vec<SimParams>,
+    pub grid: CellGrid,
+    gpu_params: GpuParams,
+    /// Static part of each tank's `TankParams`.
+    tanks: Vec<GpuTankParams>,
+    /// Σ m g y at t = 0 per tank (J per m of width).
+    potential_rest: Vec<f64>,
+    probe_layout: ProbeLayout,
+    steps: u64,
+    /// Steps each submission holds at most (the size of the step table).
+    pub max_steps_per_submission: usize,
+}
+
+/// `SimParams` with the per-tank fields (excitation) cleared, to compare tanks of a batch.
+fn shared_part(p: &SimParams) -> SimParams {
+    SimParams { excitation_amplitude: 0.0, excitation_omega: 0.0, ..*p }
+}
+
+impl GpuBatch {
+    /// Uploads the tanks of `sims` (built by the CPU path's scene, so both start alike).
+    pub fn new(
+        runtime: Arc<GpuRuntime>,
+        sims: &[TankSimulation],
+        probe_layout: &ProbeLayout,
+        max_steps_per_submission: usize,
+    ) -> Result<Self, GpuError> {
+        let first = sims.first().ok_or_else(|| GpuError::Batch("a batch needs a tank".into()))?;
+        let max_steps = max_steps_per_submission.clamp(1, MAX_STEPS_PER_SUBMISSION);
+        for (t, s) in sims.iter().enumerate() {
+            if s.baffle.is_some() {
+                return Err(GpuError::Batch(format!(
+                    "tank {t} has a coupled baffle; the GPU path has no baffle kernels yet \
+                     (run the baffle fixed, as a wall, or use --backend cpu)"
+                )));
+            }
+            if shared_part(&s.params) != shared_part(&first.params) {
+                return Err(GpuError::Batch(format!(
+                    "tank {t} differs from tank 0 in more than the excitation (resolution, \
+                     fluid or time steps); the tanks of a batch share their time steps"
+                )));
+            }
+            if s.grid != first.grid || s.boundary.pos != first.boundary.pos {
+                return Err(GpuError::Batch(format!(
+                    "tank {t} has other walls than tank 0; the tanks of a batch share walls"
+                )));
+            }
+            if s.fluid.len() >= 1 << GUARD_PARTICLE_BITS {
+                return Err(GpuError::Batch(format!(
+                    "tank {t} has {} fluid particles, more than the {} a batch holds per tank",
+                    s.fluid.len(),
+                    1u32 << GUARD_PARTICLE_BITS
+                )));
+            }
+        }
+        let ctx = &runtime.ctx;
+        let device = &ctx.device;
+        let n_tanks = sims.len();
+        let n_fluid: usize = sims.iter().map(|s| s.fluid.len()).sum();
+        let grid = first.grid;
+        let cells = grid.cells();
+        let boundary = &first.boundary;
+        let limit = device.limits().max_storage_buffer_binding_size;
+        let largest = (n_fluid * std::mem::size_of::<Mat2>()) as u64;
+        if largest > limit {
+            return Err(GpuError::TooLarge {
+                what: format!("{n_tanks} tanks × their fluid particles' correction matrices"),
+                bytes: largest,
+                limit,
+            });
+        }
+
+        let f32s = |n: usize| (n * 4) as u64;
+        let vec2s = |n: usize| (n * 8) as u64;
+        let fluid = GpuFluid {
+            particle_tank: storage_buffer(device, "particle_tank", f32s(n_fluid)),
+            pos: storage_buffer(device, "pos", vec2s(n_fluid)),
+            vel: storage_buffer(device, "vel", vec2s(n_fluid)),
+            rho: storage_buffer(device, "rho", f32s(n_fluid)),
+            p: storage_buffer(device, "p", f32s(n_fluid)),
+            drho_dt: storage_buffer(device, "drho_dt", f32s(n_fluid)),
+            force: storage_buffer(device, "force", vec2s(n_fluid)),
+            force_prior: storage_buffer(device, "force_prior", vec2s(n_fluid)),
+            correction: storage_buffer(device, "correction", 2 * vec2s(n_fluid)),
+            volume: storage_buffer(device, "volume", f32s(n_fluid)),
+            pos_frozen: storage_buffer(device, "pos_frozen", vec2s(n_fluid)),
+        };
+        let nb = boundary.len();
+        let mut boundary_cells = CellList::default();
+        cell_binning(&grid, &boundary.pos, &mut boundary_cells);
+        let gpu_boundary = GpuBoundary {
+            pos: storage_buffer(device, "boundary_pos", vec2s(nb)),
+            normal: storage_buffer(device, "boundary_normal", vec2s(nb)),
+            vel_ave: storage_buffer(device, "boundary_vel_ave", vec2s(nb)),
+            acc_ave: storage_buffer(device, "boundary_acc_ave", vec2s(nb)),
+            volume: storage_buffer(device, "boundary_volume", f32s(nb)),
+            cell_start: storage_buffer(device, "boundary_cell_start", f32s(cells + 1)),
+            sorted: storage_buffer(device, "boundary_sorted", f32s(nb)),
+        };
+        let n_gauges = probe_layout.gauges.len();
+        let n_velocity = probe_layout.velocity.len();
+        let probe_words = n_gauges + 2 * n_velocity + 2;
+        let tank_size = std::mem::size_of::<GpuTankParams>();
+        let scratch = GpuScratch {
+            params: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("params"),
+                size: std::mem::size_of::<GpuParams>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            tanks: storage_buffer(device, "tanks", (n_tanks * tank_size) as u64),
+            tank_table: storage_buffer(
+                device,
+                "tank_table",
+                (max_steps * n_tanks * tank_size) as u64,
+            ),
+            cell_of: storage_buffer(device, "cell_of", f32s(n_fluid)),
+            cell_start: storage_buffer(device, "cell_start", f32s(n_tanks * cells + 1)),
+            cell_count: storage_buffer(device, "cell_count", f32s(n_tanks * cells + 1)),
+            sorted: storage_buffer(device, "sorted", f32s(n_fluid)),
+            spare_pos: storage_buffer(device, "spare_pos", vec2s(n_fluid)),
+            spare_vel: storage_buffer(device, "spare_vel", vec2s(n_fluid)),
+            spare_rho: storage_buffer(device, "spare_rho", f32s(n_fluid)),
+            spare_p: storage_buffer(device, "spare_p", f32s(n_fluid)),
+            spare_drho_dt: storage_buffer(device, "spare_drho_dt", f32s(n_fluid)),
+            spare_force: storage_buffer(device, "spare_force", vec2s(n_fluid)),
+            guard: storage_buffer(device, "guard", f32s(n_tanks * GUARD_WORDS)),
+            probe: storage_buffer(device, "probe", f32s(n_tanks * probe_words)),
+            probe_points: storage_buffer(device, "probe_points", vec2s(n_gauges + n_velocity)),
+        };
+        let bind_group = Self::bind_group(&runtime, &fluid, &gpu_boundary, &scratch);
+
+        let mut tanks = Vec::with_capacity(n_tanks);
+        let mut offset = 0u32;
+        for (t, s) in sims.iter().enumerate() {
+            tanks.push(GpuTankParams {
+                fluid_offset: offset,
+                fluid_count: s.fluid.len() as u32,
+                cell_offset: (t * cells) as u32,
+                ..Default::default()
+            });
+            offset += s.fluid.len() as u32;
+        }
+        let gpu_params = GpuParams::new(
+            &first.params,
+            &grid,
+            n_tanks,
+            n_fluid,
+            nb,
+            (FLUID_NEIGHBOR_CAPACITY, BOUNDARY_NEIGHBOR_CAPACITY),
+            (n_gauges, n_velocity),
+        );
+        let queue = &ctx.queue;
+        queue.write_buffer(&scratch.params, 0, bytemuck::bytes_of(&gpu_params));
+        let tank_of: Vec<u32> = sims
+            .iter()
+            .enumerate()
+            .flat_map(|(t, s)| std::iter::repeat_n(t as u32, s.fluid.len()))
+            .collect();
+        queue.write_buffer(&fluid.particle_tank, 0, bytemuck::cast_slice(&tank_of));
+        let mut points: Vec<Vec2> =
+            probe_layout.gauges.iter().map(|&x| Vec2::new(x, 0.0)).collect();
+        points.extend_from_slice(&probe_layout.velocity);
+        write_vec2(queue, &scratch.probe_points, &points);
+        write_vec2(queue, &gpu_boundary.pos, &boundary.pos);
+        write_vec2(queue, &gpu_boundary.normal, &boundary.normal);
+        queue.write_buffer(&gpu_boundary.volume, 0, bytemuck::cast_slice(&boundary.volume));
+        queue.write_buffer(
+            &gpu_boundary.cell_start,
+            0,
+            bytemuck::cast_slice(&boundary_cells.cell_start),
+        );
+        queue.write_buffer(&gpu_boundary.sorted, 0, bytemuck::cast_slice(&boundary_cells.sorted));
+
+        let batch = Self {
+            runtime,
+            fluid,
+            boundary: gpu_boundary,
+            scratch,
+            bind_group,
+            tank_params: sims.iter().map(|s| s.params).collect(),
+            grid,
+            gpu_params,
+            tanks,
+            potential_rest: sims.iter().map(|s| s.potential_rest).collect(),
+            probe_layout: probe_layout.clone(),
+            steps: first.steps(),
+            max_steps_per_submission: max_steps,
+        };
+        batch.reset_guards();
+        batch.write_boundary_motion(boundary);
+        let states: Vec<&FluidParticles> = sims.iter().map(|s| &s.fluid).collect();
+        batch.write_fluid(&states);
+        batch.write_tank_params(&batch.tank_step_params(0));
+        Ok(batch)
+    }
+
+    fn bind_group(
+        runtime: &GpuRuntime,
+        f: &GpuFluid,
+        b: &GpuBoundary,
+        s: &GpuScratch,
+    ) -> wgpu::BindGroup {
+        // Binding numbers of shaders/common.wgsl.
+        let buffers: [&wgpu::Buffer; 33] = [
+            &s.params,
+            &s.tanks,
+            &f.particle_tank,
+            &f.pos,
+            &f.vel,
+            &f.rho,
+            &f.p,
+            &f.drho_dt,
+            &f.force,
+            &f.force_prior,
+            &f.correction,
+            &f.volume,
+            &f.pos_frozen,
+            &s.cell_of,
+            &s.cell_start,
+            &s.cell_count,
+            &s.sorted,
+            &s.spare_pos,
+            &s.spare_vel,
+            &s.spare_rho,
+            &s.spare_p,
+            &s.spare_drho_dt,
+            &s.spare_force,
+            &b.pos,
+            &b.normal,
+            &b.vel_ave,
+            &b.acc_ave,
+            &b.volume,
+            &b.cell_start,
+            &b.sorted,
+            &s.guard,
+            &s.probe,
+            &s.probe_points,
+        ];
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(k, buf)| wgpu::BindGroupEntry {
+                binding: k as u32,
+                resource: buf.as_entire_binding(),
+            })
+            .collect();
+        runtime.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("slosh batch"),
+            layout: &runtime.passes.bind_group_layout,
+            entries: &entries,
+        })
+    }
+
+    pub fn runtime(&self) -> &Arc<GpuRuntime> {
+        &self.runtime
+    }
+
+    pub fn tanks(&self) -> usize {
+        self.tanks.len()
+    }
+
+    /// Fluid particles of tank `t`.
+    pub fn fluid_count(&self, t: usize) -> usize {
+        self.tanks[t].fluid_count as usize
+    }
+
+    /// Parameters of tank `t`.
+    pub fn params(&self, t: usize) -> &SimParams {
+        &self.tank_params[t]
+    }
+
+    /// Advection steps taken (the same for every tank).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Simulated time (s), counted in f64 as on the CPU path.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.tank_params[0].advection_dt as f64
+    }
+
+    /// Device memory of the batch's buffers divided by its tanks (bytes).
+    pub fn device_memory_per_tank(&self) -> u64 {
+        let f = &self.fluid;
+        let b = &self.boundary;
+        let s = &self.scratch;
+        let all = [
+            &f.particle_tank,
+            &f.pos,
+            &f.vel,
+            &f.rho,
+            &f.p,
+            &f.drho_dt,
+            &f.force,
+            &f.force_prior,
+            &f.correction,
+            &f.volume,
+            &f.pos_frozen,
+            &b.pos,
+            &b.normal,
+            &b.vel_ave,
+            &b.acc_ave,
+            &b.volume,
+            &b.cell_start,
+            &b.sorted,
+            &s.params,
+            &s.tanks,
+            &s.tank_table,
+            &s.cell_of,
+            &s.cell_start,
+            &s.cell_count,
+            &s.sorted,
+            &s.spare_pos,
+            &s.spare_vel,
+            &s.spare_rho,
+            &s.spare_p,
+            &s.spare_drho_dt,
+            &s.spare_force,
+            &s.guard,
+            &s.probe,
+            &s.probe_points,
+        ];
+        all.iter().map(|b| b.size()).sum::<u64>() / self.tanks.len() as u64
+    }
+
+    /// `TankParams` of every tank for the advection step `steps + k`, step slot `k`.
+    fn tank_step_params(&self, k: usize) -> Vec<GpuTankParams> {
+        let t_step = (self.steps + k as u64) as f64 * self.tank_params[0].advection_dt as f64;
+        self.tanks
+            .iter()
+            .zip(&self.tank_params)
+            .map(|(tank, params)| {
+                let a = params.body_acceleration(t_step);
+                GpuTankParams { body_acceleration: [a.x, a.y], step: k as u32, ..*tank }
+            })
+            .collect()
+    }
+
+    /// Writes the `tanks` buffer directly (for running single passes).
+    pub fn write_tank_params(&self, tanks: &[GpuTankParams]) {
+        self.runtime.ctx.queue.write_buffer(&self.scratch.tanks, 0, bytemuck::cast_slice(tanks));
+    }
+
+    /// Uploads the velocity and acceleration of the boundary particles (zero for walls).
+    pub fn write_boundary_motion(&self, boundary: &BoundaryParticles) {
+        let q = &self.runtime.ctx.queue;
+        write_vec2(q, &self.boundary.vel_ave, &boundary.vel_ave);
+        write_vec2(q, &self.boundary.acc_ave, &boundary.acc_ave);
+    }
+
+    /// Uploads every field of every tank's fluid; the frozen positions become the positions.
+    pub fn write_fluid(&self, tanks: &[&FluidParticles]) {
+        assert_eq!(tanks.len(), self.tanks.len(), "one state per tank");
+        let q = &self.runtime.ctx.queue;
+        let cat_vec2 = |f: &dyn Fn(&FluidParticles) -> &Vec<Vec2>| -> Vec<Vec2> {
+            tanks.iter().flat_map(|s| f(s).iter().copied()).collect()
+        };
+        let cat_f32 = |f: &dyn Fn(&FluidParticles) -> &Vec<f32>| -> Vec<f32> {
+            tanks.iter().flat_map(|s| f(s).iter().copied()).collect()
+        };
+        for (t, s) in tanks.iter().enumerate() {
+            assert_eq!(s.len(), self.fluid_count(t), "tank {t} keeps its particle count");
+        }
+        let pos = cat_vec2(&|s| &s.pos);
+        write_vec2(q, &self.fluid.pos, &pos);
+        write_vec2(q, &self.fluid.pos_frozen, &pos);
+        write_vec2(q, &self.fluid.vel, &cat_vec2(&|s| &s.vel));
+        write_vec2(q, &self.fluid.force, &cat_vec2(&|s| &s.force));
+        write_vec2(q, &self.fluid.force_prior, &cat_vec2(&|s| &s.force_prior));
+        let f32_fields: [(&wgpu::Buffer, Vec<f32>); 4] = [
+            (&self.fluid.rho, cat_f32(&|s| &s.rho)),
+            (&self.fluid.p, cat_f32(&|s| &s.p)),
+            (&self.fluid.drho_dt, cat_f32(&|s| &s.drho_dt)),
+            (&self.fluid.volume, cat_f32(&|s| &s.volume)),
+        ];
+        for (buf, data) in f32_fields {
+            q.write_buffer(buf, 0, bytemuck::cast_slice(&data));
+        }
+        let correction: Vec<[f32; 4]> = tanks
+            .iter()
+            .flat_map(|s| s.correction.iter().map(|m| [m.xx, m.yx, m.xy, m.yy]))
+            .collect();
+        q.write_buffer(&self.fluid.correction, 0, bytemuck::cast_slice(&correction));
+    }
+
+    /// Reads every tank's fluid back (for tests, snapshots and the end of a run).
+    pub fn read_fluid(&self) -> Vec<FluidParticles> {
+        let pos: Vec<[f32; 2]> = self.read(&self.fluid.pos);
+        let vel: Vec<[f32; 2]> = self.read(&self.fluid.vel);
+        let rho: Vec<f32> = self.read(&self.fluid.rho);
+        let p: Vec<f32> = self.read(&self.fluid.p);
+        let drho_dt: Vec<f32> = self.read(&self.fluid.drho_dt);
+        let force: Vec<[f32; 2]> = self.read(&self.fluid.force);
+        let force_prior: Vec<[f32; 2]> = self.read(&self.fluid.force_prior);
+        let correction: Vec<[f32; 4]> = self.read(&self.fluid.correction);
+        let volume: Vec<f32> = self.read(&self.fluid.volume);
+        let v2 = |a: &[[f32; 2]]| a.iter().map(|v| Vec2::new(v[0], v[1])).collect::<Vec<_>>();
+        self.tanks
+            .iter()
+            .map(|t| {
+                let r = t.fluid_offset as usize..(t.fluid_offset + t.fluid_count) as usize;
+                FluidParticles {
+                    pos: v2(&pos[r.clone()]),
+                    vel: v2(&vel[r.clone()]),
+                    rho: rho[r.clone()].to_vec(),
+                    p: p[r.clone()].to_vec(),
+                    drho_dt: drho_dt[r.clone()].to_vec(),
+                    force: v2(&force[r.clone()]),
+                    force_prior: v2(&force_prior[r.clone()]),
+                    correction: correction[r.clone()]
+                        .iter()
+                        .map(|m| Mat2 { xx: m[0], yx: m[1], xy: m[2], yy: m[3] })
+                        .collect(),
+                    volume: volume[r].to_vec(),
+                }
+            })
+            .collect()
+    }
+
+    /// The fluid cell list after `cell_binning`: `cell_start` of every cell of every tank
+    /// (global particle indices) and the sort order (global indices before the reorder).
+    pub fn read_cells(&self) -> (Vec<u32>, Vec<u32>) {
+        let n = self.tanks.len() * self.grid.cells() + 1;
+        let mut start: Vec<u32> = self.read(&self.scratch.cell_start);
+        start.truncate(n);
+        let mut sorted: Vec<u32> = self.read(&self.scratch.sorted);
+        sorted.truncate(self.gpu_params.n_fluid as usize);
+        (start, sorted)
+    }
+
+    /// Copies a whole buffer back to the host.
+    pub fn read<T: Pod>(&self, buffer: &wgpu::Buffer) -> Vec<T> {
+        read_buffer(&self.runtime.ctx, buffer, buffer.size())
+    }
+
+    fn dispatch(&self, pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32)) {
+        pass.set_pipeline(self.runtime.passes.pipeline(entry));
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.dispatch_workgroups(groups.0, groups.1, 1);
+    }
+
+    /// Encodes one pass over all tanks.
+    pub fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, which: GpuPass) {
+        let per_particle = (self.gpu_params.n_fluid.div_ceil(WORKGROUP_SIZE), 1);
+        let n_tanks = self.tanks.len() as u32;
+        let s = &self.scratch;
+        if which == GpuPass::CellBinning {
+            encoder.clear_buffer(&s.cell_count, 0, None);
+        }
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(which.name()),
+                timestamp_writes: None,
+            });
+            match which {
+                GpuPass::CellBinning => {
+                    let cells = (n_tanks * self.gpu_params.cells_per_tank).div_ceil(WORKGROUP_SIZE);
+                    self.dispatch(&mut pass, "cell_binning_count", per_particle);
+                    self.dispatch(&mut pass, "cell_binning_scan", (n_tanks, 1));
+                    self.dispatch(&mut pass, "cell_binning_scatter", per_particle);
+                    self.dispatch(&mut pass, "cell_binning_sort", (cells, 1));
+                    self.dispatch(&mut pass, "cell_binning", per_particle);
+                }
+                GpuPass::AcousticFirstHalf => {
+                    self.dispatch(&mut pass, "acoustic_first_half_initialization", per_particle);
+                    self.dispatch(&mut pass, "acoustic_first_half", per_particle);
+                }
+                GpuPass::Probes => {
+                    let items =
+                        self.probe_layout.gauges.len() + self.probe_layout.velocity.len() + 1;
+                    self.dispatch(&mut pass, "probes", (items as u32, n_tanks));
+                }
+                other => self.dispatch(&mut pass, other.name(), per_particle),
+            }
+        }
+        if which == GpuPass::CellBinning {
+            let f = &self.fluid;
+            for (from, to) in [
+                (&s.spare_pos, &f.pos),
+                (&s.spare_vel, &f.vel),
+                (&s.spare_rho, &f.rho),
+                (&s.spare_p, &f.p),
+                (&s.spare_drho_dt, &f.drho_dt),
+                (&s.spare_force, &f.force),
+            ] {
+                encoder.copy_buffer_to_buffer(from, 0, to, 0, None);
+            }
+        }
+    }
+
+    /// Encodes advection step slot `k` of a submission: the schedule of SPEC §3.2 in the order
+    /// of `sph::schedule::advection_step`.
+    pub fn encode_advection_step(&self, encoder: &mut wgpu::CommandEncoder, k: usize) {
+        let size = (self.tanks.len() * std::mem::size_of::<GpuTankParams>()) as u64;
+        encoder.copy_buffer_to_buffer(
+            &self.scratch.tank_table,
+            k as u64 * size,
+            &self.scratch.tanks,
+            0,
+            size,
+        );
+        for pass in [
+            GpuPass::CellBinning,
+            GpuPass::NeighborSearch,
+            GpuPass::DensitySummation,
+            GpuPass::KernelCorrection,
+            GpuPass::ViscousForce,
+        ] {
+            self.encode_pass(encoder, pass);
+        }
+        for _ in 0..self.tank_params[0].acoustic_steps {
+            self.encode_pass(encoder, GpuPass::AcousticFirstHalf);
+            self.encode_pass(encoder, GpuPass::AcousticSecondHalf);
+        }
+        self.encode_pass(encoder, GpuPass::Guards);
+    }
+
+    /// Runs one pass over all tanks and waits for it.
+    pub fn run_pass(&self, which: GpuPass) {
+        let ctx = &self.runtime.ctx;
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        self.encode_pass(&mut encoder, which);
+        ctx.queue.submit([encoder.finish()]);
+        ctx.wait();
+    }
+
+    /// Clears the guard block (before a submission).
+    pub fn reset_guards(&self) {
+        let none = vec![u32::MAX; self.tanks.len() * GUARD_WORDS];
+        self.runtime.ctx.queue.write_buffer(&self.scratch.guard, 0, bytemuck::cast_slice(&none));
+    }
+
+    /// The first trip recorded in the guard block, if any, for a submission that began at
+    /// advection step `first_step`.
+    pub fn check_guards(&self, first_step: u64) -> Result<(), GpuGuardError> {
+        let words: Vec<u32> = self.read(&self.scratch.guard);
+        self.trip_from_words(&words, first_step)
+    }
+
+    fn trip_from_words(&self, words: &[u32], first_step: u64) -> Result<(), GpuGuardError> {
+        let kinds = [
+            GpuTripKind::NonFinite,
+            GpuTripKind::Speed,
+            GpuTripKind::LeftDomain,
+            GpuTripKind::NeighborOverflow,
+        ];
+        let mut first: Option<(u32, usize, GpuTripKind)> = None;
+        for t in 0..self.tanks.len() {
+            for (w, kind) in kinds.iter().enumerate() {
+                let key = words[t * GUARD_WORDS + w];
+                if key != u32::MAX
+                    && first.is_none_or(|(k, _, _)| {
+                        key >> GUARD_PARTICLE_BITS < k >> GUARD_PARTICLE_BITS
+                    })
+                {
+                    first = Some((key, t, *kind));
+                }
+            }
+        }
+        match first {
+            None => Ok(()),
+            Some((key, tank, kind)) => {
+                let step = first_step + (key >> GUARD_PARTICLE_BITS) as u64 + 1;
+                let dt = self.tank_params[0].advection_dt as f64;
+                Err(GpuGuardError {
+                    tank,
+                    time: step as f64 * dt,
+                    step,
+                    kind,
+                    particle: (key & ((1 << GUARD_PARTICLE_BITS) - 1)) as usize,
+                    limit: self.tank_params[0].u_ref,
+                })
+            }
+        }
+    }
+
+    /// Advances every tank by `steps` advection steps, in submissions of at most
+    /// `max_steps_per_submission` steps; the host reads only the guard block after each.
+    pub fn advance(&mut self, steps: u64) -> Result<(), GpuError> {
+        let mut left = steps;
+        while left > 0 {
+            let n = left.min(self.max_steps_per_submission as u64) as usize;
+            self.submit_steps(n, false)?;
+            left -= n as u64;
+        }
+        Ok(())
+    }
+
+    /// Advances by `steps` (one submission, at most `max_steps_per_submission`) and reads the
+    /// probe block of every tank with the guards, the only read-back of an interval.
+    pub fn advance_and_probe(&mut self, steps: usize) -> Result<Vec<GpuProbeBlock>, GpuError> {
+        assert!(steps <= self.max_steps_per_submission, "one submission per interval");
+        Ok(self.submit_steps(steps, true)?.expect("probes were asked for"))
+    }
+
+    /// The probe block of every tank now, without stepping.
+    pub fn probe(&mut self) -> Result<Vec<GpuProbeBlock>, GpuError> {
+        self.advance_and_probe(0)
+    }
+
+    fn submit_steps(
+        &mut self,
+        n: usize,
+        with_probes: bool,
+    ) -> Result<Option<Vec<GpuProbeBlock>>, GpuError> {
+        let ctx = &self.runtime.ctx;
+        let table: Vec<GpuTankParams> = (0..n).flat_map(|k| self.tank_step_params(k)).collect();
+        if !table.is_empty() {
+            ctx.queue.write_buffer(&self.scratch.tank_table, 0, bytemuck::cast_slice(&table));
+        }
+        self.reset_guards();
+        let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("advection steps"),
+        });
+        for k in 0..n {
+            self.encode_advection_step(&mut encoder, k);
+        }
+        if with_probes {
+            self.encode_pass(&mut encoder, GpuPass::Probes);
+        }
+        // One staging buffer for the guard block and (optionally) the probe block.
+        let guard_bytes = self.scratch.guard.size();
+        let probe_bytes = if with_probes { self.scratch.probe.size() } else { 0 };
+        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("guard and probe read-back"),
+            size: guard_bytes + probe_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        encoder.copy_buffer_to_buffer(&self.scratch.guard, 0, &staging, 0, guard_bytes);
+        if with_probes {
+            encoder.copy_buffer_to_buffer(
+                &self.scratch.probe,
+                0,
+                &staging,
+                guard_bytes,
+                probe_bytes,
+            );
+        }
+        ctx.queue.submit([encoder.finish()]);
+        let words: Vec<u32> = map_read(ctx, &staging);
+        let first_step = self.steps;
+        self.steps += n as u64;
+        self.trip_from_words(&words[..guard_bytes as usize / 4], first_step)?;
+        if !with_probes {
+            return Ok(None);
+        }
+        let values: &[f32] = bytemuck::cast_slice(&words[guard_bytes as usize / 4..]);
+        let n_gauges = self.probe_layout.gauges.len();
+        let n_velocity = self.probe_layout.velocity.len();
+        let stride = n_gauges + 2 * n_velocity + 2;
+        Ok(Some(
+            (0..self.tanks.len())
+                .map(|t| {
+                    let b = &values[t * stride..(t + 1) * stride];
+                    let vel = &b[n_gauges..n_gauges + 2 * n_velocity];
+                    GpuProbeBlock {
+                        eta: b[..n_gauges].to_vec(),
+                        velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
+                        kinetic_energy: b[stride - 2] as f64,
+                        potential_energy: b[stride - 1] as f64 - self.potential_rest[t],
+                    }
+                })
+                .collect(),
+        ))
+    }
+
+    /// A probe block as the CPU path's [`ProbeSample`] at the batch's time.
+    pub fn sample(&self, block: &GpuProbeBlock) -> ProbeSample {
+        ProbeSample { t: self.time(), eta: block.eta.clone(), velocity: block.velocity.clone() }
+    }
+}
+
+fn write_vec2(queue: &wgpu::Queue, buffer: &wgpu::Buffer, data: &[Vec2]) {
+    let flat: Vec<[f32; 2]> = data.iter().map(|v| [v.x, v.y]).collect();
+    if !flat.is_empty() {
+        queue.write_buffer(buffer, 0, bytemuck::cast_slice(&flat));
+    }
+}
+
+fn read_buffer<T: Pod>(ctx: &GpuContext, buffer: &wgpu::Buffer, bytes: u64) -> Vec<T> {
+    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("read-back"),
+        size: bytes,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, bytes);
+    ctx.queue.submit([encoder.finish()]);
+    map_read(ctx, &staging)
+}
+
+/// Maps a `MAP_READ` buffer after the queue is done with it and copies it out.
+fn map_read<T: Pod>(ctx: &GpuContext, staging: &wgpu::Buffer) -> Vec<T> {
+    let slice = staging.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.wait();
+    rx.recv()
+        .expect("the map callback runs during the wait")
+        .expect("a read-back buffer maps once the device is idle");
+    let out = {
+        let view = slice.get_mapped_range().expect("the buffer was just mapped");
+        bytemuck::cast_slice::<u8, T>(&view).to_vec()
+    };
+    staging.unmap();
+    out
+}

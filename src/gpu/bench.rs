@@ -1,0 +1,91 @@
+//! `slosh bench --backend gpu --envs N`: throughput of N tanks advanced together, with seconds
+//! per pass (submit-and-wait around repeated dispatches of one pass).
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::bench::BenchReport;
+use crate::case::Case;
+use crate::gpu::{GpuBatch, GpuError, GpuPass, GpuRuntime};
+use crate::probes::ProbeLayout;
+use crate::sph::simulation::TankSimulation;
+
+/// The CPU bench's fields plus what only the GPU path has.
+#[derive(Debug, Clone, Serialize)]
+pub struct GpuBenchReport {
+    #[serde(flatten)]
+    pub report: BenchReport,
+    /// Device memory of the batch's buffers per tank (bytes).
+    pub device_memory_per_tank_bytes: u64,
+    /// Fluid particle-acoustic-steps per second per tank.
+    pub particle_steps_per_s_per_tank: f64,
+    /// How `passes` was timed.
+    pub pass_timing: String,
+    /// Advection steps per submission.
+    pub steps_per_submission: usize,
+}
+
+/// Times `advection_steps` advection steps of `envs` copies of `case` after `warmup` untimed ones.
+pub fn bench_gpu(
+    runtime: Arc<GpuRuntime>,
+    case: &Case,
+    envs: usize,
+    warmup: u64,
+    advection_steps: u64,
+    mut progress: impl FnMut(u64),
+) -> Result<GpuBenchReport, GpuError> {
+    let sims: Vec<TankSimulation> = (0..envs).map(|_| TankSimulation::new(case)).collect();
+    let layout = ProbeLayout::from_case(case);
+    let steps_per_submission = advection_steps.clamp(1, 64) as usize;
+    let mut batch = GpuBatch::new(runtime.clone(), &sims, &layout, steps_per_submission)?;
+    batch.advance(warmup)?;
+    let start = Instant::now();
+    let mut done = 0;
+    while done < advection_steps {
+        let n = (advection_steps - done).min(steps_per_submission as u64);
+        batch.advance(n)?;
+        done += n;
+        progress(done);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let acoustic_steps = advection_steps * sims[0].params.acoustic_steps as u64;
+    let particles: usize = sims.iter().map(|s| s.fluid.len()).sum();
+    let throughput = particles as f64 * acoustic_steps as f64 / wall;
+
+    // Seconds per pass: `reps` dispatches of one pass in one submission, waited for.
+    let ctx = &runtime.ctx;
+    let reps = 10u32;
+    let mut passes = BTreeMap::new();
+    for pass in GpuPass::ALL {
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        for _ in 0..reps {
+            batch.encode_pass(&mut encoder, pass);
+        }
+        let t0 = Instant::now();
+        ctx.queue.submit([encoder.finish()]);
+        ctx.wait();
+        passes.insert(pass.name().to_string(), t0.elapsed().as_secs_f64() / reps as f64);
+    }
+    let report = BenchReport {
+        backend: "gpu".into(),
+        adapter: ctx.adapter.name.clone(),
+        envs,
+        case: case.name.clone(),
+        fluid_particles: particles,
+        acoustic_steps,
+        wall_time_s: wall,
+        particle_steps_per_s: throughput,
+        passes,
+        threads: 1,
+    };
+    Ok(GpuBenchReport {
+        report,
+        device_memory_per_tank_bytes: batch.device_memory_per_tank(),
+        particle_steps_per_s_per_tank: throughput / envs as f64,
+        pass_timing: format!("submit-and-wait around {reps} dispatches of the pass, all tanks"),
+        steps_per_submission,
+    })
+}

@@ -1,0 +1,230 @@
+//! Headless device setup: which adapters exist, which one a run uses (`--adapter NAME`), and the
+//! `slosh info` report. No window, no surface: compute only.
+
+use serde::Serialize;
+
+/// Storage buffers one pass binds (SPEC §7: one buffer per particle field).
+pub const REQUIRED_STORAGE_BUFFERS: u32 = 32;
+
+/// Why no device could be had.
+#[derive(Debug, thiserror::Error)]
+pub enum DeviceError {
+    #[error(
+        "no GPU adapter found{filter}. Adapters seen: {seen}. On Debian/Ubuntu the software \
+         Vulkan adapter (lavapipe) installs with `apt-get install mesa-vulkan-drivers`; \
+         `slosh info` lists what wgpu finds"
+    )]
+    NoAdapter { filter: String, seen: String },
+    #[error(
+        "adapter {name} binds at most {have} storage buffers per shader stage; the GPU path needs \
+         {need}"
+    )]
+    TooFewStorageBuffers { name: String, have: u32, need: u32 },
+    #[error("adapter {name} refused a device: {source}")]
+    RequestDevice { name: String, source: wgpu::RequestDeviceError },
+}
+
+/// One adapter as `slosh info` reports it.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct AdapterReport {
+    pub name: String,
+    /// `vulkan`, `metal`, `dx12`, `gl`, ...
+    pub backend: String,
+    /// `discrete_gpu`, `integrated_gpu`, `virtual_gpu`, `cpu`, `other`.
+    pub device_type: String,
+    pub driver: String,
+    pub driver_info: String,
+    /// Whether the GPU path can run on it (compute shaders and enough storage buffers).
+    pub usable: bool,
+    pub max_storage_buffer_binding_size: u64,
+    pub max_buffer_size: u64,
+    pub max_storage_buffers_per_shader_stage: u32,
+    pub max_compute_workgroup_size_x: u32,
+    pub max_compute_invocations_per_workgroup: u32,
+    pub max_compute_workgroups_per_dimension: u32,
+    pub timestamp_queries: bool,
+}
+
+/// `slosh info [--json]`: what this machine offers. Other sections (e.g. torch) are added as
+/// further fields.
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct InfoReport {
+    /// Backends wgpu was built with and slosh tries (Vulkan, Metal, DX12).
+    pub backends: Vec<String>,
+    pub adapters: Vec<AdapterReport>,
+    /// The adapter `--backend gpu` picks without `--adapter`, if any.
+    pub default_adapter: Option<String>,
+}
+
+fn backend_name(b: wgpu::Backend) -> String {
+    match b {
+        wgpu::Backend::Noop => "noop",
+        wgpu::Backend::Vulkan => "vulkan",
+        wgpu::Backend::Metal => "metal",
+        wgpu::Backend::Dx12 => "dx12",
+        wgpu::Backend::Gl => "gl",
+        wgpu::Backend::BrowserWebGpu => "webgpu",
+    }
+    .to_string()
+}
+
+fn device_type_name(t: wgpu::DeviceType) -> String {
+    match t {
+        wgpu::DeviceType::Other => "other",
+        wgpu::DeviceType::IntegratedGpu => "integrated_gpu",
+        wgpu::DeviceType::DiscreteGpu => "discrete_gpu",
+        wgpu::DeviceType::VirtualGpu => "virtual_gpu",
+        wgpu::DeviceType::Cpu => "cpu",
+    }
+    .to_string()
+}
+
+/// Preference among usable adapters: real GPUs first, software last.
+fn rank(t: wgpu::DeviceType) -> u32 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Cpu => 3,
+        wgpu::DeviceType::Other => 4,
+    }
+}
+
+fn usable(adapter: &wgpu::Adapter) -> bool {
+    let down = adapter.get_downlevel_capabilities();
+    down.flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
+        && adapter.limits().max_storage_buffers_per_shader_stage >= REQUIRED_STORAGE_BUFFERS
+}
+
+fn report(adapter: &wgpu::Adapter) -> AdapterReport {
+    let info = adapter.get_info();
+    let l = adapter.limits();
+    AdapterReport {
+        name: info.name,
+        backend: backend_name(info.backend),
+        device_type: device_type_name(info.device_type),
+        driver: info.driver,
+        driver_info: info.driver_info,
+        usable: usable(adapter),
+        max_storage_buffer_binding_size: l.max_storage_buffer_binding_size,
+        max_buffer_size: l.max_buffer_size,
+        max_storage_buffers_per_shader_stage: l.max_storage_buffers_per_shader_stage,
+        max_compute_workgroup_size_x: l.max_compute_workgroup_size_x,
+        max_compute_invocations_per_workgroup: l.max_compute_invocations_per_workgroup,
+        max_compute_workgroups_per_dimension: l.max_compute_workgroups_per_dimension,
+        timestamp_queries: adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY),
+    }
+}
+
+/// Vulkan, Metal and DX12: GL's compute limits (16 storage buffers) are too small anyway.
+const BACKENDS: wgpu::Backends = wgpu::Backends::PRIMARY;
+
+fn instance() -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = BACKENDS;
+    wgpu::Instance::new(desc)
+}
+
+fn adapters(instance: &wgpu::Instance) -> Vec<wgpu::Adapter> {
+    pollster::block_on(instance.enumerate_adapters(BACKENDS))
+}
+
+/// The adapter a run uses: the best usable one whose name contains `filter` (case-insensitive),
+/// or the best usable one without a filter.
+fn pick(adapters: Vec<wgpu::Adapter>, filter: Option<&str>) -> Option<wgpu::Adapter> {
+    let needle = filter.map(str::to_lowercase);
+    adapters
+        .into_iter()
+        .filter(usable)
+        .filter(|a| needle.as_ref().is_none_or(|n| a.get_info().name.to_lowercase().contains(n)))
+        .min_by_key(|a| {
+            let info = a.get_info();
+            // Vulkan, Metal, DX12 before GL for the same device type.
+            (rank(info.device_type), u32::from(info.backend == wgpu::Backend::Gl))
+        })
+}
+
+/// Lists every adapter wgpu finds on this machine.
+pub fn info_report() -> InfoReport {
+    let instance = instance();
+    let found = adapters(&instance);
+    let reports: Vec<AdapterReport> = found.iter().map(report).collect();
+    let default_adapter = pick(found, None).map(|a| a.get_info().name);
+    let backends = (wgpu::Instance::enabled_backend_features() & BACKENDS)
+        .iter()
+        .filter_map(|b| match b {
+            wgpu::Backends::VULKAN => Some("vulkan"),
+            wgpu::Backends::METAL => Some("metal"),
+            wgpu::Backends::DX12 => Some("dx12"),
+            wgpu::Backends::GL => Some("gl"),
+            wgpu::Backends::BROWSER_WEBGPU => Some("webgpu"),
+            _ => None,
+        })
+        .map(String::from)
+        .collect();
+    InfoReport { backends, adapters: reports, default_adapter }
+}
+
+/// A device and its queue on one adapter, for compute.
+#[derive(Debug)]
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter: AdapterReport,
+    /// Whether the device was created with timestamp queries.
+    pub timestamps: bool,
+}
+
+impl GpuContext {
+    /// Opens the adapter `--adapter NAME` names (substring, case-insensitive), or the best one.
+    pub fn new(filter: Option<&str>) -> Result<Self, DeviceError> {
+        let instance = instance();
+        let found = adapters(&instance);
+        let seen = if found.is_empty() {
+            "none".to_string()
+        } else {
+            found
+                .iter()
+                .map(|a| {
+                    let r = report(a);
+                    let note = if r.usable { "" } else { ", not usable for compute" };
+                    format!("{} ({}, {}{note})", r.name, r.backend, r.device_type)
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        let adapter = pick(found, filter).ok_or_else(|| DeviceError::NoAdapter {
+            filter: filter.map(|f| format!(" whose name contains {f:?}")).unwrap_or_default(),
+            seen,
+        })?;
+        let adapter_report = report(&adapter);
+        let limits = adapter.limits();
+        if limits.max_storage_buffers_per_shader_stage < REQUIRED_STORAGE_BUFFERS {
+            return Err(DeviceError::TooFewStorageBuffers {
+                name: adapter_report.name,
+                have: limits.max_storage_buffers_per_shader_stage,
+                need: REQUIRED_STORAGE_BUFFERS,
+            });
+        }
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let required_features =
+            if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
+        let desc = wgpu::DeviceDescriptor {
+            label: Some("slosh"),
+            required_features,
+            required_limits: limits,
+            ..Default::default()
+        };
+        let (device, queue) =
+            pollster::block_on(adapter.request_device(&desc)).map_err(|source| {
+                DeviceError::RequestDevice { name: adapter_report.name.clone(), source }
+            })?;
+        Ok(Self { device, queue, adapter: adapter_report, timestamps })
+    }
+
+    /// Waits until the device has finished all submitted work.
+    pub fn wait(&self) {
+        // A lost device surfaces at the next map or submit as a wgpu error.
+        let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+    }
+}

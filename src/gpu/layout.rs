@@ -1,0 +1,187 @@
+//! Parameter structs shared with WGSL (`shaders/common.wgsl`), field for field: `f32`/`u32`/
+//! `[f32; 2]` only, explicit padding, a compile-time size check here and a naga reflection test
+//! (`tests/gpu_layout.rs`) that compares every offset with the WGSL declaration.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::sph::neighbors::CellGrid;
+use crate::sph::params::SimParams;
+
+/// Constants of a batch (`Params` in WGSL). Units as in [`SimParams`].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuParams {
+    /// Lower-left corner of every tank's cell grid (m).
+    pub grid_origin: [f32; 2],
+    /// Cell size 2h (m).
+    pub cell_size: f32,
+    pub grid_nx: u32,
+    pub grid_ny: u32,
+    pub cells_per_tank: u32,
+    pub n_tanks: u32,
+    pub n_fluid: u32,
+    pub n_boundary: u32,
+    /// Smoothing length h (m).
+    pub h: f32,
+    /// (2h)² (m²).
+    pub cutoff_sq: f32,
+    /// 7/(4π h²) = W(0) (1/m²).
+    pub kernel_factor: f32,
+    pub rho0: f32,
+    pub mu: f32,
+    pub c0: f32,
+    pub mass: f32,
+    /// ρ0/σ0.
+    pub density_scale: f32,
+    /// 1/V0 (1/m²).
+    pub inv_volume0: f32,
+    /// 1/(ρ0 c0).
+    pub inv_rho0_c0: f32,
+    /// Acoustic step dt (s).
+    pub acoustic_dt: f32,
+    /// 0.01 h (m).
+    pub viscous_eps: f32,
+    /// U_ref² (m²/s²).
+    pub speed_limit_sq: f32,
+    pub inner_capacity: u32,
+    pub contact_capacity: u32,
+    /// 1 when the wall-pressure extrapolation is clipped at zero.
+    pub clip_wall_pressure: u32,
+    pub n_gauges: u32,
+    pub n_velocity_probes: u32,
+    /// dp/2 (m).
+    pub half_dp: f32,
+    /// m g (N per m of width).
+    pub weight: f32,
+    pub _pad0: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 120);
+
+impl GpuParams {
+    /// The batch constants, computed in `f32` exactly as the CPU passes compute them.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        params: &SimParams,
+        grid: &CellGrid,
+        n_tanks: usize,
+        n_fluid: usize,
+        n_boundary: usize,
+        capacities: (usize, usize),
+        probes: (usize, usize),
+    ) -> Self {
+        let kernel = params.kernel();
+        Self {
+            grid_origin: [grid.origin.x, grid.origin.y],
+            cell_size: grid.cell_size,
+            grid_nx: grid.nx,
+            grid_ny: grid.ny,
+            cells_per_tank: grid.nx * grid.ny,
+            n_tanks: n_tanks as u32,
+            n_fluid: n_fluid as u32,
+            n_boundary: n_boundary as u32,
+            h: params.h,
+            cutoff_sq: kernel.cutoff() * kernel.cutoff(),
+            kernel_factor: kernel.w0(),
+            rho0: params.rho0,
+            mu: params.mu,
+            c0: params.c0,
+            mass: params.mass,
+            density_scale: params.rho0 / params.sigma0,
+            inv_volume0: 1.0 / params.volume0,
+            inv_rho0_c0: 1.0 / (params.rho0 * params.c0),
+            acoustic_dt: params.acoustic_dt,
+            viscous_eps: 0.01 * params.h,
+            speed_limit_sq: params.u_ref * params.u_ref,
+            inner_capacity: capacities.0 as u32,
+            contact_capacity: capacities.1 as u32,
+            clip_wall_pressure: u32::from(params.clip_wall_pressure),
+            n_gauges: probes.0 as u32,
+            n_velocity_probes: probes.1 as u32,
+            half_dp: 0.5 * params.dp,
+            weight: params.mass * params.gravity,
+            _pad0: 0,
+        }
+    }
+}
+
+/// One tank for one advection step (`TankParams` in WGSL).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
+pub struct GpuTankParams {
+    /// Gravity and excitation at this advection step (m/s²).
+    pub body_acceleration: [f32; 2],
+    pub fluid_offset: u32,
+    pub fluid_count: u32,
+    pub cell_offset: u32,
+    /// Advection step within the current submission.
+    pub step: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<GpuTankParams>() == 32);
+
+/// A Rust struct's layout, for the reflection test: WGSL name, size and `(field, offset)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StructLayout {
+    pub wgsl_name: &'static str,
+    pub size: usize,
+    pub fields: Vec<(&'static str, usize)>,
+}
+
+macro_rules! layout_of {
+    ($ty:ty, $wgsl:literal, [$($field:ident),* $(,)?]) => {
+        StructLayout {
+            wgsl_name: $wgsl,
+            size: std::mem::size_of::<$ty>(),
+            fields: vec![$((stringify!($field), std::mem::offset_of!($ty, $field))),*],
+        }
+    };
+}
+
+/// Every struct that crosses to WGSL.
+pub fn shared_layouts() -> Vec<StructLayout> {
+    vec![
+        layout_of!(
+            GpuParams,
+            "Params",
+            [
+                grid_origin,
+                cell_size,
+                grid_nx,
+                grid_ny,
+                cells_per_tank,
+                n_tanks,
+                n_fluid,
+                n_boundary,
+                h,
+                cutoff_sq,
+                kernel_factor,
+                rho0,
+                mu,
+                c0,
+                mass,
+                density_scale,
+                inv_volume0,
+                inv_rho0_c0,
+                acoustic_dt,
+                viscous_eps,
+                speed_limit_sq,
+                inner_capacity,
+                contact_capacity,
+                clip_wall_pressure,
+                n_gauges,
+                n_velocity_probes,
+                half_dp,
+                weight,
+                _pad0,
+            ]
+        ),
+        layout_of!(
+            GpuTankParams,
+            "TankParams",
+            [body_acceleration, fluid_offset, fluid_count, cell_offset, step, _pad0, _pad1,]
+        ),
+    ]
+}

@@ -1,0 +1,75 @@
+//! The GPU path (SPEC §7): every fluid pass of the schedule as a WGSL compute kernel in
+//! `shaders/`, many tanks per dispatch, on wgpu (any Vulkan, Metal or DX12 adapter, or the
+//! lavapipe software adapter).
+//!
+//! - [`device`]: adapter selection and `slosh info`;
+//! - [`shaders`]: the WGSL sources, one file per pass named like its CPU twin;
+//! - [`layout`]: the parameter structs shared with WGSL;
+//! - [`pipelines`]: the compiled passes (`WgPasses`);
+//! - [`batch`]: the buffers of N tanks and the advection step on the device (`GpuBatch`).
+
+pub mod batch;
+pub mod bench;
+pub mod device;
+pub mod layout;
+pub mod pipelines;
+pub mod shaders;
+pub mod simulate;
+
+pub use batch::{GpuBatch, GpuPass, GpuProbeBlock, GpuRuntime};
+pub use device::{DeviceError, GpuContext, InfoReport};
+
+/// What a device guard found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GpuTripKind {
+    NonFinite,
+    Speed,
+    LeftDomain,
+    NeighborOverflow,
+}
+
+/// A guard tripped on the device: what, where (tank, particle in the tank's cell order) and when.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("tank {tank} at t = {time:.4} s (advection step {step}): fluid particle {particle} {}", describe(*.kind, *.limit))]
+pub struct GpuGuardError {
+    pub tank: usize,
+    pub time: f64,
+    pub step: u64,
+    pub kind: GpuTripKind,
+    pub particle: usize,
+    /// The speed limit U_ref (m/s).
+    pub limit: f32,
+}
+
+fn describe(kind: GpuTripKind, limit: f32) -> String {
+    match kind {
+        GpuTripKind::NonFinite => {
+            "has a non-finite position, velocity, density or pressure".to_string()
+        }
+        GpuTripKind::Speed => format!(
+            "moves faster than the reference speed U_ref = {limit:.3} m/s the fixed time steps \
+             assume (raise fluid.reference_speed in the case file if this is physical)"
+        ),
+        GpuTripKind::LeftDomain => "left the tank's cell grid".to_string(),
+        GpuTripKind::NeighborOverflow => {
+            "has more neighbours than the lists of the CPU path hold (the fluid is compressed far \
+             beyond its rest spacing)"
+                .to_string()
+        }
+    }
+}
+
+/// Errors of the GPU path.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(transparent)]
+    Device(#[from] DeviceError),
+    #[error("shader {file} does not compile: {message}")]
+    Shader { file: &'static str, message: String },
+    #[error("cannot batch these tanks: {0}")]
+    Batch(String),
+    #[error("{what} need {bytes} bytes in one buffer, more than the adapter binds ({limit})")]
+    TooLarge { what: String, bytes: u64, limit: u64 },
+    #[error(transparent)]
+    Guard(#[from] GpuGuardError),
+}

@@ -1,0 +1,160 @@
+//! `slosh simulate --backend gpu --envs N`: N copies of a case advanced together on the device,
+//! each writing what the CPU path writes (probes.csv, energies.csv, summary.json). The host reads
+//! only the probe and guard blocks, once per output interval.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::analysis::{eta_mean, period_amplitudes};
+use crate::case::Case;
+use crate::gpu::{GpuBatch, GpuError, GpuRuntime};
+use crate::output::csv::CsvWriter;
+use crate::probes::{ProbeLayout, ProbeSample};
+use crate::simulate::{Summary, ETA_MEAN_PERIODS};
+use crate::sph::simulation::TankSimulation;
+
+/// Errors of a GPU simulate run.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuSimulateError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error("cannot write {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> GpuSimulateError + '_ {
+    move |source| GpuSimulateError::Io { path: path.to_path_buf(), source }
+}
+
+/// Output folder of env k: `out` itself for one env, `out/env_KK` for several.
+pub fn env_dir(out: &Path, envs: usize, k: usize) -> PathBuf {
+    if envs == 1 {
+        out.to_path_buf()
+    } else {
+        out.join(format!("env_{k:02}"))
+    }
+}
+
+struct EnvWriter {
+    probes: CsvWriter,
+    probes_path: PathBuf,
+    energies: CsvWriter,
+    energies_path: PathBuf,
+    samples: Vec<ProbeSample>,
+}
+
+/// Runs `envs` copies of `case` for `duration` s, sampling every `case.output.interval` as the
+/// CPU path does. Calls `progress(t)` after every sample.
+pub fn simulate_gpu(
+    runtime: Arc<GpuRuntime>,
+    case: &Case,
+    envs: usize,
+    duration: f64,
+    out: &Path,
+    mut progress: impl FnMut(f64),
+) -> Result<Vec<Summary>, GpuSimulateError> {
+    let start = Instant::now();
+    let sims: Vec<TankSimulation> = (0..envs.max(1)).map(|_| TankSimulation::new(case)).collect();
+    let envs = sims.len();
+    let layout = ProbeLayout::from_case(case);
+    let mut batch = GpuBatch::new(runtime, &sims, &layout, 1024)?;
+    let mut writers = Vec::with_capacity(envs);
+    for k in 0..envs {
+        let dir = env_dir(out, envs, k);
+        std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+        let probes_path = dir.join("probes.csv");
+        let probes =
+            CsvWriter::create(&probes_path, &layout.header()).map_err(io_err(&probes_path))?;
+        let energies_path = dir.join("energies.csv");
+        let header = ["t_s", "FK_J", "FP_J"].map(String::from);
+        let energies =
+            CsvWriter::create(&energies_path, &header).map_err(io_err(&energies_path))?;
+        writers.push(EnvWriter {
+            probes,
+            probes_path,
+            energies,
+            energies_path,
+            samples: Vec::new(),
+        });
+    }
+    let dt = sims[0].params.advection_dt as f64;
+    let interval = case.output.interval;
+    let mut next_sample = 0.0;
+    let mut steps = 0u64;
+    let mut pending = 0usize;
+    loop {
+        let t = steps as f64 * dt;
+        if t + 1e-9 >= next_sample {
+            let blocks = batch.advance_and_probe(pending)?;
+            pending = 0;
+            for (w, b) in writers.iter_mut().zip(&blocks) {
+                let s = batch.sample(b);
+                w.probes.row(&layout.row(&s)).map_err(io_err(&w.probes_path))?;
+                let e = [t, b.kinetic_energy, b.potential_energy];
+                w.energies.row(&e).map_err(io_err(&w.energies_path))?;
+                w.samples.push(s);
+            }
+            next_sample += interval;
+            progress(t);
+        }
+        if t + 0.5 * dt > duration {
+            break;
+        }
+        steps += 1;
+        pending += 1;
+        if pending == batch.max_steps_per_submission {
+            batch.advance(pending as u64)?;
+            pending = 0;
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let mut summaries = Vec::with_capacity(envs);
+    for (k, w) in writers.into_iter().enumerate() {
+        w.probes.finish().map_err(io_err(&w.probes_path))?;
+        w.energies.finish().map_err(io_err(&w.energies_path))?;
+        let summary = summarize(case, &sims[k], steps, &w.samples, wall);
+        let path = env_dir(out, envs, k).join("summary.json");
+        let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
+        std::fs::write(&path, json + "\n").map_err(io_err(&path))?;
+        summaries.push(summary);
+    }
+    Ok(summaries)
+}
+
+/// The CPU path's summary fields from the GPU samples.
+fn summarize(
+    case: &Case,
+    sim: &TankSimulation,
+    steps: u64,
+    samples: &[ProbeSample],
+    wall: f64,
+) -> Summary {
+    let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
+    let eta_l: Vec<f64> = samples.iter().map(|s| s.eta_left() as f64).collect();
+    let d = case.fluid.depth;
+    let amplitudes = if case.excitation.amplitude > 0.0 {
+        period_amplitudes(&t, &eta_l, 1.0 / case.excitation.frequency, 0.0)
+    } else {
+        Vec::new()
+    };
+    let max_elevation = samples
+        .iter()
+        .map(|s| (s.eta_left() as f64 - d).abs().max((s.eta_right() as f64 - d).abs()))
+        .fold(0.0, f64::max);
+    Summary {
+        case: case.name.clone(),
+        dp: case.resolution.dp,
+        fluid_particles: sim.fluid.len(),
+        boundary_particles: sim.boundary.len(),
+        duration_s: steps as f64 * sim.params.advection_dt as f64,
+        advection_steps: steps,
+        acoustic_steps: steps * sim.params.acoustic_steps as u64,
+        advection_dt_s: sim.params.advection_dt as f64,
+        acoustic_dt_s: sim.params.acoustic_dt as f64,
+        wall_time_s: wall,
+        eta_mean: eta_mean(&amplitudes, ETA_MEAN_PERIODS),
+        period_amplitudes: amplitudes,
+        max_elevation,
+    }
+}

@@ -1,0 +1,81 @@
+//! Shader hygiene without a device: every WGSL file parses and validates with naga, defines the
+//! entry points the Rust side dispatches, mirrors a CPU pass by name; and every `Pod` struct
+//! shared with WGSL has the WGSL declaration's size and field offsets (naga reflection).
+
+use std::collections::BTreeSet;
+
+use naga::valid::{Capabilities, ValidationFlags, Validator};
+use slosh::gpu::layout::shared_layouts;
+use slosh::gpu::shaders::{all_files, COMMON, PASSES_WITHOUT_KERNEL, PASS_FILES};
+use slosh::sph::passes::PASS_NAMES;
+
+fn parse(path: &str, source: &str) -> naga::Module {
+    naga::front::wgsl::parse_str(source)
+        .unwrap_or_else(|e| panic!("{path} does not parse:\n{}", e.emit_to_string(source)))
+}
+
+#[test]
+fn every_wgsl_file_parses_and_validates() {
+    for file in all_files() {
+        let source = file.module_source();
+        let module = parse(file.path, &source);
+        Validator::new(ValidationFlags::all(), Capabilities::default())
+            .validate(&module)
+            .unwrap_or_else(|e| {
+                panic!("{} does not validate:\n{}", file.path, e.emit_to_string(&source))
+            });
+        let defined: BTreeSet<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
+        let dispatched: BTreeSet<&str> = file.entry_points.iter().copied().collect();
+        assert_eq!(defined, dispatched, "{}: entry points", file.path);
+        assert!(defined.contains(file.name), "{}: an entry point named like the file", file.path);
+    }
+}
+
+#[test]
+fn every_shader_file_is_known_to_the_rust_side() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders/passes");
+    let on_disk: BTreeSet<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let known: BTreeSet<String> = PASS_FILES.iter().map(|f| format!("{}.wgsl", f.name)).collect();
+    assert_eq!(on_disk, known, "shaders/passes vs gpu::shaders::PASS_FILES");
+}
+
+#[test]
+fn every_cpu_pass_has_a_wgsl_twin_or_is_listed_as_missing() {
+    let kernels: BTreeSet<&str> = PASS_FILES.iter().map(|f| f.name).collect();
+    for pass in PASS_NAMES {
+        assert!(
+            kernels.contains(pass) != PASSES_WITHOUT_KERNEL.contains(&pass),
+            "{pass}: either a shaders/passes/{pass}.wgsl or in PASSES_WITHOUT_KERNEL, not both"
+        );
+    }
+    for k in &kernels {
+        assert!(PASS_NAMES.contains(k), "{k}.wgsl has no CPU twin in sph::passes");
+    }
+}
+
+#[test]
+fn pod_structs_match_their_wgsl_declarations() {
+    let module = parse("shaders/common.wgsl", COMMON);
+    for layout in shared_layouts() {
+        let ty = module
+            .types
+            .iter()
+            .map(|(_, t)| t)
+            .find(|t| t.name.as_deref() == Some(layout.wgsl_name))
+            .unwrap_or_else(|| panic!("no struct {} in common.wgsl", layout.wgsl_name));
+        let naga::TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("{} is not a struct", layout.wgsl_name);
+        };
+        assert_eq!(*span as usize, layout.size, "{}: size", layout.wgsl_name);
+        let wgsl: Vec<(String, usize)> = members
+            .iter()
+            .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
+            .collect();
+        let rust: Vec<(String, usize)> =
+            layout.fields.iter().map(|(n, o)| (n.to_string(), *o)).collect();
+        assert_eq!(rust, wgsl, "{}: fields and offsets (Rust vs WGSL)", layout.wgsl_name);
+    }
+}
