@@ -33,45 +33,7 @@ use slosh::sph::simulation::TankSimulation;
 use slosh::sph::state::FluidParticles;
 
 /// A small tank (0.3 m × 0.2 m, water 0.1 m deep, dp = 1 cm) with a fixed baffle, a static wall.
-const SMALL_TANK: &str = r#"
-name = "gpu_parity_small"
-[tank]
-length = 0.3
-height = 0.2
-wall_layers = 4
-[fluid]
-depth = 0.1
-density = 1000.0
-viscosity = 1.0e-3
-sound_speed_factor = 10.0
-[resolution]
-dp = 0.01
-smoothing_ratio = 1.3
-[gravity]
-g = 9.81
-ramp_time = 0.0
-[excitation]
-amplitude = 0.01
-frequency = 1.5
-[baffle]
-mode = "fixed"
-x_center = 0.15
-height = 0.06
-thickness = 0.006
-model_thickness = 0.02
-base_height = 0.01
-youngs_modulus = 30.0e6
-density = 1250.0
-poisson_ratio = 0.47
-[probes]
-left_gauge = 0.032
-right_gauge = 0.268
-heights = [0.1, 0.2]
-velocity = [[0.07, 0.05], [0.23, 0.05]]
-[output]
-interval = 0.01
-duration = 1.0
-"#;
+const SMALL_TANK: &str = include_str!("cases/gpu_small_tank.toml");
 
 fn small_case() -> Case {
     Case::from_toml_str(SMALL_TANK).expect("the parity case is valid")

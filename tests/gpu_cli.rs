@@ -1,0 +1,126 @@
+//! The GPU path from the command line: `slosh info --json` lists adapters; `simulate --backend
+//! gpu --envs 2` writes, for each env, the files the CPU path writes, with the same rows; `bench
+//! --backend gpu --json` has the CPU bench's fields and the GPU's own. Skipped with a printed
+//! reason where no adapter exists, unless `CI` is set.
+
+use std::path::Path;
+use std::process::Command;
+
+const CASE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cases/gpu_small_tank.toml");
+
+fn slosh() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_slosh"))
+}
+
+fn have_adapter() -> bool {
+    let report = slosh::gpu::device::info_report();
+    if report.default_adapter.is_some() {
+        return true;
+    }
+    assert!(std::env::var_os("CI").is_none(), "CI is set and there is no GPU adapter");
+    eprintln!("skipping: no GPU adapter (apt-get install mesa-vulkan-drivers for lavapipe)");
+    false
+}
+
+fn run(args: &[&str], out: &Path) -> String {
+    let o = slosh().args(args).arg("--out").arg(out).output().unwrap();
+    assert!(o.status.success(), "slosh {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn csv(path: &Path) -> (String, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    (header, rows)
+}
+
+#[test]
+fn info_json_lists_adapters() {
+    let o = slosh().args(["info", "--json"]).output().unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let adapters = v["adapters"].as_array().expect("an adapters array");
+    for a in adapters {
+        for key in ["name", "backend", "device_type", "max_storage_buffer_binding_size"] {
+            assert!(!a[key].is_null(), "adapter without {key}: {a}");
+        }
+    }
+    if have_adapter() {
+        assert!(!adapters.is_empty());
+    }
+}
+
+#[test]
+fn simulate_on_the_gpu_writes_what_the_cpu_path_writes() {
+    if !have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
+    run(&["simulate", CASE, "--duration", "0.05"], &cpu);
+    run(&["simulate", CASE, "--duration", "0.05", "--backend", "gpu", "--envs", "2"], &gpu);
+    let (header, cpu_rows) = csv(&cpu.join("probes.csv"));
+    assert!(cpu_rows.len() >= 5);
+    for env in ["env_00", "env_01"] {
+        let d = gpu.join(env);
+        let (h, rows) = csv(&d.join("probes.csv"));
+        assert_eq!(h, header, "{env}: probe columns");
+        assert_eq!(rows.len(), cpu_rows.len(), "{env}: probe rows");
+        for (g, c) in rows.iter().zip(&cpu_rows) {
+            assert_eq!(g[0], c[0], "{env}: sample times");
+            // Heights are a max (exact); velocities a Shepard sum in another order.
+            for (k, (a, b)) in g.iter().zip(c).enumerate().skip(1) {
+                assert!((a - b).abs() <= 1e-5, "{env} t = {}: column {k}: {a} vs {b}", c[0]);
+            }
+        }
+        let (eh, e) = csv(&d.join("energies.csv"));
+        let (ch, ce) = csv(&cpu.join("energies.csv"));
+        assert_eq!((eh, e.len()), (ch, ce.len()), "{env}: energies");
+        for (g, c) in e.iter().zip(&ce) {
+            // Σ ½ m v² in f32 on the device, in f64 on the host; FP is a difference of large sums.
+            assert!((g[1] - c[1]).abs() <= 1e-4 * c[1].abs() + 1e-9, "FK {} vs {}", g[1], c[1]);
+            assert!((g[2] - c[2]).abs() <= 1e-3, "FP {} vs {}", g[2], c[2]);
+        }
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                .unwrap();
+        let cs: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(cpu.join("summary.json")).unwrap())
+                .unwrap();
+        for key in ["fluid_particles", "boundary_particles", "advection_steps", "acoustic_steps"] {
+            assert_eq!(s[key], cs[key], "{env}: summary {key}");
+        }
+    }
+}
+
+#[test]
+fn gpu_bench_json_has_the_cpu_fields_and_its_own() {
+    if !have_adapter() {
+        return;
+    }
+    let o = slosh()
+        .args(["bench", CASE, "--backend", "gpu", "--envs", "3", "--steps", "2", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "backend",
+        "adapter",
+        "envs",
+        "case",
+        "fluid_particles",
+        "acoustic_steps",
+        "wall_time_s",
+        "particle_steps_per_s",
+        "passes",
+        "device_memory_per_tank_bytes",
+    ] {
+        assert!(!v[key].is_null(), "bench JSON without {key}: {v}");
+    }
+    assert_eq!(v["envs"], 3);
+    assert_eq!(v["backend"], "gpu");
+    assert!(v["passes"]["density_summation"].as_f64().unwrap() > 0.0);
+}
