@@ -80,7 +80,8 @@ struct TankParams {
     cell_offset: u32,
     // Advection step within the current submission (guards record it).
     step: u32,
-    _pad0: u32,
+    // Mean fluid height at t = 0 (m): the potential energy is summed about it, in f32.
+    rest_height: f32,
     _pad1: u32,
 }
 

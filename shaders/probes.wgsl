@@ -1,6 +1,6 @@
 // The probe block of every tank, reduced on the device (SPEC §4; twin of src/probes.rs and
 // src/sph/measure.rs): free-surface height at each gauge, Shepard-interpolated velocity at each
-// probe point, and the sums Σ ½ m v² and Σ m g y. One workgroup per (item, tank); the block of
+// probe point, and the sums Σ ½ m v² and Σ m g (y - y_rest), y_rest the tank's mean height at t = 0. One workgroup per (item, tank); the block of
 // tank t is probe[t · stride ..], stride = n_gauges + 2 n_velocity_probes + 2.
 
 const PROBE_WORKGROUP_SIZE: u32 = 256u;
@@ -44,7 +44,7 @@ fn probes(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index
         } else {
             let v = vel[i];
             a += 0.5 * params.mass * squared(v);
-            b += params.weight * x.y;
+            b += params.weight * (x.y - tanks[t].rest_height);
         }
     }
     reduce_a[lid] = a;

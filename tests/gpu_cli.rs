@@ -79,9 +79,9 @@ fn simulate_on_the_gpu_writes_what_the_cpu_path_writes() {
         let (ch, ce) = csv(&cpu.join("energies.csv"));
         assert_eq!((eh, e.len()), (ch, ce.len()), "{env}: energies");
         for (g, c) in e.iter().zip(&ce) {
-            // Σ ½ m v² in f32 on the device, in f64 on the host; FP is a difference of large sums.
+            // Σ ½ m v² in f32 on the device, in f64 on the host; FP summed about the rest height.
             assert!((g[1] - c[1]).abs() <= 1e-4 * c[1].abs() + 1e-9, "FK {} vs {}", g[1], c[1]);
-            assert!((g[2] - c[2]).abs() <= 1e-3, "FP {} vs {}", g[2], c[2]);
+            assert!((g[2] - c[2]).abs() <= 1e-5, "FP {} vs {}", g[2], c[2]);
         }
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())

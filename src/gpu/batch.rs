@@ -307,7 +307,14 @@ impl GpuBatch {
         let mut tanks = Vec::with_capacity(n_tanks);
         let mut offset = 0u32;
         for (t, s) in sims.iter().enumerate() {
+            let weight = s.params.mass as f64 * s.params.gravity as f64;
+            let rest_height = if s.fluid.is_empty() || weight == 0.0 {
+                0.0
+            } else {
+                (s.potential_rest / (weight * s.fluid.len() as f64)) as f32
+            };
             tanks.push(GpuTankParams {
+                rest_height,
                 fluid_offset: offset,
                 fluid_count: s.fluid.len() as u32,
                 cell_offset: (t * cells) as u32,
@@ -833,11 +840,20 @@ impl GpuBatch {
                         eta: b[..n_gauges].to_vec(),
                         velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
                         kinetic_energy: b[stride - 2] as f64,
-                        potential_energy: b[stride - 1] as f64 - self.potential_rest[t],
+                        // Σ m g (y - y_rest) + N m g y_rest - Σ m g y(0), the last two in f64.
+                        potential_energy: b[stride - 1] as f64 + self.rest_offset(t)
+                            - self.potential_rest[t],
                     }
                 })
                 .collect(),
         ))
+    }
+
+    /// `N m g y_rest` of tank t in f64 (J per m of width), with the f32 y_rest the device uses.
+    fn rest_offset(&self, t: usize) -> f64 {
+        let p = &self.tank_params[t];
+        let n = self.tanks[t].fluid_count as f64;
+        n * p.mass as f64 * p.gravity as f64 * self.tanks[t].rest_height as f64
     }
 
     /// A probe block as the CPU path's [`ProbeSample`] at the batch's time.

@@ -116,7 +116,8 @@ pub struct GpuTankParams {
     pub cell_offset: u32,
     /// Advection step within the current submission.
     pub step: u32,
-    pub _pad0: u32,
+    /// Mean fluid height at t = 0 (m): the device sums the potential energy about it.
+    pub rest_height: f32,
     pub _pad1: u32,
 }
 
@@ -181,7 +182,7 @@ pub fn shared_layouts() -> Vec<StructLayout> {
         layout_of!(
             GpuTankParams,
             "TankParams",
-            [body_acceleration, fluid_offset, fluid_count, cell_offset, step, _pad0, _pad1,]
+            [body_acceleration, fluid_offset, fluid_count, cell_offset, step, rest_height, _pad1,]
         ),
     ]
 }
