@@ -720,15 +720,17 @@ impl GpuBatch {
     }
 
     fn trip_from_words(&self, words: &[u32], first_step: u64) -> Result<(), GpuGuardError> {
+        // Guard words in the order the schedule raises them within a step (binning, neighbour
+        // search, guards), with their index in the tank's block.
         let kinds = [
-            GpuTripKind::NonFinite,
-            GpuTripKind::Speed,
-            GpuTripKind::LeftDomain,
-            GpuTripKind::NeighborOverflow,
+            (2, GpuTripKind::LeftDomain),
+            (3, GpuTripKind::NeighborOverflow),
+            (0, GpuTripKind::NonFinite),
+            (1, GpuTripKind::Speed),
         ];
         let mut first: Option<(u32, usize, GpuTripKind)> = None;
         for t in 0..self.tanks.len() {
-            for (w, kind) in kinds.iter().enumerate() {
+            for &(w, ref kind) in &kinds {
                 let key = words[t * GUARD_WORDS + w];
                 if key != u32::MAX
                     && first.is_none_or(|(k, _, _)| {
