@@ -256,9 +256,8 @@ fn main() -> Result<()> {
                 } else {
                     None
                 };
-                let ratio = cpu
-                    .as_ref()
-                    .map(|c| report.report.particle_steps_per_s / c.particle_steps_per_s);
+                let ratio =
+                    cpu.as_ref().map(|c| report.particle_steps_per_s / c.particle_steps_per_s);
                 if json {
                     let mut v = serde_json::to_value(&report)?;
                     if let Some(c) = &cpu {
@@ -267,7 +266,7 @@ fn main() -> Result<()> {
                     }
                     println!("{}", serde_json::to_string(&v)?);
                 } else {
-                    let r = &report.report;
+                    let r = &report;
                     println!(
                         "{} on {}: {} tanks, {} fluid particles, {} acoustic steps in {:.2} s: \
                          {:.3} M particle-steps/s ({:.3} M per tank), {:.1} MB per tank",

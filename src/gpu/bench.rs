@@ -7,17 +7,34 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::bench::BenchReport;
 use crate::case::Case;
 use crate::gpu::{GpuBatch, GpuError, GpuPass, GpuRuntime};
 use crate::probes::ProbeLayout;
 use crate::sph::simulation::TankSimulation;
 
-/// The CPU bench's fields plus what only the GPU path has.
+/// The fields of the CPU bench (`crate::bench::BenchReport`, same names and meaning) plus what
+/// only the GPU path has. Its own struct, so that fields the CPU bench gains for the baffle do
+/// not have to be invented here.
 #[derive(Debug, Clone, Serialize)]
 pub struct GpuBenchReport {
-    #[serde(flatten)]
-    pub report: BenchReport,
+    /// `gpu`.
+    pub backend: String,
+    /// The adapter's name.
+    pub adapter: String,
+    /// Tanks advanced together.
+    pub envs: usize,
+    pub case: String,
+    /// Fluid particles of all tanks.
+    pub fluid_particles: usize,
+    /// Acoustic steps timed (each over all tanks).
+    pub acoustic_steps: u64,
+    pub wall_time_s: f64,
+    /// Fluid particles (all tanks) × acoustic steps per wall-clock second, whole schedule.
+    pub particle_steps_per_s: f64,
+    /// Mean seconds per call of each pass, over all tanks.
+    pub passes: BTreeMap<String, f64>,
+    /// Host threads driving the device.
+    pub threads: usize,
     /// Device memory of the batch's buffers per tank (bytes).
     pub device_memory_per_tank_bytes: u64,
     /// Fluid particle-acoustic-steps per second per tank.
@@ -69,7 +86,7 @@ pub fn bench_gpu(
         ctx.wait();
         passes.insert(pass.name().to_string(), t0.elapsed().as_secs_f64() / reps as f64);
     }
-    let report = BenchReport {
+    Ok(GpuBenchReport {
         backend: "gpu".into(),
         adapter: ctx.adapter.name.clone(),
         envs,
@@ -80,9 +97,6 @@ pub fn bench_gpu(
         particle_steps_per_s: throughput,
         passes,
         threads: 1,
-    };
-    Ok(GpuBenchReport {
-        report,
         device_memory_per_tank_bytes: batch.device_memory_per_tank(),
         particle_steps_per_s_per_tank: throughput / envs as f64,
         pass_timing: format!("submit-and-wait around {reps} dispatches of the pass, all tanks"),

@@ -72,4 +72,4 @@ pub fn all_files() -> Vec<ShaderFile> {
 }
 
 /// Passes of the CPU schedule without a WGSL twin yet (the baffle coupling, SPEC §3.3–3.4).
-pub const PASSES_WITHOUT_KERNEL: [&str; 3] = crate::sph::passes::BAFFLE_PASS_NAMES;
+pub const PASSES_WITHOUT_KERNEL: &[&str] = &crate::sph::passes::BAFFLE_PASS_NAMES;
