@@ -1,0 +1,105 @@
+//! `slosh bench --backend gpu --envs N`: throughput of N tanks advanced together, with seconds
+//! per pass (submit-and-wait around repeated dispatches of one pass).
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::case::Case;
+use crate::gpu::{GpuBatch, GpuError, GpuPass, GpuRuntime};
+use crate::probes::ProbeLayout;
+use crate::sph::simulation::TankSimulation;
+
+/// The fields of the CPU bench (`crate::bench::BenchReport`, same names and meaning) plus what
+/// only the GPU path has. Its own struct, so that fields the CPU bench gains for the baffle do
+/// not have to be invented here.
+#[derive(Debug, Clone, Serialize)]
+pub struct GpuBenchReport {
+    /// `gpu`.
+    pub backend: String,
+    /// The adapter's name.
+    pub adapter: String,
+    /// Tanks advanced together.
+    pub envs: usize,
+    pub case: String,
+    /// Fluid particles of all tanks.
+    pub fluid_particles: usize,
+    /// Acoustic steps timed (each over all tanks).
+    pub acoustic_steps: u64,
+    pub wall_time_s: f64,
+    /// Fluid particles (all tanks) × acoustic steps per wall-clock second, whole schedule.
+    pub particle_steps_per_s: f64,
+    /// Mean seconds per call of each pass, over all tanks.
+    pub passes: BTreeMap<String, f64>,
+    /// Host threads driving the device.
+    pub threads: usize,
+    /// Device memory of the batch's buffers per tank (bytes).
+    pub device_memory_per_tank_bytes: u64,
+    /// Fluid particle-acoustic-steps per second per tank.
+    pub particle_steps_per_s_per_tank: f64,
+    /// How `passes` was timed.
+    pub pass_timing: String,
+    /// Advection steps per submission.
+    pub steps_per_submission: usize,
+}
+
+/// Times `advection_steps` advection steps of `envs` copies of `case` after `warmup` untimed ones.
+pub fn bench_gpu(
+    runtime: Arc<GpuRuntime>,
+    case: &Case,
+    envs: usize,
+    warmup: u64,
+    advection_steps: u64,
+    mut progress: impl FnMut(u64),
+) -> Result<GpuBenchReport, GpuError> {
+    let sims: Vec<TankSimulation> = (0..envs).map(|_| TankSimulation::new(case)).collect();
+    let layout = ProbeLayout::from_case(case);
+    let steps_per_submission = advection_steps.clamp(1, 64) as usize;
+    let mut batch = GpuBatch::new(runtime.clone(), &sims, &layout, steps_per_submission)?;
+    batch.advance(warmup)?;
+    let start = Instant::now();
+    let mut done = 0;
+    while done < advection_steps {
+        let n = (advection_steps - done).min(steps_per_submission as u64);
+        batch.advance(n)?;
+        done += n;
+        progress(done);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let acoustic_steps = advection_steps * sims[0].params.acoustic_steps as u64;
+    let particles: usize = sims.iter().map(|s| s.fluid.len()).sum();
+    let throughput = particles as f64 * acoustic_steps as f64 / wall;
+
+    // Seconds per pass: `reps` dispatches of one pass in one submission, waited for.
+    let ctx = &runtime.ctx;
+    let reps = 10u32;
+    let mut passes = BTreeMap::new();
+    for pass in GpuPass::ALL {
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        for _ in 0..reps {
+            batch.encode_pass(&mut encoder, pass);
+        }
+        let t0 = Instant::now();
+        ctx.queue.submit([encoder.finish()]);
+        ctx.wait();
+        passes.insert(pass.name().to_string(), t0.elapsed().as_secs_f64() / reps as f64);
+    }
+    Ok(GpuBenchReport {
+        backend: "gpu".into(),
+        adapter: ctx.adapter.name.clone(),
+        envs,
+        case: case.name.clone(),
+        fluid_particles: particles,
+        acoustic_steps,
+        wall_time_s: wall,
+        particle_steps_per_s: throughput,
+        passes,
+        threads: 1,
+        device_memory_per_tank_bytes: batch.device_memory_per_tank(),
+        particle_steps_per_s_per_tank: throughput / envs as f64,
+        pass_timing: format!("submit-and-wait around {reps} dispatches of the pass, all tanks"),
+        steps_per_submission,
+    })
+}
