@@ -49,7 +49,7 @@ fn simulate_writes_probes_summary_and_snapshots() {
 fn simulate_with_the_expert_policy_moves_the_base() {
     let dir = tempfile::tempdir().unwrap();
     let out = slosh()
-        .args(["simulate", "--duration", "0.02", "--dp", "0.01", "--policy", "expert", "--out"])
+        .args(["simulate", "--duration", "0.05", "--dp", "0.01", "--policy", "expert", "--out"])
         .arg(dir.path())
         .output()
         .unwrap();
@@ -61,7 +61,7 @@ fn simulate_with_the_expert_policy_moves_the_base() {
         probes.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
     // u_x = A_b cos(ω t) with A_b = 0.15 m/s: the base has moved by about A_b t.
     let (t, x_b, u_x) = (last[0], last[col("X_b_m")], last[col("u_x_mps")]);
-    assert!(t > 0.015, "{t}");
+    assert!(t > 0.035, "{t}");
     assert!((u_x - 0.15 * (2.0 * std::f64::consts::PI * 1.1 * t).cos()).abs() < 2e-3, "{u_x}");
     assert!((x_b - 0.15 * t).abs() < 0.1 * 0.15 * t, "X_b = {x_b} at t = {t}");
 
