@@ -31,6 +31,8 @@ pub struct Case {
     pub probes: Probes,
     #[serde(default)]
     pub output: Output,
+    #[serde(default)]
+    pub control: Control,
 }
 
 fn default_name() -> String {
@@ -303,6 +305,27 @@ impl Default for Output {
     }
 }
 
+/// The control problem (SPEC §5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Control {
+    /// Uncontrolled warm-up from rest, with the baffle fixed, before control starts; the
+    /// warm-start state is taken at this time (s, default: 20 as SPEC §5 says; only test cases
+    /// shorten it).
+    #[serde(default = "default_warmup_time")]
+    pub warmup_time: f64,
+}
+
+fn default_warmup_time() -> f64 {
+    20.0
+}
+
+impl Default for Control {
+    fn default() -> Self {
+        Self { warmup_time: default_warmup_time() }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Errors
 
@@ -402,7 +425,8 @@ impl Case {
             baffle.validate(&self.tank, self.resolution.dp)?;
         }
         self.probes.validate(&self.tank)?;
-        self.output.validate()
+        self.output.validate()?;
+        self.control.validate()
     }
 }
 

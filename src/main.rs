@@ -53,6 +53,21 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Compute the warm-start state of a case (SPEC §5: uncontrolled from rest to t = 20 s, the
+    /// baffle fixed) into the cache, or check the cached one; prints its summary as JSON.
+    Warmup {
+        /// Case file (default: the built-in coarse baseline).
+        case: Option<PathBuf>,
+        /// Warm-start cache folder.
+        #[arg(long, default_value = "cache")]
+        cache: PathBuf,
+        /// Recompute even when the cache holds a valid state (replaces a refused file too).
+        #[arg(long)]
+        force: bool,
+        /// Override the particle spacing dp (m).
+        #[arg(long)]
+        dp: Option<f64>,
+    },
     /// Measure solver throughput (fluid particle-acoustic-steps per second) and time per pass.
     Bench {
         /// Case file (default: the built-in bench case, baseline tank at dp = 2 mm).
@@ -151,6 +166,26 @@ fn main() -> Result<()> {
                 eprintln!("validation {name} FAILED");
                 std::process::exit(1);
             }
+        }
+        Command::Warmup { case, cache, force, dp } => {
+            let case = load_case(case.as_ref(), dp)?;
+            let path = slosh::env::warmup::cache_path(&cache, &case);
+            if force && path.exists() {
+                std::fs::remove_file(&path)
+                    .with_context(|| format!("cannot remove {}", path.display()))?;
+            }
+            let computed = !path.exists();
+            let proto = slosh::env::vec_env::prototype(&case, &cache, true)?;
+            let summary = serde_json::json!({
+                "case": case.name,
+                "file": path.display().to_string(),
+                "computed": computed,
+                "time_s": proto.control_start,
+                "eta_b_m": proto.eta_b,
+                "eta_mean_uncontrolled_m": proto.eta_mean_warmup,
+                "fluid_particles": proto.sim.fluid.len(),
+            });
+            println!("{}", serde_json::to_string_pretty(&summary)?);
         }
         Command::Bench { case, backend: _, steps, json } => {
             anyhow::ensure!(steps > 0, "--steps must be at least 1");

@@ -272,3 +272,9 @@ impl Output {
         check("output.duration", self.duration, open(0.0), closed(1e5))
     }
 }
+
+impl Control {
+    pub(super) fn validate(&self) -> Result<(), CaseError> {
+        check("control.warmup_time", self.warmup_time, open(0.0), closed(1e4))
+    }
+}

@@ -49,3 +49,10 @@ pub trait VecEnv {
     /// `[-1, 1]`; values outside are clipped and reported).
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>>;
 }
+
+pub mod tank;
+pub mod vec_env;
+pub mod warmup;
+
+pub use tank::TankEnv;
+pub use vec_env::{EnvOptions, TankVecEnv, Variation};

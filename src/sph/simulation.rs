@@ -101,6 +101,11 @@ impl TankSimulation {
         self.steps
     }
 
+    /// Sets the advection-step counter (the clock) of a restored state (a warm start).
+    pub fn restore_steps(&mut self, steps: u64) {
+        self.steps = steps;
+    }
+
     /// One advection step; a tripped guard becomes an error naming tank, time and particle.
     pub fn step(&mut self, timings: Option<&mut PassTimings>) -> Result<(), GuardError> {
         let trip = advection_step(self, timings);

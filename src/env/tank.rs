@@ -1,0 +1,389 @@
+//! One tank as one environment (SPEC §5): actions, the ramp inside each interval, the base
+//! bound, the observation, the reward and the episode length.
+//!
+//! # Observation (fixed order)
+//! | index  | values | what |
+//! |--------|--------|------|
+//! | 0..48  | 24 × (u, v) | Shepard velocity (m/s) at the probes, pairs in this order: the 4 × 5 grid `x ∈ {0.2, 0.4, 0.6, 0.8} L` (outer loop), `y = d·{0.1, 0.3, 0.5, 0.7, 0.9}` (inner loop), then `(0.45 L, 0.5 d)`, `(0.55 L, 0.5 d)`, `(0.45 L, 0.9 d)`, `(0.55 L, 0.9 d)` |
+//! | 48..59 | 11 | free-surface height η (m) at `x = ` the left gauge (0.032), `0.1, 0.2, …, 0.9 L`, the right gauge (0.968) |
+//! | 59     | 1  | base velocity `u_x` (m/s) commanded at the end of the interval (active strain: χ) |
+//! | 60     | 1  | base displacement `X_b` (m) (active strain: 0) |
+//! | 61..65 | 4  | moving elastic baffle only: deflection of the centre line relative to the base (m) at heights `0.05, 0.10, 0.15, 0.195` m above the bottom |
+//!
+//! The probe heights follow the tank's own depth `d`, so tanks of another depth keep the layout.
+//!
+//! # Actions
+//! `a ∈ [-1, 1]` (clipped, flagged): moving baffle `u_x ← clamp(u_x + 0.1 a, ±0.2 m/s)`, first
+//! command `0.15 m/s`; active strain `χ ← clamp(χ + 0.01 a, 0, 0.06)`, first `0.03`. Within the
+//! 0.05 s interval the applied value ramps linearly from the previous command to the new one: each
+//! advection step holds the ramp's value at its midpoint, so the base travels exactly the ramp's
+//! integral. A step that would carry the base past `|X_b| = 0.2 m` stops it at the bound; a base
+//! at the bound whose new command still points outward has its command set to zero (it stays
+//! stopped until commanded back), and the step reports `base_clipped`.
+
+use std::sync::Arc;
+
+use crate::case::{BaffleMode, Case};
+use crate::control::NEUTRAL_CHI;
+use crate::math::Vec2;
+use crate::sph::measure::{free_surface_height, velocity_probe};
+use crate::sph::simulation::{GuardError, TankSimulation};
+
+use super::warmup::WarmStart;
+use super::StepInfo;
+
+/// Action interval t_a (s).
+pub const ACTION_INTERVAL: f64 = 0.05;
+/// Actions per training episode (10 s).
+pub const EPISODE_ACTIONS: usize = 200;
+/// Actions of an evaluation run (20 s).
+pub const EVAL_ACTIONS: usize = 400;
+/// Largest base displacement |X_b| (m).
+pub const BASE_BOUND: f64 = 0.2;
+/// Heights of the deformation probes above the tank bottom (m).
+pub const DEFLECTION_HEIGHTS: [f32; 4] = [0.05, 0.10, 0.15, 0.195];
+/// Observation length of a moving elastic baffle, and of the other modes.
+pub const OBS_LEN_ELASTIC: usize = 65;
+pub const OBS_LEN_RIGID: usize = 61;
+
+/// The actuator of a mode: what an action changes and within which limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    pub mode: BaffleMode,
+    /// Change of the command per unit action (m/s, or χ).
+    pub step: f64,
+    /// Limits of the command.
+    pub min: f64,
+    pub max: f64,
+    /// Command at the start of control.
+    pub first: f64,
+}
+
+impl Actuator {
+    /// SPEC §5 for the case's baffle mode (a case without a baffle acts like a fixed one).
+    pub fn for_case(case: &Case) -> Self {
+        let mode = case.baffle.as_ref().map(|b| b.mode).unwrap_or(BaffleMode::Fixed);
+        match mode {
+            BaffleMode::ActiveStrain => {
+                Self { mode, step: 0.01, min: 0.0, max: 2.0 * NEUTRAL_CHI, first: NEUTRAL_CHI }
+            }
+            _ => Self { mode, step: 0.1, min: -0.2, max: 0.2, first: 0.15 },
+        }
+    }
+
+    /// Whether the command is a base velocity (the base translates).
+    pub fn moves_base(&self) -> bool {
+        matches!(self.mode, BaffleMode::MovingElastic | BaffleMode::MovingRigid)
+    }
+
+    /// The command with no control (base at rest, or the straight baffle).
+    pub fn neutral(&self) -> f64 {
+        if self.mode == BaffleMode::ActiveStrain {
+            NEUTRAL_CHI
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Probe points of the observation for one tank (SPEC §5).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObservationLayout {
+    pub velocity: Vec<Vec2>,
+    pub gauges: Vec<f32>,
+    /// Deformation probe heights (empty unless the baffle is moving elastic).
+    pub deflection: Vec<f32>,
+}
+
+impl ObservationLayout {
+    pub fn for_case(case: &Case) -> Self {
+        let (l, d) = (case.tank.length as f32, case.fluid.depth as f32);
+        let mut velocity = Vec::with_capacity(24);
+        for x in [0.2, 0.4, 0.6, 0.8] {
+            for y in [0.1, 0.3, 0.5, 0.7, 0.9] {
+                velocity.push(Vec2::new(x * l, y * d));
+            }
+        }
+        for (x, y) in [(0.45, 0.5), (0.55, 0.5), (0.45, 0.9), (0.55, 0.9)] {
+            velocity.push(Vec2::new(x * l, y * d));
+        }
+        let mut gauges = vec![case.probes.left_gauge as f32];
+        gauges.extend((1..=9).map(|k| 0.1 * k as f32 * l));
+        gauges.push(case.probes.right_gauge as f32);
+        let elastic = case.baffle.as_ref().is_some_and(|b| b.mode == BaffleMode::MovingElastic);
+        let deflection = if elastic { DEFLECTION_HEIGHTS.to_vec() } else { Vec::new() };
+        Self { velocity, gauges, deflection }
+    }
+
+    pub fn len(&self) -> usize {
+        2 * self.velocity.len() + self.gauges.len() + 2 + self.deflection.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Names of the observation's values, in order (for CSV headers and documentation).
+    pub fn names(&self) -> Vec<String> {
+        let mut n = Vec::with_capacity(self.len());
+        for p in &self.velocity {
+            n.push(format!("u_x{:.3}_y{:.3}", p.x, p.y));
+            n.push(format!("v_x{:.3}_y{:.3}", p.x, p.y));
+        }
+        n.extend(self.gauges.iter().map(|x| format!("eta_x{x:.3}")));
+        n.push("base_velocity_or_chi".into());
+        n.push("base_displacement".into());
+        n.extend(self.deflection.iter().map(|y| format!("deflection_y{y:.3}")));
+        n
+    }
+}
+
+/// A tank at its warm-start state, ready to be cloned into a new episode.
+#[derive(Debug, Clone)]
+pub struct TankPrototype {
+    /// The case of this tank (its frequency and depth).
+    pub case: Case,
+    /// The simulation at the warm-start time, its baffle as the case drives it.
+    pub sim: TankSimulation,
+    /// Reward offset η_b and the warm-up's η_mean (m).
+    pub eta_b: f64,
+    pub eta_mean_warmup: Option<f64>,
+    /// Simulated time at which control starts (s).
+    pub control_start: f64,
+}
+
+impl TankPrototype {
+    /// The tank of `case` at the stored warm start `warm` (which must be for this case).
+    pub fn new(case: &Case, warm: &WarmStart) -> Self {
+        let mut sim = TankSimulation::new(case);
+        sim.fluid = warm.fluid.clone();
+        sim.restore_steps(warm.steps);
+        Self {
+            case: case.clone(),
+            control_start: sim.time(),
+            sim,
+            eta_b: warm.eta_b,
+            eta_mean_warmup: warm.eta_mean,
+        }
+    }
+}
+
+/// One sample of a tank's trace (for evaluation outputs), every `output.interval`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceSample {
+    /// Simulated time (s).
+    pub t: f64,
+    pub eta_l: f64,
+    pub eta_r: f64,
+    /// Applied base velocity (m/s) or χ over the last advection step.
+    pub applied: f64,
+    /// Base displacement X_b (m).
+    pub base_displacement: f64,
+    /// Fluid kinetic and potential energy, baffle kinetic and elastic energy (J per m).
+    pub fluid_kinetic: f64,
+    pub fluid_potential: f64,
+    pub baffle_kinetic: f64,
+    pub baffle_elastic: f64,
+}
+
+/// What one tank step produced (the vector env adds auto-reset and `final_obs`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TankStep {
+    pub obs: Vec<f32>,
+    pub reward: f32,
+    pub truncated: bool,
+    pub info: StepInfo,
+}
+
+/// One tank environment.
+#[derive(Debug, Clone)]
+pub struct TankEnv {
+    prototype: Arc<TankPrototype>,
+    pub sim: TankSimulation,
+    pub layout: ObservationLayout,
+    pub actuator: Actuator,
+    /// Command at the end of the last interval (m/s or χ).
+    pub command: f64,
+    /// Command at the start of control (default: the actuator's first command).
+    pub first_command: f64,
+    /// Actions taken in this episode.
+    pub actions: usize,
+    /// Actions per episode (default: 200).
+    pub episode_actions: usize,
+    /// Samples every `output.interval` when `Some` (cleared at reset).
+    pub trace: Option<Vec<TraceSample>>,
+}
+
+impl TankEnv {
+    pub fn new(prototype: Arc<TankPrototype>) -> Self {
+        let actuator = Actuator::for_case(&prototype.case);
+        Self {
+            sim: prototype.sim.clone(),
+            layout: ObservationLayout::for_case(&prototype.case),
+            actuator,
+            command: actuator.first,
+            first_command: actuator.first,
+            actions: 0,
+            episode_actions: EPISODE_ACTIONS,
+            trace: None,
+            prototype,
+        }
+    }
+
+    pub fn prototype(&self) -> &Arc<TankPrototype> {
+        &self.prototype
+    }
+
+    pub fn case(&self) -> &Case {
+        &self.prototype.case
+    }
+
+    /// Back to the warm start (optionally of another prototype); returns the first observation.
+    pub fn reset(&mut self, prototype: Option<Arc<TankPrototype>>) -> Vec<f32> {
+        if let Some(p) = prototype {
+            self.layout = ObservationLayout::for_case(&p.case);
+            self.actuator = Actuator::for_case(&p.case);
+            self.prototype = p;
+        }
+        self.sim.clone_from(&self.prototype.sim);
+        self.command = self.first_command;
+        self.sim.set_command(self.command);
+        self.actions = 0;
+        if self.trace.is_some() {
+            let first = self.trace_sample(self.command);
+            if let Some(trace) = self.trace.as_mut() {
+                trace.clear();
+                trace.push(first);
+            }
+        }
+        self.observe()
+    }
+
+    /// Time since control started (s).
+    pub fn control_time(&self) -> f64 {
+        self.sim.time() - self.prototype.control_start
+    }
+
+    /// One action interval. A tripped guard is returned as the error; the tank is then left as
+    /// it was when it tripped (the caller resets it).
+    pub fn step(&mut self, action: f32) -> Result<TankStep, GuardError> {
+        let mut info = StepInfo::default();
+        let a = if action.is_finite() { action.clamp(-1.0, 1.0) } else { 0.0 };
+        info.action_clipped = a != action;
+        let act = self.actuator;
+        let previous = self.command;
+        let wanted = previous + act.step * a as f64;
+        let mut target = wanted.clamp(act.min, act.max);
+        info.command_clipped = target != wanted;
+
+        let dt = self.sim.params.advection_dt as f64;
+        let k = self.actions as f64;
+        let start = self.prototype.sim.steps();
+        let first = start + (k * ACTION_INTERVAL / dt).round() as u64;
+        let last = start + ((k + 1.0) * ACTION_INTERVAL / dt).round() as u64;
+        let sample_every = ((self.case().output.interval / dt).round() as u64).max(1);
+        for step in first..last {
+            let mid = (step - start) as f64 * dt + 0.5 * dt - k * ACTION_INTERVAL;
+            let s = (mid / ACTION_INTERVAL).clamp(0.0, 1.0);
+            let mut applied = previous + (target - previous) * s;
+            if act.moves_base() {
+                if let Some(b) = self.sim.baffle.as_ref() {
+                    let x = b.base_displacement;
+                    let (lo, hi) = ((-BASE_BOUND - x) / dt, (BASE_BOUND - x) / dt);
+                    if applied > hi || applied < lo {
+                        applied = applied.clamp(lo, hi);
+                        info.base_clipped = true;
+                    }
+                }
+            }
+            self.sim.set_command(applied);
+            self.sim.step(None)?;
+            if self.trace.is_some() && (step + 1 - start).is_multiple_of(sample_every) {
+                let sample = self.trace_sample(applied);
+                if let Some(trace) = self.trace.as_mut() {
+                    trace.push(sample);
+                }
+            }
+        }
+        if act.moves_base() {
+            let x = self.base_displacement();
+            let at_bound = x.abs() >= BASE_BOUND * (1.0 - 1e-9);
+            if at_bound && target * x > 0.0 {
+                target = 0.0;
+                info.base_clipped = true;
+            }
+        }
+        self.command = target;
+        self.actions += 1;
+
+        let obs = self.observe();
+        let (eta_l, eta_r) = self.gauges();
+        let d = self.case().fluid.depth;
+        let reward = self.prototype.eta_b - (eta_l - d).abs().max((eta_r - d).abs());
+        info.eta_l = eta_l;
+        info.eta_r = eta_r;
+        info.command = self.command;
+        info.base_displacement = self.base_displacement();
+        Ok(TankStep {
+            obs,
+            reward: reward as f32,
+            truncated: self.actions >= self.episode_actions,
+            info,
+        })
+    }
+
+    /// Base displacement X_b (m); 0 without a driven baffle.
+    pub fn base_displacement(&self) -> f64 {
+        self.sim.baffle.as_ref().map_or(0.0, |b| b.base_displacement)
+    }
+
+    /// η at the left and right gauges (m).
+    pub fn gauges(&self) -> (f64, f64) {
+        let (h, dp) = (self.sim.params.h, self.sim.params.dp);
+        let g = &self.layout.gauges;
+        let eta = |x: f32| free_surface_height(&self.sim.fluid, x, h, dp) as f64;
+        (eta(g[0]), eta(g[g.len() - 1]))
+    }
+
+    /// The observation in the documented order.
+    pub fn observe(&self) -> Vec<f32> {
+        let sim = &self.sim;
+        let (h, dp) = (sim.params.h, sim.params.dp);
+        let kernel = sim.params.kernel();
+        let mut obs = Vec::with_capacity(self.layout.len());
+        for &p in &self.layout.velocity {
+            let v = velocity_probe(&sim.fluid, &kernel, p);
+            obs.extend([v.x, v.y]);
+        }
+        obs.extend(self.layout.gauges.iter().map(|&x| free_surface_height(&sim.fluid, x, h, dp)));
+        if self.actuator.moves_base() {
+            obs.extend([self.command as f32, self.base_displacement() as f32]);
+        } else {
+            obs.extend([self.command as f32, 0.0]);
+        }
+        for &y in &self.layout.deflection {
+            obs.push(sim.baffle.as_ref().map_or(0.0, |b| b.deflection_at(y)));
+        }
+        obs
+    }
+
+    fn trace_sample(&self, applied: f64) -> TraceSample {
+        let (eta_l, eta_r) = self.gauges();
+        let (bk, be) = self
+            .sim
+            .baffle
+            .as_ref()
+            .map_or((0.0, 0.0), |b| (b.solid.kinetic_energy(), b.solid.strain_energy()));
+        TraceSample {
+            t: self.sim.time(),
+            eta_l,
+            eta_r,
+            applied,
+            base_displacement: self.base_displacement(),
+            fluid_kinetic: self.sim.kinetic_energy(),
+            fluid_potential: self.sim.potential_energy(),
+            baffle_kinetic: bk,
+            baffle_elastic: be,
+        }
+    }
+}

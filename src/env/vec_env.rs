@@ -1,0 +1,310 @@
+//! N tank environments stepped together on the CPU (one rayon task per tank), behind
+//! [`VecEnv`]: automatic reset, seeding, optional per-tank variation of excitation frequency and
+//! depth, and blow-up recovery.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+
+use crate::case::Case;
+
+use super::tank::{TankEnv, TankPrototype, EPISODE_ACTIONS};
+use super::warmup;
+use super::{Step, StepInfo, VecEnv};
+
+/// Per-episode variation of the tanks (SPEC §1 variants). Each episode of each tank draws one
+/// combination `(frequency, depth)` uniformly with the tank's seeded generator; an empty list
+/// keeps the case's own value. Every combination gets its own warm start.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Variation {
+    /// Excitation frequencies f_e (Hz), e.g. `[0.9, 1.1, 1.3]`.
+    pub frequencies: Vec<f64>,
+    /// Water depths d (m), e.g. `[0.15, 0.2, 0.25]`.
+    pub depths: Vec<f64>,
+}
+
+/// How a [`TankVecEnv`] is built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvOptions {
+    /// Number of tanks N (default: 1).
+    pub num_envs: usize,
+    /// Folder of the warm-start cache (default: `cache`).
+    pub cache_dir: PathBuf,
+    /// Per-episode variation of frequency and depth (default: none).
+    pub variation: Variation,
+    /// Actions per episode (default: 200, SPEC §5).
+    pub episode_actions: usize,
+    /// Command at the start of control (default: none = SPEC §5, 0.15 m/s or χ = 0.03).
+    pub first_command: Option<f64>,
+    /// Show a progress bar while a missing warm start is computed (default: true).
+    pub show_progress: bool,
+    /// Record each tank's [`TraceSample`](super::tank::TraceSample)s (default: false).
+    pub record_trace: bool,
+}
+
+impl Default for EnvOptions {
+    fn default() -> Self {
+        Self {
+            num_envs: 1,
+            cache_dir: PathBuf::from("cache"),
+            variation: Variation::default(),
+            episode_actions: EPISODE_ACTIONS,
+            first_command: None,
+            show_progress: true,
+            record_trace: false,
+        }
+    }
+}
+
+/// The case of one variant: `case` at excitation frequency `f` (Hz) and depth `d` (m), named
+/// after both. A case with explicit water blocks cannot change its depth.
+pub fn variant_case(case: &Case, frequency: f64, depth: f64) -> anyhow::Result<Case> {
+    let mut c = case.clone();
+    if (depth - case.fluid.depth).abs() > 1e-12 {
+        anyhow::ensure!(
+            case.fluid.blocks.is_empty(),
+            "case {} sets fluid.blocks, so its depth cannot be varied",
+            case.name
+        );
+        c.fluid.depth = depth;
+    }
+    c.excitation.frequency = frequency;
+    if frequency != case.excitation.frequency || depth != case.fluid.depth {
+        c.name = format!("{}_f{frequency}_d{depth}", case.name);
+    }
+    c.validate().with_context(|| format!("variant f = {frequency} Hz, d = {depth} m"))?;
+    Ok(c)
+}
+
+/// Every `(frequency, depth)` combination of `variation` for `case`, in order (frequency outer).
+pub fn variant_cases(case: &Case, variation: &Variation) -> anyhow::Result<Vec<Case>> {
+    let fs = if variation.frequencies.is_empty() {
+        vec![case.excitation.frequency]
+    } else {
+        variation.frequencies.clone()
+    };
+    let ds =
+        if variation.depths.is_empty() { vec![case.fluid.depth] } else { variation.depths.clone() };
+    let mut out = Vec::new();
+    for &f in &fs {
+        for &d in &ds {
+            out.push(variant_case(case, f, d)?);
+        }
+    }
+    Ok(out)
+}
+
+/// The tank of `case` at its warm start, read from `cache_dir` or computed (with a progress bar
+/// when `show_progress`).
+pub fn prototype(
+    case: &Case,
+    cache_dir: &std::path::Path,
+    show_progress: bool,
+) -> anyhow::Result<TankPrototype> {
+    let t_end = case.control.warmup_time;
+    let bar = if show_progress {
+        ProgressBar::new((t_end * 100.0).round() as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "warm-up {prefix} [{bar:40}] {msg}, {elapsed_precise} elapsed, ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(case.name.clone());
+    let (warm, path) = warmup::load_or_compute(case, cache_dir, |t| {
+        bar.set_position((t * 100.0).round() as u64);
+        bar.set_message(format!("{t:.2} of {t_end} s simulated"));
+    })?;
+    bar.finish_and_clear();
+    tracing::info!("warm start of {} from {}", case.name, path.display());
+    Ok(TankPrototype::new(case, &warm))
+}
+
+/// A small seeded generator (SplitMix64) for the per-tank draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// A uniform index below `n` (n ≥ 1).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+}
+
+/// N tanks on the CPU backend.
+#[derive(Debug)]
+pub struct TankVecEnv {
+    prototypes: Vec<Arc<TankPrototype>>,
+    tanks: Vec<TankEnv>,
+    rngs: Vec<SplitMix64>,
+    /// Guard trips so far (each reset its tank).
+    pub blow_ups: u64,
+}
+
+impl TankVecEnv {
+    /// Builds `options.num_envs` tanks of `case` (and its variants) at their warm starts,
+    /// computing missing ones into `options.cache_dir` first.
+    pub fn new(case: &Case, options: EnvOptions) -> anyhow::Result<Self> {
+        anyhow::ensure!(options.num_envs >= 1, "the number of tanks (--envs) must be at least 1");
+        anyhow::ensure!(options.episode_actions >= 1, "episodes must have at least 1 action");
+        let cases = variant_cases(case, &options.variation)?;
+        let mut prototypes = Vec::with_capacity(cases.len());
+        for c in &cases {
+            prototypes.push(Arc::new(prototype(c, &options.cache_dir, options.show_progress)?));
+        }
+        let lens: Vec<usize> = prototypes
+            .iter()
+            .map(|p| super::tank::ObservationLayout::for_case(&p.case).len())
+            .collect();
+        anyhow::ensure!(
+            lens.iter().all(|&l| l == lens[0]),
+            "variants differ in observation length"
+        );
+        let tanks = (0..options.num_envs)
+            .map(|k| {
+                let mut t = TankEnv::new(prototypes[0].clone());
+                t.episode_actions = options.episode_actions;
+                if let Some(c) = options.first_command {
+                    t.first_command = c;
+                }
+                if options.record_trace {
+                    t.trace = Some(Vec::new());
+                }
+                t.reset(None);
+                t.sim.tank = k;
+                t
+            })
+            .collect();
+        let rngs = (0..options.num_envs).map(|k| SplitMix64(k as u64)).collect();
+        Ok(Self { prototypes, tanks, rngs, blow_ups: 0 })
+    }
+
+    /// The tanks (for traces, the current cases, and tests).
+    pub fn tanks(&self) -> &[TankEnv] {
+        &self.tanks
+    }
+
+    pub fn tanks_mut(&mut self) -> &mut [TankEnv] {
+        &mut self.tanks
+    }
+
+    /// The warm-start prototypes, one per variant.
+    pub fn prototypes(&self) -> &[Arc<TankPrototype>] {
+        &self.prototypes
+    }
+}
+
+/// Resets tank `k` to a variant drawn with its generator.
+fn reset_tank(
+    k: usize,
+    tank: &mut TankEnv,
+    rng: &mut SplitMix64,
+    prototypes: &[Arc<TankPrototype>],
+) -> Vec<f32> {
+    let p = prototypes[rng.below(prototypes.len())].clone();
+    let obs = tank.reset(Some(p));
+    tank.sim.tank = k;
+    obs
+}
+
+impl VecEnv for TankVecEnv {
+    fn num_envs(&self) -> usize {
+        self.tanks.len()
+    }
+
+    fn observation_len(&self) -> usize {
+        self.tanks[0].layout.len()
+    }
+
+    fn action_len(&self) -> usize {
+        1
+    }
+
+    fn reset(&mut self, seed: u64) -> anyhow::Result<Vec<Vec<f32>>> {
+        let protos = &self.prototypes;
+        let out = self
+            .tanks
+            .par_iter_mut()
+            .zip(self.rngs.par_iter_mut())
+            .enumerate()
+            .map(|(k, (tank, rng))| {
+                let mut seeder = SplitMix64(seed ^ (k as u64).wrapping_mul(0xa076_1d64_78bd_642f));
+                *rng = SplitMix64(seeder.next_u64());
+                reset_tank(k, tank, rng, protos)
+            })
+            .collect();
+        Ok(out)
+    }
+
+    fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
+        anyhow::ensure!(
+            actions.len() == self.tanks.len(),
+            "got {} actions for {} tanks",
+            actions.len(),
+            self.tanks.len()
+        );
+        for (k, a) in actions.iter().enumerate() {
+            anyhow::ensure!(a.len() == 1, "action {k} has {} values, expected 1", a.len());
+        }
+        let protos = &self.prototypes;
+        let steps: Vec<Step> = self
+            .tanks
+            .par_iter_mut()
+            .zip(self.rngs.par_iter_mut())
+            .zip(actions.par_iter())
+            .enumerate()
+            .map(|(k, ((tank, rng), action))| match tank.step(action[0]) {
+                Ok(s) if s.truncated => {
+                    let obs = reset_tank(k, tank, rng, protos);
+                    Step {
+                        obs,
+                        reward: s.reward,
+                        terminated: false,
+                        truncated: true,
+                        final_obs: Some(s.obs),
+                        info: s.info,
+                    }
+                }
+                Ok(s) => Step {
+                    obs: s.obs,
+                    reward: s.reward,
+                    terminated: false,
+                    truncated: false,
+                    final_obs: None,
+                    info: s.info,
+                },
+                Err(e) => {
+                    let message =
+                        format!("{e} (case {}, action {})", tank.case().name, tank.actions);
+                    tracing::warn!("blow-up, tank reset from its warm start: {message}");
+                    let obs = reset_tank(k, tank, rng, protos);
+                    Step {
+                        obs,
+                        reward: 0.0,
+                        terminated: false,
+                        truncated: true,
+                        final_obs: None,
+                        info: StepInfo { blow_up: Some(message), ..StepInfo::default() },
+                    }
+                }
+            })
+            .collect();
+        self.blow_ups += steps.iter().filter(|s| s.info.blow_up.is_some()).count() as u64;
+        Ok(steps)
+    }
+}
