@@ -68,6 +68,42 @@ enum Command {
         #[arg(long)]
         dp: Option<f64>,
     },
+    /// Evaluate a policy (SPEC §5): the uncontrolled and the controlled run from the same warm
+    /// start, 400 actions each; prints η_mean of both and the reduction, writes CSV series and
+    /// PNG plots to --out.
+    Eval {
+        /// Case file (default: the built-in coarse baseline).
+        case: Option<PathBuf>,
+        /// `none`, `expert` or the path of a trained checkpoint.
+        #[arg(long, default_value = "expert")]
+        policy: String,
+        /// Expert amplitude A_b (m/s; default: 0.16, 0.15, 0.12 at 0.9, 1.1, 1.3 Hz).
+        #[arg(long)]
+        amplitude: Option<f64>,
+        /// Excitation periods averaged in η_mean (the last ones of each run).
+        #[arg(long, default_value_t = 10)]
+        periods: usize,
+        /// Actions per run (0.05 s each).
+        #[arg(long, default_value_t = 400)]
+        actions: usize,
+        /// Run the variants f = 0.9, 1.1, 1.3 Hz and d = 0.15, 0.25 m and print a table.
+        #[arg(long)]
+        sweep: bool,
+        /// Print one JSON object (a list with --sweep).
+        #[arg(long)]
+        json: bool,
+        /// Output folder (series, plots, summary; one subfolder per variant with --sweep).
+        #[arg(long, default_value = "out/eval")]
+        out: PathBuf,
+        /// Warm-start cache folder.
+        #[arg(long, default_value = "cache")]
+        cache: PathBuf,
+        /// Override the particle spacing dp (m).
+        #[arg(long)]
+        dp: Option<f64>,
+        #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+        backend: Backend,
+    },
     /// Measure solver throughput (fluid particle-acoustic-steps per second) and time per pass.
     Bench {
         /// Case file (default: the built-in bench case, baseline tank at dp = 2 mm).
@@ -80,6 +116,19 @@ enum Command {
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
+        /// Measure the environment instead: env-steps/s (one env-step = 0.05 s simulated for one
+        /// tank) for each --envs batch size, on the case (default: the coarse baseline).
+        #[arg(long)]
+        env: bool,
+        /// Batch sizes for --env.
+        #[arg(long, value_delimiter = ',', default_value = "1,8")]
+        envs: Vec<usize>,
+        /// Env-steps timed per batch size with --env.
+        #[arg(long, default_value_t = 20)]
+        env_steps: usize,
+        /// Warm-start cache folder for --env.
+        #[arg(long, default_value = "cache")]
+        cache: PathBuf,
     },
 }
 
@@ -187,7 +236,104 @@ fn main() -> Result<()> {
             });
             println!("{}", serde_json::to_string_pretty(&summary)?);
         }
-        Command::Bench { case, backend: _, steps, json } => {
+        Command::Eval {
+            case,
+            policy,
+            amplitude,
+            periods,
+            actions,
+            sweep,
+            json,
+            out,
+            cache,
+            dp,
+            backend: _,
+        } => {
+            let case = load_case(case.as_ref(), dp)?;
+            let cases =
+                if sweep { slosh::env::eval::sweep_variants(&case)? } else { vec![case.clone()] };
+            let mut reports = Vec::new();
+            for c in &cases {
+                let mut p = slosh::env::policy::from_arg(&policy, c, amplitude)?;
+                let opts = slosh::env::eval::EvalOptions {
+                    actions,
+                    periods,
+                    cache_dir: cache.clone(),
+                    out: Some(if sweep { out.join(&c.name) } else { out.clone() }),
+                    show_progress: true,
+                };
+                let bar = ProgressBar::new((2 * actions) as u64);
+                bar.set_style(
+                    ProgressStyle::with_template(
+                        "{prefix} [{bar:40}] {pos}/{len} actions, {elapsed_precise} elapsed, ETA {eta}",
+                    )
+                    .expect("valid template")
+                    .progress_chars("=> "),
+                );
+                bar.set_prefix(c.name.clone());
+                let r = slosh::env::eval::eval(c, p.as_mut(), &opts, |k, _| {
+                    bar.set_position(k as u64)
+                })?;
+                bar.finish_and_clear();
+                if !r.baffle_driven {
+                    eprintln!(
+                        "note: the baffle of {} is held fixed, so no policy can act on it",
+                        c.name
+                    );
+                }
+                reports.push(r);
+            }
+            let brief = |r: &slosh::env::eval::EvalReport| {
+                serde_json::json!({
+                    "eta_mean_uncontrolled": r.eta_mean_uncontrolled,
+                    "eta_mean_controlled": r.eta_mean_controlled,
+                    "reduction": r.reduction,
+                    "case": r.case,
+                    "policy": r.policy,
+                    "backend": r.backend,
+                })
+            };
+            if sweep {
+                if json {
+                    let all: Vec<_> = reports.iter().map(brief).collect();
+                    println!("{}", serde_json::to_string(&all)?);
+                } else {
+                    println!("{}", slosh::env::eval::sweep_table(&reports));
+                }
+            } else if json {
+                println!("{}", serde_json::to_string(&brief(&reports[0]))?);
+            } else {
+                println!("{}", serde_json::to_string_pretty(&reports[0])?);
+            }
+            eprintln!("wrote {}", out.display());
+        }
+        Command::Bench { case, backend: _, steps: _, json, env: true, envs, env_steps, cache } => {
+            let case = match case {
+                Some(p) => Case::load(&p)?,
+                None => Case::default_case(),
+            };
+            let opts = slosh::env::EnvOptions { cache_dir: cache, ..Default::default() };
+            for n in envs {
+                let r = slosh::env::bench::bench_env(&case, n, env_steps, &opts)?;
+                if json {
+                    println!("{}", serde_json::to_string(&r)?);
+                } else {
+                    println!(
+                        "{} tanks of {} ({} fluid particles each), {} steps in {:.2} s: {:.3} \
+                         env-steps/s ({:.3} simulated s per wall s, {} threads)",
+                        r.tanks,
+                        r.case,
+                        r.fluid_particles_per_tank,
+                        r.steps,
+                        r.wall_time_s,
+                        r.env_steps_per_s,
+                        r.simulated_per_wall,
+                        r.threads
+                    );
+                }
+            }
+        }
+        Command::Bench { case, backend: _, steps, json, .. } => {
             anyhow::ensure!(steps > 0, "--steps must be at least 1");
             let case = match case {
                 Some(p) => Case::load(&p)?,

@@ -50,6 +50,9 @@ pub trait VecEnv {
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>>;
 }
 
+pub mod bench;
+pub mod eval;
+pub mod policy;
 pub mod tank;
 pub mod vec_env;
 pub mod warmup;

@@ -259,6 +259,16 @@ impl TankEnv {
         self.observe()
     }
 
+    /// What a policy knows besides the observation, at the start of the coming interval.
+    pub fn context(&self) -> super::policy::PolicyContext {
+        super::policy::PolicyContext {
+            time: self.sim.time(),
+            control_time: self.control_time(),
+            command: self.command,
+            actuator: self.actuator,
+        }
+    }
+
     /// Time since control started (s).
     pub fn control_time(&self) -> f64 {
         self.sim.time() - self.prototype.control_start

@@ -1,0 +1,59 @@
+//! `slosh bench --env`: environment throughput, env-steps per second (one env-step = one action
+//! interval of 0.05 s simulated for one tank), for N tanks on the CPU backend.
+
+use serde::Serialize;
+
+use crate::case::Case;
+
+use super::{EnvOptions, TankVecEnv, VecEnv};
+
+/// One measured batch size.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct EnvBench {
+    pub case: String,
+    pub backend: String,
+    pub tanks: usize,
+    /// Vector steps timed (each steps every tank once).
+    pub steps: usize,
+    pub fluid_particles_per_tank: usize,
+    pub wall_time_s: f64,
+    /// `tanks · steps / wall time`.
+    pub env_steps_per_s: f64,
+    /// Simulated seconds per wall second, all tanks together.
+    pub simulated_per_wall: f64,
+    /// Rayon worker threads.
+    pub threads: usize,
+}
+
+/// Times `steps` vector steps of `tanks` tanks of `case` from the warm start (actions 0, after
+/// one untimed step), the warm start read from or computed into `options.cache_dir`.
+pub fn bench_env(
+    case: &Case,
+    tanks: usize,
+    steps: usize,
+    options: &EnvOptions,
+) -> anyhow::Result<EnvBench> {
+    anyhow::ensure!(steps >= 1, "--steps must be at least 1");
+    let options = EnvOptions { num_envs: tanks, ..options.clone() };
+    let mut env = TankVecEnv::new(case, options)?;
+    env.reset(0)?;
+    let actions = vec![vec![0.0f32]; tanks];
+    env.step(&actions)?;
+    let start = std::time::Instant::now();
+    for _ in 0..steps {
+        env.step(&actions)?;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let env_steps = (tanks * steps) as f64;
+    Ok(EnvBench {
+        case: case.name.clone(),
+        backend: "cpu".into(),
+        tanks,
+        steps,
+        fluid_particles_per_tank: env.tanks()[0].sim.fluid.len(),
+        wall_time_s: wall,
+        env_steps_per_s: env_steps / wall,
+        simulated_per_wall: env_steps * super::tank::ACTION_INTERVAL / wall,
+        threads: rayon::current_num_threads(),
+    })
+}

@@ -1,0 +1,356 @@
+//! `slosh eval`: the uncontrolled and the controlled run from the same warm start, 400 actions
+//! each, compared by `η_mean` (SPEC §4) as the sloshing-control literature reports it; the time
+//! series as CSV and PNG plots; and the frequency/depth sweep.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use serde::Serialize;
+
+use crate::analysis::{eta_mean, period_amplitudes};
+use crate::case::Case;
+use crate::output::csv::CsvWriter;
+use crate::output::plot::{line_chart, Series};
+
+use super::policy::{NoPolicy, Policy};
+use super::tank::{TankEnv, TraceSample, ACTION_INTERVAL, EVAL_ACTIONS};
+use super::vec_env::prototype;
+
+/// How an evaluation runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalOptions {
+    /// Actions per run (default: 400 = 20 s).
+    pub actions: usize,
+    /// Excitation periods averaged in `η_mean`, the last ones of the run (default: 10).
+    pub periods: usize,
+    /// Warm-start cache folder (default: `cache`).
+    pub cache_dir: PathBuf,
+    /// Where CSV series, plots and the summary go (default: none written).
+    pub out: Option<PathBuf>,
+    /// Show progress bars (default: true).
+    pub show_progress: bool,
+}
+
+impl Default for EvalOptions {
+    fn default() -> Self {
+        Self {
+            actions: EVAL_ACTIONS,
+            periods: 10,
+            cache_dir: PathBuf::from("cache"),
+            out: None,
+            show_progress: true,
+        }
+    }
+}
+
+/// The printed result of one evaluation.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct EvalReport {
+    /// `η_mean` of the left gauge (m) without and with control over the last `periods` periods.
+    pub eta_mean_uncontrolled: f64,
+    pub eta_mean_controlled: f64,
+    /// `1 - η_mean,controlled / η_mean,uncontrolled`.
+    pub reduction: f64,
+    pub case: String,
+    pub policy: String,
+    pub backend: String,
+    /// Excitation frequency (Hz) and depth (m) of the case.
+    pub frequency_hz: f64,
+    pub depth_m: f64,
+    /// `η_mean` of the warm-up run's last 10 periods (m), stored with the warm start.
+    pub eta_mean_warmup: Option<f64>,
+    /// Reward offset η_b (m).
+    pub eta_b: f64,
+    pub actions: usize,
+    pub periods: usize,
+    /// Mean reward per action of each run.
+    pub mean_reward_uncontrolled: f64,
+    pub mean_reward_controlled: f64,
+    /// Whether the baffle actually moved (false when the case holds it fixed, e.g. without
+    /// `baffle.experimental_coupling`).
+    pub baffle_driven: bool,
+    pub wall_time_s: f64,
+}
+
+/// One run of a policy from the warm start: its trace and mean reward.
+struct Run {
+    trace: Vec<TraceSample>,
+    mean_reward: f64,
+}
+
+fn run(
+    env: &mut TankEnv,
+    policy: &mut dyn Policy,
+    actions: usize,
+    mut progress: impl FnMut(usize),
+) -> anyhow::Result<Run> {
+    env.trace = Some(Vec::new());
+    env.episode_actions = actions;
+    env.first_command = env.actuator.first;
+    let start = env.context();
+    if let Some(c) = policy.first_command(&start) {
+        env.first_command = c;
+    }
+    let mut obs = env.reset(None);
+    policy.reset();
+    let mut total = 0.0;
+    for k in 0..actions {
+        let a = policy.act(&obs, &env.context());
+        let step = env.step(a).with_context(|| {
+            format!("{} run of case {} blew up at action {k}", policy.name(), env.case().name)
+        })?;
+        total += step.reward as f64;
+        obs = step.obs;
+        progress(k + 1);
+    }
+    Ok(Run { trace: env.trace.take().unwrap_or_default(), mean_reward: total / actions as f64 })
+}
+
+/// `η_mean` (m) of the left gauge over the last `periods` excitation periods after `t0`.
+fn eta_mean_of(trace: &[TraceSample], t0: f64, frequency: f64, periods: usize) -> Option<f64> {
+    let t: Vec<f64> = trace.iter().map(|s| s.t).collect();
+    let eta: Vec<f64> = trace.iter().map(|s| s.eta_l).collect();
+    eta_mean(&period_amplitudes(&t, &eta, 1.0 / frequency, t0), periods)
+}
+
+/// Evaluates `policy` on `case`: the uncontrolled run (`none`) and the controlled one, from the
+/// same warm start, in parallel. `progress(done, total)` counts actions of both runs.
+pub fn eval(
+    case: &Case,
+    policy: &mut dyn Policy,
+    options: &EvalOptions,
+    progress: impl Fn(usize, usize) + Sync,
+) -> anyhow::Result<EvalReport> {
+    anyhow::ensure!(options.actions >= 1, "--actions must be at least 1");
+    anyhow::ensure!(options.periods >= 1, "--periods must be at least 1");
+    let started = std::time::Instant::now();
+    let proto = std::sync::Arc::new(prototype(case, &options.cache_dir, options.show_progress)?);
+    let window = options.actions as f64 * ACTION_INTERVAL;
+    let needed = options.periods as f64 / case.excitation.frequency;
+    anyhow::ensure!(
+        window + 1e-9 >= needed,
+        "{} actions ({window} s) cover fewer than the {} periods ({needed:.2} s) of η_mean",
+        options.actions,
+        options.periods
+    );
+    let total = 2 * options.actions;
+    let done = [std::sync::atomic::AtomicUsize::new(0), std::sync::atomic::AtomicUsize::new(0)];
+    let report = |i: usize, k: usize| {
+        done[i].store(k, std::sync::atomic::Ordering::Relaxed);
+        let sum = done[0].load(std::sync::atomic::Ordering::Relaxed)
+            + done[1].load(std::sync::atomic::Ordering::Relaxed);
+        progress(sum, total);
+    };
+    let mut env_u = TankEnv::new(proto.clone());
+    let mut env_c = TankEnv::new(proto.clone());
+    let mut none = NoPolicy;
+    let (uncontrolled, controlled) = rayon::join(
+        || run(&mut env_u, &mut none, options.actions, |k| report(0, k)),
+        || run(&mut env_c, policy, options.actions, |k| report(1, k)),
+    );
+    let (uncontrolled, controlled) = (uncontrolled?, controlled?);
+    let t0 = proto.control_start;
+    let f = case.excitation.frequency;
+    let mean = |r: &Run, which: &str| {
+        eta_mean_of(&r.trace, t0, f, options.periods).ok_or_else(|| {
+            anyhow::anyhow!("the {which} run has fewer than {} complete periods", options.periods)
+        })
+    };
+    let eu = mean(&uncontrolled, "uncontrolled")?;
+    let ec = mean(&controlled, "controlled")?;
+    let report = EvalReport {
+        eta_mean_uncontrolled: eu,
+        eta_mean_controlled: ec,
+        reduction: 1.0 - ec / eu,
+        case: case.name.clone(),
+        policy: policy.name().to_string(),
+        backend: "cpu".into(),
+        frequency_hz: f,
+        depth_m: case.fluid.depth,
+        eta_mean_warmup: proto.eta_mean_warmup,
+        eta_b: proto.eta_b,
+        actions: options.actions,
+        periods: options.periods,
+        mean_reward_uncontrolled: uncontrolled.mean_reward,
+        mean_reward_controlled: controlled.mean_reward,
+        baffle_driven: proto.sim.baffle.is_some(),
+        wall_time_s: started.elapsed().as_secs_f64(),
+    };
+    if let Some(out) = &options.out {
+        write_outputs(out, &report, t0, case.fluid.depth, &uncontrolled.trace, &controlled.trace)?;
+    }
+    Ok(report)
+}
+
+/// `eta.csv`, `baffle.csv`, `energies.csv`, `summary.json` and the plots `eta_l.png`,
+/// `baffle.png`, `energies.png` in `out`.
+fn write_outputs(
+    out: &Path,
+    report: &EvalReport,
+    t0: f64,
+    depth: f64,
+    uncontrolled: &[TraceSample],
+    controlled: &[TraceSample],
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let csv = |name: &str,
+               header: &[&str],
+               rows: &mut dyn FnMut(&mut CsvWriter) -> std::io::Result<()>| {
+        let path = out.join(name);
+        let mut write = || -> std::io::Result<()> {
+            let mut w = CsvWriter::create(&path, &names(header))?;
+            rows(&mut w)?;
+            w.finish()
+        };
+        write().with_context(|| format!("cannot write {}", path.display()))
+    };
+    let pairs = uncontrolled.iter().zip(controlled);
+    csv(
+        "eta.csv",
+        &[
+            "t_s",
+            "t_control_s",
+            "eta_l_uncontrolled_m",
+            "eta_l_controlled_m",
+            "eta_r_uncontrolled_m",
+            "eta_r_controlled_m",
+        ],
+        &mut |w| {
+            for (u, c) in pairs.clone() {
+                w.row(&[u.t, u.t - t0, u.eta_l, c.eta_l, u.eta_r, c.eta_r])?;
+            }
+            Ok(())
+        },
+    )?;
+    csv(
+        "baffle.csv",
+        &["t_s", "t_control_s", "base_velocity_mps", "base_displacement_m"],
+        &mut |w| {
+            for c in controlled {
+                w.row(&[c.t, c.t - t0, c.applied, c.base_displacement])?;
+            }
+            Ok(())
+        },
+    )?;
+    csv(
+        "energies.csv",
+        &[
+            "t_s",
+            "FK_uncontrolled_J",
+            "FP_uncontrolled_J",
+            "BK_uncontrolled_J",
+            "BE_uncontrolled_J",
+            "FK_controlled_J",
+            "FP_controlled_J",
+            "BK_controlled_J",
+            "BE_controlled_J",
+        ],
+        &mut |w| {
+            for (u, c) in pairs.clone() {
+                w.row(&[
+                    u.t,
+                    u.fluid_kinetic,
+                    u.fluid_potential,
+                    u.baffle_kinetic,
+                    u.baffle_elastic,
+                    c.fluid_kinetic,
+                    c.fluid_potential,
+                    c.baffle_kinetic,
+                    c.baffle_elastic,
+                ])?;
+            }
+            Ok(())
+        },
+    )?;
+    let summary = out.join("summary.json");
+    std::fs::write(&summary, serde_json::to_string_pretty(report)? + "\n")
+        .with_context(|| format!("cannot write {}", summary.display()))?;
+
+    let series = |trace: &[TraceSample], f: &dyn Fn(&TraceSample) -> f64| -> Vec<(f64, f64)> {
+        trace.iter().map(|s| (s.t - t0, f(s))).collect()
+    };
+    let eu = series(uncontrolled, &|s| s.eta_l - depth);
+    let ec = series(controlled, &|s| s.eta_l - depth);
+    let title = format!("{}: left gauge, {} vs none", report.case, report.policy);
+    line_chart(
+        &out.join("eta_l.png"),
+        &title,
+        "time since control started (s)",
+        "eta_l - d (m)",
+        &[
+            Series { label: "uncontrolled", points: &eu },
+            Series { label: &report.policy, points: &ec },
+        ],
+    )?;
+    let u = series(controlled, &|s| s.applied);
+    let x = series(controlled, &|s| s.base_displacement);
+    line_chart(
+        &out.join("baffle.png"),
+        &format!("{}: baffle base, policy {}", report.case, report.policy),
+        "time since control started (s)",
+        "u_x (m/s), X_b (m)",
+        &[
+            Series { label: "base velocity u_x (m/s)", points: &u },
+            Series { label: "base displacement X_b (m)", points: &x },
+        ],
+    )?;
+    let total = |s: &TraceSample| s.fluid_kinetic + s.fluid_potential;
+    let fu = series(uncontrolled, &total);
+    let fc = series(controlled, &total);
+    let bu = series(uncontrolled, &|s| s.baffle_kinetic + s.baffle_elastic);
+    let bc = series(controlled, &|s| s.baffle_kinetic + s.baffle_elastic);
+    let fluid_c = format!("fluid FK+FP, {}", report.policy);
+    let baffle_c = format!("baffle BK+BE, {}", report.policy);
+    line_chart(
+        &out.join("energies.png"),
+        &format!("{}: energies per metre of width", report.case),
+        "time since control started (s)",
+        "energy (J/m)",
+        &[
+            Series { label: "fluid FK+FP, uncontrolled", points: &fu },
+            Series { label: &fluid_c, points: &fc },
+            Series { label: "baffle BK+BE, uncontrolled", points: &bu },
+            Series { label: &baffle_c, points: &bc },
+        ],
+    )?;
+    Ok(())
+}
+
+/// The sweep of SPEC §1's variants: frequencies 0.9, 1.1, 1.3 Hz at the case's depth, then
+/// depths 0.15 and 0.25 m at the case's frequency (the baseline row is shared).
+pub fn sweep_variants(case: &Case) -> anyhow::Result<Vec<Case>> {
+    let (f0, d0) = (case.excitation.frequency, case.fluid.depth);
+    let mut out = Vec::new();
+    for f in [0.9, 1.1, 1.3] {
+        out.push(super::vec_env::variant_case(case, f, d0)?);
+    }
+    for d in [0.15, 0.25] {
+        if (d - d0).abs() > 1e-12 {
+            out.push(super::vec_env::variant_case(case, f0, d)?);
+        }
+    }
+    Ok(out)
+}
+
+/// A paper-like table of sweep results.
+pub fn sweep_table(reports: &[EvalReport]) -> String {
+    let mut s = String::new();
+    s.push_str(
+        "| f_e (Hz) | d (m) | η_mean uncontrolled (mm) | η_mean controlled (mm) | reduction |\n",
+    );
+    s.push_str(
+        "|---------:|------:|-------------------------:|-----------------------:|----------:|\n",
+    );
+    for r in reports {
+        s.push_str(&format!(
+            "| {:>8.2} | {:>5.2} | {:>24.2} | {:>22.2} | {:>8.1} % |\n",
+            r.frequency_hz,
+            r.depth_m,
+            1e3 * r.eta_mean_uncontrolled,
+            1e3 * r.eta_mean_controlled,
+            100.0 * r.reduction
+        ));
+    }
+    s
+}
