@@ -15,9 +15,10 @@
 //! # Actions
 //! `a ∈ [-1, 1]` (clipped, flagged): moving baffle `u_x ← clamp(u_x + 0.1 a, ±0.2 m/s)`, first
 //! command `0.15 m/s`; active strain `χ ← clamp(χ + 0.01 a, 0, 0.06)`, first `0.03`. Within the
-//! 0.05 s interval the applied value ramps linearly from the previous command to the new one: each
-//! advection step holds the ramp's value at its midpoint, so the base travels exactly the ramp's
-//! integral. A step that would carry the base past `|X_b| = 0.2 m` stops it at the bound; a base
+//! 0.05 s interval (the whole advection steps that cover it, `round(t_a/Dt)` of them on average)
+//! the applied value ramps linearly from the previous command to the new one: step `j` of `n`
+//! holds the ramp's value at its midpoint, `s = (j + ½)/n`, so the base travels exactly the
+//! ramp's integral. A step that would carry the base past `|X_b| = 0.2 m` stops it at the bound; a base
 //! at the bound whose new command still points outward has its command set to zero (it stays
 //! stopped until commanded back), and the step reports `base_clipped`.
 
@@ -136,6 +137,11 @@ impl ObservationLayout {
         n.extend(self.deflection.iter().map(|y| format!("deflection_y{y:.3}")));
         n
     }
+}
+
+/// The reward of SPEC §5: `r = η_b - max(|η_l - d|, |η_r - d|)` (m).
+pub fn reward(eta_b: f64, depth: f64, eta_l: f64, eta_r: f64) -> f64 {
+    eta_b - (eta_l - depth).abs().max((eta_r - depth).abs())
 }
 
 /// A tank at its warm-start state, ready to be cloned into a new episode.
@@ -292,9 +298,10 @@ impl TankEnv {
         let first = start + (k * ACTION_INTERVAL / dt).round() as u64;
         let last = start + ((k + 1.0) * ACTION_INTERVAL / dt).round() as u64;
         let sample_every = ((self.case().output.interval / dt).round() as u64).max(1);
+        let n = (last - first).max(1) as f64;
         for step in first..last {
-            let mid = (step - start) as f64 * dt + 0.5 * dt - k * ACTION_INTERVAL;
-            let s = (mid / ACTION_INTERVAL).clamp(0.0, 1.0);
+            // The ramp's value at the middle of this advection step.
+            let s = ((step - first) as f64 + 0.5) / n;
             let mut applied = previous + (target - previous) * s;
             if act.moves_base() {
                 if let Some(b) = self.sim.baffle.as_ref() {
@@ -329,7 +336,7 @@ impl TankEnv {
         let obs = self.observe();
         let (eta_l, eta_r) = self.gauges();
         let d = self.case().fluid.depth;
-        let reward = self.prototype.eta_b - (eta_l - d).abs().max((eta_r - d).abs());
+        let reward = reward(self.prototype.eta_b, d, eta_l, eta_r);
         info.eta_l = eta_l;
         info.eta_r = eta_r;
         info.command = self.command;
@@ -395,5 +402,54 @@ impl TankEnv {
             baffle_kinetic: bk,
             baffle_elastic: be,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reward_is_eta_b_minus_the_larger_gauge_elevation() {
+        // η_b = 50 mm, d = 200 mm: left 30 mm up, right 20 mm down → 50 - 30 = 20 mm.
+        assert!((reward(0.05, 0.2, 0.23, 0.18) - 0.02).abs() < 1e-12);
+        // The right gauge's 40 mm trough dominates the left's 10 mm crest → 10 mm.
+        assert!((reward(0.05, 0.2, 0.21, 0.16) - 0.01).abs() < 1e-12);
+        // Calm water earns η_b; a wave above η_b earns a negative reward.
+        assert_eq!(reward(0.05, 0.2, 0.2, 0.2), 0.05);
+        assert!((reward(0.05, 0.2, 0.27, 0.2) + 0.02).abs() < 1e-12);
+    }
+
+    #[test]
+    fn actuators_follow_spec_limits() {
+        let mut case = Case::default_case();
+        let a = Actuator::for_case(&case);
+        assert_eq!((a.step, a.min, a.max, a.first), (0.1, -0.2, 0.2, 0.15));
+        assert!(a.moves_base());
+        case.baffle.as_mut().unwrap().mode = BaffleMode::ActiveStrain;
+        let s = Actuator::for_case(&case);
+        assert_eq!((s.step, s.min, s.max, s.first), (0.01, 0.0, 0.06, 0.03));
+        assert!(!s.moves_base());
+    }
+
+    #[test]
+    fn observation_layout_follows_spec_and_depth() {
+        let mut case = Case::default_case();
+        let l = ObservationLayout::for_case(&case);
+        assert_eq!(l.len(), OBS_LEN_ELASTIC);
+        assert_eq!(l.names().len(), OBS_LEN_ELASTIC);
+        // The coarse baseline lists the SPEC's 24 points for d = 0.2 m in the same order.
+        assert_eq!(case.probes.velocity.len(), 24);
+        for (p, q) in l.velocity.iter().zip(&case.probes.velocity) {
+            assert!((p.x as f64 - q[0]).abs() < 1e-6 && (p.y as f64 - q[1]).abs() < 1e-6);
+        }
+        assert_eq!(l.gauges.len(), 11);
+        assert_eq!((l.gauges[0], l.gauges[10]), (0.032, 0.968));
+        assert!((l.gauges[5] - 0.5).abs() < 1e-6);
+        case.fluid.depth = 0.25;
+        case.baffle.as_mut().unwrap().mode = BaffleMode::MovingRigid;
+        let r = ObservationLayout::for_case(&case);
+        assert_eq!(r.len(), OBS_LEN_RIGID);
+        assert!((r.velocity[4].y - 0.225).abs() < 1e-6);
     }
 }

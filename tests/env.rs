@@ -1,0 +1,282 @@
+//! The control environment (SPEC §5) on the tiny test tank (`assets/cases/test_tiny.toml`,
+//! dp = 12 mm, moving rigid baffle with the coupling on): observation, reward, clipping and ramp,
+//! base bound, truncation and auto-reset, seeding, blow-up recovery, and the expert policy.
+//!
+//! Warm starts are computed once per test process into a temporary cache; most tests shorten
+//! the warm-up to 2 s (the physics of the environment does not need developed sloshing).
+
+use std::collections::HashSet;
+use std::path::Path;
+use std::sync::{Mutex, OnceLock};
+
+use slosh::case::{BaffleMode, Case};
+use slosh::env::eval::{eval, EvalOptions};
+use slosh::env::policy::from_arg;
+use slosh::env::tank::{reward, ObservationLayout, BASE_BOUND, OBS_LEN_ELASTIC, OBS_LEN_RIGID};
+use slosh::env::{EnvOptions, TankVecEnv, Variation, VecEnv};
+use slosh::sph::measure::{free_surface_height, velocity_probe};
+
+fn tiny() -> Case {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cases/test_tiny.toml");
+    Case::load(&path).unwrap()
+}
+
+/// The tiny tank with a 2 s warm-up.
+fn quick() -> Case {
+    let mut c = tiny();
+    c.name = "test_quick".into();
+    c.control.warmup_time = 2.0;
+    c
+}
+
+fn cache_dir() -> &'static Path {
+    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
+    DIR.get_or_init(|| tempfile::tempdir().unwrap()).path()
+}
+
+/// Builds an env on the shared cache, one construction at a time, so that each warm start is
+/// computed once in this process and read by every later test.
+fn env(case: &Case, options: EnvOptions) -> TankVecEnv {
+    static BUILDING: Mutex<()> = Mutex::new(());
+    let _one_at_a_time = BUILDING.lock().unwrap_or_else(|e| e.into_inner());
+    let options = EnvOptions { cache_dir: cache_dir().into(), show_progress: false, ..options };
+    TankVecEnv::new(case, options).unwrap()
+}
+
+fn one(case: &Case) -> TankVecEnv {
+    env(case, EnvOptions::default())
+}
+
+#[test]
+fn observation_has_the_documented_length_order_and_finite_values() {
+    let case = quick();
+    let mut e = one(&case);
+    assert_eq!(e.observation_len(), OBS_LEN_RIGID);
+    assert_eq!(e.action_len(), 1);
+    let obs = e.reset(0).unwrap();
+    assert_eq!(obs[0].len(), OBS_LEN_RIGID);
+    for _ in 0..3 {
+        let s = e.step(&[vec![0.3]]).unwrap().remove(0);
+        assert_eq!(s.obs.len(), OBS_LEN_RIGID);
+        assert!(s.obs.iter().all(|v| v.is_finite()), "{:?}", s.obs);
+        // Recompute every value independently from the tank's particles, in the SPEC order.
+        let tank = &e.tanks()[0];
+        let sim = &tank.sim;
+        let (h, dp, kernel) = (sim.params.h, sim.params.dp, sim.params.kernel());
+        let d = case.fluid.depth as f32;
+        let mut k = 0;
+        for x in [0.2f32, 0.4, 0.6, 0.8] {
+            for y in [0.1f32, 0.3, 0.5, 0.7, 0.9] {
+                let v = velocity_probe(&sim.fluid, &kernel, slosh::math::Vec2::new(x, y * d));
+                assert_eq!((s.obs[k], s.obs[k + 1]), (v.x, v.y), "probe ({x}, {y} d)");
+                k += 2;
+            }
+        }
+        for (x, y) in [(0.45f32, 0.5f32), (0.55, 0.5), (0.45, 0.9), (0.55, 0.9)] {
+            let v = velocity_probe(&sim.fluid, &kernel, slosh::math::Vec2::new(x, y * d));
+            assert_eq!((s.obs[k], s.obs[k + 1]), (v.x, v.y));
+            k += 2;
+        }
+        assert_eq!(k, 48);
+        let xs = [0.032f32, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.968];
+        for x in xs {
+            assert_eq!(s.obs[k], free_surface_height(&sim.fluid, x, h, dp), "gauge {x}");
+            k += 1;
+        }
+        assert_eq!(s.obs[48] as f64, s.info.eta_l);
+        assert_eq!(s.obs[58] as f64, s.info.eta_r);
+        assert_eq!(s.obs[59] as f64, s.info.command as f32 as f64);
+        assert_eq!(s.obs[60], s.info.base_displacement as f32);
+        assert!(s.info.base_displacement > 0.0, "the base moves with u_x > 0");
+    }
+    // A moving elastic baffle adds the 4 deformation probes (65 values).
+    let mut elastic = quick();
+    elastic.baffle.as_mut().unwrap().mode = BaffleMode::MovingElastic;
+    assert_eq!(ObservationLayout::for_case(&elastic).len(), OBS_LEN_ELASTIC);
+}
+
+#[test]
+fn reward_is_eta_b_minus_the_larger_gauge_elevation() {
+    let case = quick();
+    let mut e = one(&case);
+    e.reset(0).unwrap();
+    let eta_b = e.prototypes()[0].eta_b;
+    assert!(eta_b > 0.0 && eta_b < 0.2, "η_b = {eta_b}");
+    for _ in 0..3 {
+        let s = e.step(&[vec![0.0]]).unwrap().remove(0);
+        let d = case.fluid.depth;
+        let expected = reward(eta_b, d, s.info.eta_l, s.info.eta_r);
+        assert_eq!(s.reward, expected as f32);
+        let by_hand = eta_b - (s.info.eta_l - d).abs().max((s.info.eta_r - d).abs());
+        assert!((s.reward as f64 - by_hand).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn actions_are_clipped_and_the_command_ramps_linearly() {
+    let mut case = quick();
+    // Sample the trace every advection step to see the ramp.
+    case.output.interval = 1e-5;
+    let mut e = env(&case, EnvOptions { record_trace: true, ..Default::default() });
+    e.reset(0).unwrap();
+    let dt = e.tanks()[0].sim.params.advection_dt as f64;
+    let x0 = e.tanks()[0].base_displacement();
+    assert_eq!(x0, 0.0);
+
+    // First command 0.15 m/s; a = 0.5 steps it to 0.2 m/s, no clipping.
+    let s = e.step(&[vec![0.5]]).unwrap().remove(0);
+    assert!(!s.info.action_clipped && !s.info.command_clipped && !s.info.base_clipped);
+    assert!((s.info.command - 0.2).abs() < 1e-12);
+    let trace = e.tanks()[0].trace.as_ref().unwrap();
+    let n = trace.len() - 1;
+    assert_eq!(n, (0.05 / dt).round() as usize, "one sample per advection step");
+    for (j, sample) in trace[1..].iter().enumerate() {
+        let expected = 0.15 + 0.05 * (j as f64 + 0.5) / n as f64;
+        assert!(
+            (sample.applied - expected).abs() < 1e-9,
+            "step {j}: {} vs {expected}",
+            sample.applied
+        );
+    }
+    // The base travelled the ramp's integral.
+    let travelled = s.info.base_displacement;
+    assert!((travelled - 0.5 * (0.15 + 0.2) * n as f64 * dt).abs() < 1e-9, "{travelled}");
+
+    // An action outside [-1, 1] is clipped to 1, and the command to 0.2 m/s.
+    let s = e.step(&[vec![3.0]]).unwrap().remove(0);
+    assert!(s.info.action_clipped && s.info.command_clipped);
+    assert_eq!(s.info.command, 0.2);
+    // Down by 0.1 m/s per full action, to the lower limit.
+    let mut commands = Vec::new();
+    for _ in 0..5 {
+        let s = e.step(&[vec![-1.0]]).unwrap().remove(0);
+        assert!(!s.info.action_clipped);
+        commands.push((s.info.command * 1e6).round() / 1e6);
+    }
+    assert_eq!(commands, [0.1, 0.0, -0.1, -0.2, -0.2]);
+    let s = e.step(&[vec![f32::NAN]]).unwrap().remove(0);
+    assert!(s.info.action_clipped, "a NaN action counts as clipped (applied as 0)");
+    assert_eq!(s.info.command, -0.2);
+}
+
+#[test]
+fn base_stops_at_its_bound() {
+    let case = quick();
+    let mut e = one(&case);
+    e.reset(0).unwrap();
+    // Full speed ahead: 0.2 m/s reaches X_b = 0.2 m after about one second (20 actions).
+    let mut clipped_at = None;
+    for k in 0..24 {
+        let s = e.step(&[vec![1.0]]).unwrap().remove(0);
+        assert!(s.info.base_displacement <= BASE_BOUND + 1e-12, "{}", s.info.base_displacement);
+        if s.info.base_clipped && clipped_at.is_none() {
+            clipped_at = Some(k);
+        }
+        if clipped_at.is_some() {
+            assert!((s.info.base_displacement - BASE_BOUND).abs() < 1e-9);
+            assert_eq!(s.info.command, 0.0, "the base at the bound stops");
+        }
+    }
+    let k = clipped_at.expect("the base reached the bound");
+    assert!((19..=21).contains(&k), "reached the bound at action {k}");
+    // Commanded back, it leaves the bound.
+    let s = e.step(&[vec![-1.0]]).unwrap().remove(0);
+    assert!(!s.info.base_clipped);
+    assert!(s.info.base_displacement < BASE_BOUND - 1e-3);
+}
+
+#[test]
+fn episodes_are_truncated_at_200_actions_and_reset_automatically() {
+    let case = quick();
+    let mut e = one(&case);
+    let first = e.reset(0).unwrap().remove(0);
+    for k in 1..=200 {
+        let s = e.step(&[vec![0.0]]).unwrap().remove(0);
+        assert!(!s.terminated);
+        assert!(s.info.blow_up.is_none());
+        if k < 200 {
+            assert!(!s.truncated && s.final_obs.is_none(), "action {k}");
+        } else {
+            assert!(s.truncated, "the 200th action truncates");
+            let last = s.final_obs.expect("the episode's last observation");
+            assert_eq!(last.len(), OBS_LEN_RIGID);
+            assert_ne!(last, first);
+            // The new episode starts from the warm start again.
+            assert_eq!(s.obs, first);
+            assert_eq!(e.tanks()[0].actions, 0);
+            assert_eq!(e.tanks()[0].control_time(), 0.0);
+        }
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_trajectories() {
+    let case = quick();
+    let variation = Variation { frequencies: vec![1.1, 1.3], depths: vec![] };
+    let opts = || EnvOptions { num_envs: 2, variation: variation.clone(), ..Default::default() };
+    let run = |seed: u64| {
+        let mut e = env(&case, opts());
+        let mut out = vec![e.reset(seed).unwrap()];
+        let names: Vec<String> = e.tanks().iter().map(|t| t.case().name.clone()).collect();
+        for k in 0..4 {
+            let a = 0.5 * (k as f32).sin();
+            let steps = e.step(&[vec![a], vec![-a]]).unwrap();
+            out.push(steps.into_iter().map(|s| s.obs).collect());
+        }
+        (names, out)
+    };
+    let (names_a, a) = run(7);
+    let (names_b, b) = run(7);
+    assert_eq!(names_a, names_b);
+    assert_eq!(a, b, "same seed, same trajectory");
+    // The seed picks each tank's variant: over a few seeds both frequencies occur.
+    let mut seen = HashSet::new();
+    for seed in 0..8 {
+        let mut e = env(&case, opts());
+        e.reset(seed).unwrap();
+        for t in e.tanks() {
+            seen.insert(t.case().excitation.frequency.to_bits());
+        }
+    }
+    assert_eq!(seen.len(), 2);
+}
+
+#[test]
+fn a_blow_up_resets_the_tank_and_is_reported() {
+    let case = quick();
+    let mut e = env(&case, EnvOptions { num_envs: 2, ..Default::default() });
+    let first = e.reset(0).unwrap();
+    e.step(&[vec![0.0], vec![0.0]]).unwrap();
+    // Plant a blow-up in tank 1: a speed guard far below the sloshing's speeds.
+    e.tanks_mut()[1].sim.params.u_ref = 1e-3;
+    let steps = e.step(&[vec![0.0], vec![0.0]]).unwrap();
+    assert!(steps[0].info.blow_up.is_none());
+    let message = steps[1].info.blow_up.as_ref().expect("tank 1 tripped");
+    assert!(message.contains("tank 1") && message.contains("reference speed"), "{message}");
+    assert!(steps[1].truncated && steps[1].final_obs.is_none());
+    assert_eq!(steps[1].obs, first[1], "reset from the warm start");
+    assert_eq!(e.blow_ups, 1);
+    // The reset tank carries on with the warm start's parameters.
+    let again = e.step(&[vec![0.0], vec![0.0]]).unwrap();
+    assert!(again.iter().all(|s| s.info.blow_up.is_none()));
+}
+
+#[test]
+fn the_expert_policy_reduces_eta_mean() {
+    // The full 10 s warm-up of the tiny case, so the sloshing is developed when control starts.
+    let case = tiny();
+    let options = EvalOptions {
+        actions: 200,
+        periods: 8,
+        cache_dir: cache_dir().into(),
+        out: None,
+        show_progress: false,
+    };
+    drop(env(&case, EnvOptions::default()));
+    let mut expert = from_arg("expert", &case, None).unwrap();
+    let r = eval(&case, expert.as_mut(), &options, |_, _| {}).unwrap();
+    assert!(r.baffle_driven);
+    assert!(r.eta_mean_uncontrolled > 0.0 && r.eta_mean_controlled > 0.0, "{r:?}");
+    assert!(r.eta_mean_controlled < r.eta_mean_uncontrolled, "{r:?}");
+    assert!(r.reduction > 0.0);
+}
