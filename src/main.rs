@@ -218,12 +218,16 @@ fn main() -> Result<()> {
         }
         Command::Warmup { case, cache, force, dp } => {
             let case = load_case(case.as_ref(), dp)?;
-            let path = slosh::env::warmup::cache_path(&cache, &case);
+            let mut path = slosh::env::warmup::cache_path(&cache, &case);
             if force && path.exists() {
                 std::fs::remove_file(&path)
                     .with_context(|| format!("cannot remove {}", path.display()))?;
             }
-            let computed = !path.exists();
+            let found = slosh::env::warmup::find_cached(&cache, &case);
+            let computed = found.is_none();
+            if let Some(f) = found {
+                path = f;
+            }
             let proto = slosh::env::vec_env::prototype(&case, &cache, true)?;
             let summary = serde_json::json!({
                 "case": case.name,

@@ -121,6 +121,28 @@ pub fn cache_path(cache_dir: &Path, case: &Case) -> PathBuf {
     cache_dir.join(format!("warmup-{name}-{:016x}.bin", warmup_key(case)))
 }
 
+/// The cached file of `case` if there is one: its own [`cache_path`], else a file of another
+/// case with the same key (`warmup-*-KEY.bin`: a case that differs only in what the warm-up does
+/// not see, e.g. its name or the baffle's mode, shares the state).
+pub fn find_cached(cache_dir: &Path, case: &Case) -> Option<PathBuf> {
+    let own = cache_path(cache_dir, case);
+    if own.exists() {
+        return Some(own);
+    }
+    let suffix = format!("-{:016x}.bin", warmup_key(case));
+    let mut found: Vec<PathBuf> = std::fs::read_dir(cache_dir)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("warmup-") && n.ends_with(&suffix))
+        })
+        .collect();
+    found.sort();
+    found.into_iter().next()
+}
+
 /// Runs the warm-up of `case` from rest: the baffle fixed, to `case.control.warmup_time`,
 /// sampling the gauges every `case.output.interval`. Calls `progress(t)` after every sample.
 pub fn compute(case: &Case, mut progress: impl FnMut(f64)) -> Result<WarmStart, WarmStartError> {
@@ -174,8 +196,8 @@ pub fn load_or_compute(
     progress: impl FnMut(f64),
 ) -> Result<(WarmStart, PathBuf), WarmStartError> {
     let path = cache_path(cache_dir, case);
-    if path.exists() {
-        return Ok((load(&path, case)?, path));
+    if let Some(found) = find_cached(cache_dir, case) {
+        return Ok((load(&found, case)?, found));
     }
     let warm = compute(case, progress)?;
     store(&path, &warm)?;

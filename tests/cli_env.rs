@@ -1,0 +1,132 @@
+//! `slosh warmup`, `slosh eval` and `slosh bench --env` end to end on a tiny case with a short
+//! warm-up: the printed JSON, the files written, and refusals that name the file and the reason.
+
+use std::path::Path;
+use std::process::Command;
+
+fn slosh() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_slosh"))
+}
+
+/// The tiny test tank with a `warmup` s warm-up, written to `dir/case.toml`.
+fn short_case(dir: &Path, warmup: f64) -> std::path::PathBuf {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cases/test_tiny.toml");
+    let text = std::fs::read_to_string(src).unwrap();
+    let text = text.replace("warmup_time = 10.0", &format!("warmup_time = {warmup}"));
+    assert!(text.contains(&format!("warmup_time = {warmup}")));
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn run(cmd: &mut Command) -> (bool, String, String) {
+    let out = cmd.output().unwrap();
+    let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+    (out.status.success(), text(&out.stdout), text(&out.stderr))
+}
+
+#[test]
+fn warmup_computes_then_reuses_then_refuses_a_damaged_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let cache = dir.path().join("cache");
+    let warmup = || {
+        let mut c = slosh();
+        c.arg("warmup").arg(&case).arg("--cache").arg(&cache);
+        c
+    };
+    let (ok, stdout, stderr) = run(&mut warmup());
+    assert!(ok, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["computed"], true);
+    assert!(v["eta_b_m"].as_f64().unwrap() >= 0.0);
+    let file = v["file"].as_str().unwrap().to_string();
+    assert!(Path::new(&file).starts_with(&cache));
+    let (ok, stdout, _) = run(&mut warmup());
+    assert!(ok);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["computed"], false, "the second run reads the cache");
+    // Damage it: refused, naming the file; --force recomputes it.
+    let bytes = std::fs::read(&file).unwrap();
+    std::fs::write(&file, &bytes[..bytes.len() - 8]).unwrap();
+    let (ok, _, stderr) = run(&mut warmup());
+    assert!(!ok);
+    assert!(stderr.contains(&file) && stderr.contains("truncated"), "{stderr}");
+    let (ok, stdout, stderr) = run(warmup().arg("--force"));
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("\"computed\": true"));
+    assert_eq!(std::fs::read(&file).unwrap(), bytes, "recomputed identically");
+}
+
+#[test]
+fn eval_prints_the_reduction_and_writes_series_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 1.0);
+    let out = dir.path().join("eval");
+    let (ok, stdout, stderr) = run(slosh()
+        .arg("eval")
+        .arg(&case)
+        .args(["--policy", "expert", "--json", "--actions", "20", "--periods", "1", "--cache"])
+        .arg(dir.path().join("cache"))
+        .arg("--out")
+        .arg(&out));
+    assert!(ok, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    for key in ["eta_mean_uncontrolled", "eta_mean_controlled", "reduction"] {
+        assert!(v[key].as_f64().unwrap().is_finite(), "{key}: {v}");
+    }
+    assert_eq!(v["case"], "test_tiny");
+    assert_eq!(v["policy"], "expert");
+    assert_eq!(v["backend"], "cpu");
+    for f in ["eta.csv", "baffle.csv", "energies.csv", "summary.json"] {
+        assert!(out.join(f).exists(), "missing {f}");
+    }
+    for f in ["eta_l.png", "baffle.png", "energies.png"] {
+        let bytes = std::fs::read(out.join(f)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{f} is a PNG");
+    }
+    let eta = std::fs::read_to_string(out.join("eta.csv")).unwrap();
+    // 20 actions of 0.05 s sampled every 10 ms, plus the first sample.
+    let rows = eta.lines().count() - 1;
+    assert!((95..=106).contains(&rows), "{rows} rows");
+}
+
+#[test]
+fn eval_sweep_prints_a_table_of_every_variant() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.5);
+    let (ok, stdout, stderr) = run(slosh()
+        .arg("eval")
+        .arg(&case)
+        .args(["--sweep", "--actions", "24", "--periods", "1", "--cache"])
+        .arg(dir.path().join("cache"))
+        .arg("--out")
+        .arg(dir.path().join("sweep")));
+    assert!(ok, "{stderr}");
+    let rows: Vec<&str> =
+        stdout.lines().filter(|l| l.starts_with("| ") && l.contains('%')).collect();
+    assert_eq!(rows.len(), 5, "{stdout}");
+    for (row, (f, d)) in
+        rows.iter().zip([(0.9, 0.2), (1.1, 0.2), (1.3, 0.2), (1.1, 0.15), (1.1, 0.25)])
+    {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        assert_eq!(cells[1].parse::<f64>().unwrap(), f, "{row}");
+        assert_eq!(cells[2].parse::<f64>().unwrap(), d, "{row}");
+    }
+}
+
+#[test]
+fn eval_refuses_unknown_policies_and_too_few_actions() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let (ok, _, stderr) = run(slosh().arg("eval").arg(&case).args(["--policy", "bogus"]));
+    assert!(!ok);
+    assert!(stderr.contains("unknown policy `bogus`"), "{stderr}");
+    let (ok, _, stderr) = run(slosh()
+        .arg("eval")
+        .arg(&case)
+        .args(["--actions", "10", "--cache"])
+        .arg(dir.path().join("cache")));
+    assert!(!ok);
+    assert!(stderr.contains("fewer than the 10 periods"), "{stderr}");
+}
