@@ -8,6 +8,8 @@ const ASSET_CASES: &[(&str, &str)] = &[
     ("baseline_coarse.toml", include_str!("../../assets/cases/baseline_coarse.toml")),
     ("baseline_medium.toml", include_str!("../../assets/cases/baseline_medium.toml")),
     ("bench.toml", include_str!("../../assets/cases/bench.toml")),
+    ("baseline_coarse_rigid.toml", include_str!("../../assets/cases/baseline_coarse_rigid.toml")),
+    ("test_tiny.toml", include_str!("../../assets/cases/test_tiny.toml")),
     ("validation/hydrostatic.toml", include_str!("../../assets/cases/validation/hydrostatic.toml")),
     ("validation/dam_break.toml", include_str!("../../assets/cases/validation/dam_break.toml")),
     (
@@ -102,7 +104,14 @@ fn sloshing_cases_carry_the_spec_probes() {
     }
     velocity.extend([[0.45, 0.5 * d], [0.55, 0.5 * d], [0.45, 0.9 * d], [0.55, 0.9 * d]]);
     let heights: Vec<f64> = (1..=9).map(|i| i as f64 / 10.0).collect();
-    for name in ["baseline.toml", "baseline_coarse.toml", "baseline_medium.toml", "bench.toml"] {
+    for name in [
+        "baseline.toml",
+        "baseline_coarse.toml",
+        "baseline_medium.toml",
+        "bench.toml",
+        "baseline_coarse_rigid.toml",
+        "test_tiny.toml",
+    ] {
         let case = asset(name);
         assert_eq!(case.fluid.depth, d, "{name}");
         let p = &case.probes;

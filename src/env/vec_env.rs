@@ -1,6 +1,17 @@
 //! N tank environments stepped together on the CPU (one rayon task per tank), behind
 //! [`VecEnv`]: automatic reset, seeding, optional per-tank variation of excitation frequency and
 //! depth, and blow-up recovery.
+//!
+//! - **Episodes** end after `episode_actions` (200) actions as *truncated* (never terminated):
+//!   the step's `final_obs` is the episode's last observation, `obs` the first of the next one,
+//!   started from the warm start.
+//! - **Seeding**: `reset(seed)` seeds one generator per tank from `(seed, tank index)`; it draws
+//!   the variant of every episode. The physics is deterministic, so the same seed and actions
+//!   give the same trajectories; with a single variant the seed changes nothing.
+//! - **Blow-ups**: a guard trip in a tank (speed above U_ref, a non-finite value, ...) resets
+//!   that tank from its warm start; the step reports `info.blow_up` (what, where, when, which
+//!   tank), `truncated = true`, `final_obs = None` (no valid last state: do not store the
+//!   transition) and reward 0. `blow_ups` counts them.
 
 use std::path::PathBuf;
 use std::sync::Arc;
