@@ -54,9 +54,10 @@ pub struct EvalReport {
     pub case: String,
     pub policy: String,
     pub backend: String,
-    /// Excitation frequency (Hz) and depth (m) of the case.
+    /// Excitation frequency (Hz), depth (m) and particle spacing (m) of the case.
     pub frequency_hz: f64,
     pub depth_m: f64,
+    pub dp_m: f64,
     /// `η_mean` of the warm-up run's last 10 periods (m), stored with the warm start.
     pub eta_mean_warmup: Option<f64>,
     /// Reward offset η_b (m).
@@ -167,6 +168,7 @@ pub fn eval(
         backend: "cpu".into(),
         frequency_hz: f,
         depth_m: case.fluid.depth,
+        dp_m: case.resolution.dp,
         eta_mean_warmup: proto.eta_mean_warmup,
         eta_b: proto.eta_b,
         actions: options.actions,
