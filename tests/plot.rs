@@ -62,3 +62,21 @@ fn line_chart_names_the_file_it_cannot_write() {
     let err = line_chart(&path, "t", "x", "y", &[]).unwrap_err();
     assert!(format!("{err:#}").contains("chart.png"), "{err:#}");
 }
+
+#[test]
+fn the_legend_moves_to_a_corner_the_curves_leave_free() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("diagonal.png");
+    // A curve from bottom left to top right: the top-left corner is free.
+    let diagonal: Vec<(f64, f64)> = (0..=100).map(|k| (k as f64, k as f64)).collect();
+    line_chart(&path, "diagonal", "x", "y", &[Series { label: "y = x", points: &diagonal }])
+        .unwrap();
+    let (w, _, rgb) = decode(&path);
+    let at = |x: usize, y: usize| {
+        let i = (y * w as usize + x) * 3;
+        [rgb[i], rgb[i + 1], rgb[i + 2]]
+    };
+    // The legend frame's top edge, 10 px inside the plot area (which starts at x = 150, y = 60).
+    assert_eq!(at(165, 70), [0, 0, 0], "legend at the top left");
+    assert_ne!(at(950, 70), [0, 0, 0], "not at the top right, where the curve is");
+}

@@ -128,19 +128,29 @@ pub fn line_chart(
     canvas.text(xl.saturating_sub(text_width(x_label) / 2), HEIGHT - 34, x_label, BLACK);
     let yl = y0 + (y1 - y0) / 2 + text_width(y_label) / 2;
     canvas.text_vertical(14, yl.min(HEIGHT - 1), y_label, BLACK);
-    draw_legend(&mut canvas, series, x1, y0);
+    draw_legend(&mut canvas, series, (x0, y0, x1, y1));
 
     write_png(path, &canvas).with_context(|| format!("cannot write plot {}", path.display()))
 }
 
-fn draw_legend(canvas: &mut Canvas, series: &[Series], right: usize, top: usize) {
+/// The legend box in the corner of the plot area `(x0, y0, x1, y1)` that hides the fewest curve
+/// pixels (top right first on a tie).
+fn draw_legend(
+    canvas: &mut Canvas,
+    series: &[Series],
+    (x0, y0, x1, y1): (usize, usize, usize, usize),
+) {
     if series.is_empty() {
         return;
     }
     let widest = series.iter().map(|s| text_width(s.label)).max().unwrap_or(0);
     let row = GLYPH + 8;
     let (w, h) = (widest + 60, series.len() * row + 8);
-    let (bx, by) = (right.saturating_sub(w + 10), top + 10);
+    let (left, right) = (x0 + 10, x1.saturating_sub(w + 10).max(x0 + 10));
+    let (top, bottom) = (y0 + 10, y1.saturating_sub(h + 10).max(y0 + 10));
+    let corners = [(right, top), (left, top), (right, bottom), (left, bottom)];
+    let hidden = |&(bx, by): &(usize, usize)| canvas.count_curve_pixels(bx, by, bx + w, by + h);
+    let (bx, by) = corners.iter().copied().min_by_key(hidden).unwrap_or(corners[0]);
     canvas.fill(bx, by, bx + w, by + h, WHITE);
     canvas.hline(bx, bx + w, by, BLACK);
     canvas.hline(bx, bx + w, by + h, BLACK);
@@ -230,6 +240,19 @@ impl Canvas {
             pixels: vec![255; width * height * 3],
             clip: (0, 0, width - 1, height - 1),
         }
+    }
+
+    /// Pixels of a curve colour in the rectangle (inclusive, clipped to the image).
+    fn count_curve_pixels(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> usize {
+        let mut n = 0;
+        for y in y0..=y1.min(self.height - 1) {
+            for x in x0..=x1.min(self.width - 1) {
+                let i = (y * self.width + x) * 3;
+                let p = [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2]];
+                n += PALETTE.contains(&p) as usize;
+            }
+        }
+        n
     }
 
     fn put(&mut self, x: i64, y: i64, c: Rgb) {
