@@ -15,16 +15,26 @@ fn simulate_writes_probes_summary_and_snapshots() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for f in ["probes.csv", "energies.csv", "summary.json", "particles.pvd", "particles_00000.vtp"]
-    {
+    for f in [
+        "probes.csv",
+        "energies.csv",
+        "von_mises.csv",
+        "summary.json",
+        "particles.pvd",
+        "particles_00000.vtp",
+    ] {
         assert!(dir.path().join(f).exists(), "missing {f}");
     }
     let probes = std::fs::read_to_string(dir.path().join("probes.csv")).unwrap();
     let header = probes.lines().next().unwrap();
     assert!(header.starts_with("t_s,eta_l_m,"), "{header}");
     assert!(header.contains("eta_r_m"), "{header}");
-    // 11 gauges and 24 velocity probes × (u, v) in the default case.
-    assert_eq!(header.split(',').count(), 1 + 11 + 48, "{header}");
+    // 11 gauges, 24 velocity probes × (u, v), then the elastic baffle of the default case: X_b,
+    // u_x, 4 deformation probes, the force (x, y).
+    assert_eq!(header.split(',').count(), 1 + 11 + 48 + 8, "{header}");
+    assert!(header.ends_with("X_b_m,u_x_mps,deflection_y0.050_m,deflection_y0.100_m,deflection_y0.150_m,deflection_y0.195_m,force_x_N_per_m,force_y_N_per_m"), "{header}");
+    let energies = std::fs::read_to_string(dir.path().join("energies.csv")).unwrap();
+    assert_eq!(energies.lines().next().unwrap(), "t_s,FK_J,FP_J,BK_J,BE_J");
     assert!(probes.lines().count() >= 3);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
@@ -33,6 +43,31 @@ fn simulate_writes_probes_summary_and_snapshots() {
     assert!(summary["fluid_particles"].as_u64().unwrap() > 1000);
     let pvd = std::fs::read_to_string(dir.path().join("particles.pvd")).unwrap();
     assert!(pvd.contains("particles_00000.vtp"));
+}
+
+#[test]
+fn simulate_with_the_expert_policy_moves_the_base() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = slosh()
+        .args(["simulate", "--duration", "0.02", "--dp", "0.01", "--policy", "expert", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let probes = std::fs::read_to_string(dir.path().join("probes.csv")).unwrap();
+    let header: Vec<&str> = probes.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let last: Vec<f64> =
+        probes.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    // u_x = A_b cos(ω t) with A_b = 0.15 m/s: the base has moved by about A_b t.
+    let (t, x_b, u_x) = (last[0], last[col("X_b_m")], last[col("u_x_mps")]);
+    assert!(t > 0.015, "{t}");
+    assert!((u_x - 0.15 * (2.0 * std::f64::consts::PI * 1.1 * t).cos()).abs() < 2e-3, "{u_x}");
+    assert!((x_b - 0.15 * t).abs() < 0.1 * 0.15 * t, "X_b = {x_b} at t = {t}");
+
+    let out = slosh().args(["simulate", "--duration", "0.01", "--policy", "sideways"]).output();
+    let err = String::from_utf8_lossy(&out.unwrap().stderr).to_string();
+    assert!(err.contains("unknown policy `sideways`"), "{err}");
 }
 
 #[test]
@@ -68,14 +103,27 @@ fn bench_prints_json_with_throughput_and_passes() {
         assert!(v.get(key).is_some(), "missing {key}: {v}");
     }
     assert!(v["particle_steps_per_s"].as_f64().unwrap() > 0.0);
-    // The bench case's baffle is fixed: every pass but the baffle's runs and is timed.
-    use slosh::sph::passes::{BAFFLE_PASS_NAMES, PASS_NAMES};
-    for pass in PASS_NAMES.iter().filter(|p| !BAFFLE_PASS_NAMES.contains(p)) {
+    // The bench case has the elastic baffle: every pass runs and is timed, the solid sub-step too.
+    for pass in slosh::sph::passes::PASS_NAMES {
         assert!(v["passes"][pass].as_f64().unwrap() > 0.0, "pass {pass} not timed: {v}");
     }
-    for pass in BAFFLE_PASS_NAMES {
+    assert!(v["solid_sub_step_s"].as_f64().unwrap() > 0.0, "{v}");
+    assert!(v["solid_particles"].as_u64().unwrap() > 100, "{v}");
+}
+
+#[test]
+fn bench_of_a_fixed_baffle_reports_only_the_passes_that_ran() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fixed.toml");
+    let text = slosh::bench::BENCH_CASE.replace("mode = \"moving_elastic\"", "mode = \"fixed\"");
+    std::fs::write(&path, text).unwrap();
+    let out = slosh().arg("bench").arg(&path).args(["--steps", "1", "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for pass in slosh::sph::passes::BAFFLE_PASS_NAMES {
         assert!(v["passes"].get(pass).is_none(), "{pass} reported but never ran: {v}");
     }
+    assert!(v["solid_sub_step_s"].is_null(), "{v}");
 }
 
 #[test]

@@ -67,8 +67,7 @@ pub struct EvalReport {
     /// Mean reward per action of each run.
     pub mean_reward_uncontrolled: f64,
     pub mean_reward_controlled: f64,
-    /// Whether the baffle actually moved (false when the case holds it fixed, e.g. without
-    /// `baffle.experimental_coupling`).
+    /// Whether the case drives its baffle (false for a fixed baffle or none).
     pub baffle_driven: bool,
     pub wall_time_s: f64,
 }

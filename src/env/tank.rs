@@ -163,7 +163,10 @@ impl TankPrototype {
     pub fn new(case: &Case, warm: &WarmStart) -> Self {
         let mut sim = TankSimulation::new(case);
         sim.fluid = warm.fluid.clone();
-        sim.restore_steps(warm.steps);
+        // The same clock: the warm-up (baffle fixed) and the driven tank share Dt, but count from
+        // the stored time in case a mode ever changes it.
+        let dt = sim.params.advection_dt as f64;
+        sim.restore_steps((warm.time / dt).round() as u64);
         Self {
             case: case.clone(),
             control_start: sim.time(),

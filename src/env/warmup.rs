@@ -87,7 +87,7 @@ pub fn warmup_case(case: &Case) -> Case {
 }
 
 /// The cache key of a case's warm start: a hash of the warm-up case without what cannot change
-/// it (name, output settings, the extra probes, the fixed baffle's material and coupling flag),
+/// it (name, output settings, the extra probes, the fixed baffle's material),
 /// with [`PHYSICS_VERSION`] and [`FORMAT_VERSION`].
 pub fn warmup_key(case: &Case) -> u64 {
     let mut c = warmup_case(case);
@@ -98,7 +98,6 @@ pub fn warmup_key(case: &Case) -> u64 {
     if let Some(b) = c.baffle.as_mut() {
         let defaults: crate::case::Baffle =
             toml::from_str("").expect("every baffle field has a default");
-        b.experimental_coupling = false;
         b.youngs_modulus = defaults.youngs_modulus;
         b.density = defaults.density;
         b.poisson_ratio = defaults.poisson_ratio;
