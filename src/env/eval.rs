@@ -345,7 +345,7 @@ pub fn sweep_table(reports: &[EvalReport]) -> String {
     );
     for r in reports {
         s.push_str(&format!(
-            "| {:>8.2} | {:>5.2} | {:>24.2} | {:>22.2} | {:>8.1} % |\n",
+            "| {:>8.2} | {:>5.2} | {:>24.2} | {:>22.2} | {:>7.1} % |\n",
             r.frequency_hz,
             r.depth_m,
             1e3 * r.eta_mean_uncontrolled,
