@@ -12,6 +12,7 @@ pub mod kernel;
 pub mod math;
 pub mod output;
 pub mod probes;
+pub mod rl;
 pub mod scene;
 pub mod simulate;
 pub mod solid;

@@ -1,0 +1,242 @@
+//! The learner's one documented configuration (SPEC §6): the `[train]` section of a TOML file,
+//! every field optional, every default stated here; `slosh train` flags override the loop's
+//! fields. Units: steps are environment actions of one tank (one transition each).
+
+use serde::{Deserialize, Serialize};
+
+use super::replay::ReplayKind;
+
+/// Which replay sampling to use (`replay = "prioritized" | "uniform"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReplayChoice {
+    Prioritized,
+    Uniform,
+}
+
+/// TD3 (Fujimoto et al. 2018) with prioritised replay, and the training loop around it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    // --- networks and optimiser ---
+    /// Hidden layer widths of the actor and of both critics, ReLU between (default: [256, 256]).
+    pub hidden: Vec<usize>,
+    /// Adam learning rate of the actor (default: 3e-4).
+    pub actor_lr: f64,
+    /// Adam learning rate of the critics (default: 3e-4).
+    pub critic_lr: f64,
+    /// Adam β1, β2, ε (defaults: 0.9, 0.999, 1e-8, PyTorch's).
+    pub adam_betas: (f64, f64),
+    pub adam_eps: f64,
+
+    // --- TD3 ---
+    /// Discount γ (default: 0.99).
+    pub gamma: f64,
+    /// Soft target update rate τ: `θ' ← τ θ + (1 - τ) θ'` (default: 0.005).
+    pub tau: f64,
+    /// Standard deviation of the Gaussian exploration noise added to actions in `[-1, 1]`
+    /// (default: 0.1).
+    pub exploration_noise: f64,
+    /// Target policy smoothing: noise standard deviation σ̃ (default: 0.2) ...
+    pub target_noise: f64,
+    /// ... clipped to `[-c, c]` (default: c = 0.5).
+    pub target_noise_clip: f64,
+    /// The actor and the targets are updated once every `policy_delay` critic updates
+    /// (default: 2).
+    pub policy_delay: u64,
+    /// Mini-batch size (default: 256).
+    pub batch_size: usize,
+    /// Transitions collected with uniformly random actions before the policy acts and learning
+    /// starts (default: 1000).
+    pub warmup_transitions: u64,
+    /// Gradient steps per transition collected (default: 1).
+    pub updates_per_transition: u64,
+
+    // --- replay ---
+    /// `prioritized` (default) or `uniform`.
+    pub replay: ReplayChoice,
+    /// Ring capacity in transitions (default: 200000).
+    pub replay_capacity: usize,
+    /// Priority exponent α (default: 0.6).
+    pub per_alpha: f64,
+    /// Importance-weight exponent β (default: 0.4).
+    pub per_beta: f64,
+
+    // --- observations ---
+    /// Normalised observations are clipped to `[-obs_clip, obs_clip]` (default: 10).
+    pub obs_clip: f64,
+
+    // --- loop ---
+    /// Training episodes per tank... in all: the run stops after this many finished training
+    /// episodes, counted over all tanks (default: 240; sized for about an hour on 2 CPU cores on
+    /// the coarse case).
+    pub episodes: u64,
+    /// A deterministic evaluation round (every tank, no noise, no learning) after every this
+    /// many training rounds; 0 disables it (default: 4).
+    pub eval_every_rounds: u64,
+    /// A checkpoint after every this many training rounds (default: 1).
+    pub checkpoint_every_rounds: u64,
+    /// Torch CPU threads; 0 keeps torch's default (default: 0).
+    pub torch_threads: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            hidden: vec![256, 256],
+            actor_lr: 3e-4,
+            critic_lr: 3e-4,
+            adam_betas: (0.9, 0.999),
+            adam_eps: 1e-8,
+            gamma: 0.99,
+            tau: 0.005,
+            exploration_noise: 0.1,
+            target_noise: 0.2,
+            target_noise_clip: 0.5,
+            policy_delay: 2,
+            batch_size: 256,
+            warmup_transitions: 1000,
+            updates_per_transition: 1,
+            replay: ReplayChoice::Prioritized,
+            replay_capacity: 200_000,
+            per_alpha: 0.6,
+            per_beta: 0.4,
+            obs_clip: 10.0,
+            episodes: 240,
+            eval_every_rounds: 4,
+            checkpoint_every_rounds: 1,
+            torch_threads: 0,
+        }
+    }
+}
+
+/// A `[train]` section wrapper, so a case file or a separate TOML file can carry it.
+#[derive(Debug, Deserialize)]
+struct TrainSection {
+    #[serde(default)]
+    train: Option<toml::Value>,
+}
+
+impl TrainConfig {
+    pub fn replay_kind(&self) -> ReplayKind {
+        match self.replay {
+            ReplayChoice::Prioritized => {
+                ReplayKind::Prioritized { alpha: self.per_alpha, beta: self.per_beta }
+            }
+            ReplayChoice::Uniform => ReplayKind::Uniform,
+        }
+    }
+
+    /// Reads the `[train]` section of a TOML document (other sections are ignored; unknown keys
+    /// inside `[train]` are refused by name). No section gives the defaults.
+    pub fn from_toml_str(text: &str) -> Result<Self, String> {
+        let section: TrainSection = toml::from_str(text).map_err(|e| e.to_string())?;
+        let config = match section.train {
+            None => Self::default(),
+            Some(value) => value.try_into().map_err(|e: toml::de::Error| format!("[train]: {e}"))?,
+        };
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Range checks; the message names the field and its allowed range.
+    pub fn validate(&self) -> Result<(), String> {
+        fn open01(name: &str, v: f64) -> Result<(), String> {
+            if v > 0.0 && v < 1.0 {
+                Ok(())
+            } else {
+                Err(format!("train.{name} must be in (0, 1), got {v}"))
+            }
+        }
+        fn nonneg(name: &str, v: f64) -> Result<(), String> {
+            if v >= 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("train.{name} must be finite and >= 0, got {v}"))
+            }
+        }
+        if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 65536) {
+            return Err(format!("train.hidden must list 1.. widths in 1..=65536, got {:?}", self.hidden));
+        }
+        open01("actor_lr", self.actor_lr)?;
+        open01("critic_lr", self.critic_lr)?;
+        open01("adam_betas.0", self.adam_betas.0)?;
+        open01("adam_betas.1", self.adam_betas.1)?;
+        open01("adam_eps", self.adam_eps)?;
+        if !(self.gamma >= 0.0 && self.gamma < 1.0) {
+            return Err(format!("train.gamma must be in [0, 1), got {}", self.gamma));
+        }
+        if !(self.tau > 0.0 && self.tau <= 1.0) {
+            return Err(format!("train.tau must be in (0, 1], got {}", self.tau));
+        }
+        nonneg("exploration_noise", self.exploration_noise)?;
+        nonneg("target_noise", self.target_noise)?;
+        nonneg("target_noise_clip", self.target_noise_clip)?;
+        nonneg("obs_clip", self.obs_clip)?;
+        if self.obs_clip == 0.0 {
+            return Err("train.obs_clip must be > 0, got 0".into());
+        }
+        if self.policy_delay == 0 {
+            return Err("train.policy_delay must be >= 1, got 0".into());
+        }
+        if self.batch_size == 0 || self.batch_size > 1 << 20 {
+            return Err(format!("train.batch_size must be in 1..=1048576, got {}", self.batch_size));
+        }
+        if self.replay_capacity < self.batch_size || self.replay_capacity > 50_000_000 {
+            return Err(format!(
+                "train.replay_capacity must be in batch_size..=50000000, got {}",
+                self.replay_capacity
+            ));
+        }
+        if self.per_alpha < 0.0 || self.per_alpha > 1.0 || !self.per_alpha.is_finite() {
+            return Err(format!("train.per_alpha must be in [0, 1], got {}", self.per_alpha));
+        }
+        if self.per_beta < 0.0 || self.per_beta > 1.0 || !self.per_beta.is_finite() {
+            return Err(format!("train.per_beta must be in [0, 1], got {}", self.per_beta));
+        }
+        if self.updates_per_transition > 64 {
+            return Err(format!(
+                "train.updates_per_transition must be in 0..=64, got {}",
+                self.updates_per_transition
+            ));
+        }
+        if self.episodes == 0 {
+            return Err("train.episodes must be >= 1, got 0".into());
+        }
+        if self.checkpoint_every_rounds == 0 {
+            return Err("train.checkpoint_every_rounds must be >= 1, got 0".into());
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_spec_values() {
+        let c = TrainConfig::default();
+        assert_eq!(c.hidden, vec![256, 256]);
+        assert_eq!((c.actor_lr, c.critic_lr), (3e-4, 3e-4));
+        assert_eq!((c.gamma, c.tau), (0.99, 0.005));
+        assert_eq!((c.exploration_noise, c.target_noise, c.target_noise_clip), (0.1, 0.2, 0.5));
+        assert_eq!((c.policy_delay, c.batch_size, c.warmup_transitions), (2, 256, 1000));
+        assert_eq!(c.replay_kind(), ReplayKind::Prioritized { alpha: 0.6, beta: 0.4 });
+        c.validate().unwrap();
+    }
+
+    #[test]
+    fn train_section_overrides_and_unknown_keys_are_named() {
+        let c = TrainConfig::from_toml_str("[tank]\nx = 1\n[train]\ngamma = 0.9\nreplay = \"uniform\"\n")
+            .unwrap();
+        assert_eq!(c.gamma, 0.9);
+        assert_eq!(c.replay_kind(), ReplayKind::Uniform);
+        assert_eq!(c.tau, 0.005);
+        let err = TrainConfig::from_toml_str("[train]\ngamma_typo = 0.9\n").unwrap_err();
+        assert!(err.contains("gamma_typo"), "{err}");
+        let err = TrainConfig::from_toml_str("[train]\ntau = 0.0\n").unwrap_err();
+        assert!(err.contains("train.tau"), "{err}");
+        assert_eq!(TrainConfig::from_toml_str("").unwrap(), TrainConfig::default());
+    }
+}

@@ -1,0 +1,690 @@
+//! The training loop, generic over any [`VecEnv`] (SPEC §6, issue 6).
+//!
+//! Work is done in *rounds*: every round resets all `N` environments (with a seed derived from
+//! the run seed and the round number), steps them until each has finished one episode, and counts
+//! those `N` episodes. Within a round every vector step collects `N` transitions into the replay
+//! buffer and then does one gradient step per transition collected (after the warm-up, during
+//! which actions are uniformly random). Every `eval_every_rounds` rounds a deterministic
+//! evaluation round follows (no noise, no learning, a fixed seed); the best policy by evaluation
+//! return is stored at `DIR/best/policy.ckpt`.
+//!
+//! After every `checkpoint_every_rounds` rounds the whole learner state (networks, targets,
+//! optimiser moments, normaliser, replay buffer, random-number state, counters) is written
+//! atomically to `DIR/checkpoint.ckpt`. Since a round starts from a reset, a run killed at any
+//! moment resumes from its last checkpoint and produces the same rounds it would have produced
+//! uninterrupted: `progress.csv` is cut back to the rows the checkpoint had written.
+//!
+//! Outputs in `DIR`: `progress.csv` (one row per training episode), `learning_curve.png`,
+//! `checkpoint.ckpt`, `best/policy.ckpt`, `config.toml` (the `[train]` section used).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::{bail, ensure, Context, Result};
+use serde::{Deserialize, Serialize};
+
+use crate::env::VecEnv;
+
+use super::checkpoint::{self, Array};
+use super::config::TrainConfig;
+use super::normalizer::Normalizer;
+use super::policy::{PolicyMeta, TrainedPolicy};
+use super::replay::{Batch, ReplayBuffer};
+use super::rng::Rng;
+use super::td3::{to_vec, BatchTensors, Td3};
+
+/// Archive kind of a training checkpoint.
+pub const CHECKPOINT_KIND: &str = "slosh-train-checkpoint";
+pub const CHECKPOINT_FILE: &str = "checkpoint.ckpt";
+pub const PROGRESS_FILE: &str = "progress.csv";
+pub const CURVE_FILE: &str = "learning_curve.png";
+
+/// Columns of `progress.csv`.
+pub const PROGRESS_HEADER: &str = "episode,round,env,env_steps,wall_time_s,return,length,\
+critic_loss,actor_loss,blow_ups,eval_return,eval_eta_mean_m";
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Asks a running [`train`] to stop after its current round, writing a checkpoint (SIGINT).
+pub fn request_stop() {
+    STOP.store(true, Ordering::SeqCst);
+}
+
+/// What the loop needs to know about the environment beyond [`VecEnv`].
+#[derive(Debug, Clone, Default)]
+pub struct EnvTiming {
+    /// Seconds per action (SPEC §5: 0.05 s), to time `eta_l` samples; with
+    /// `excitation_period_s`, enables `eval_eta_mean_m`.
+    pub action_interval_s: Option<f64>,
+    /// Excitation period (s) for the per-period amplitudes of `eta_l` (SPEC §4).
+    pub excitation_period_s: Option<f64>,
+}
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct TrainOptions {
+    pub out: PathBuf,
+    /// Resume from `out/checkpoint.ckpt` (its config is used; `episodes_override` may extend it).
+    pub resume: bool,
+    pub seed: u64,
+    /// On resume, a new total number of episodes.
+    pub episodes_override: Option<u64>,
+    /// Stop (after the checkpoint) once this many rounds ran in this call, as if killed; for tests.
+    pub max_rounds_this_call: Option<u64>,
+    pub timing: EnvTiming,
+    /// Device for the networks (default: CUDA when available).
+    pub device: Option<tch::Device>,
+}
+
+/// Counters and running figures, all in the checkpoint.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Counters {
+    pub rounds: u64,
+    pub episodes: u64,
+    pub env_steps: u64,
+    pub transitions: u64,
+    pub gradient_steps: u64,
+    pub blow_ups: u64,
+    pub eval_rounds: u64,
+    pub best_eval_return: Option<f64>,
+    pub last_eval_return: Option<f64>,
+    pub last_eval_eta_mean: Option<f64>,
+    /// Rows of `progress.csv` written (= episodes).
+    pub progress_rows: u64,
+    pub wall_time_s: f64,
+    /// Seconds spent stepping environments and in the learner (sampling + updates).
+    pub env_time_s: f64,
+    pub learner_time_s: f64,
+}
+
+/// Everything but tensors and replay arrays, as the checkpoint's JSON metadata.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct CheckpointMeta {
+    config: TrainConfig,
+    seed: u64,
+    obs_len: usize,
+    action_len: usize,
+    num_envs: usize,
+    counters: Counters,
+    rng: Rng,
+    normalizer: Normalizer,
+    critic_updates: u64,
+    actor_updates: u64,
+    actor_adam_step: u64,
+    critic_adam_step: u64,
+    replay_len: usize,
+    replay_next: usize,
+    replay_max_priority: f64,
+    tensor_names: Vec<(String, Vec<i64>)>,
+}
+
+/// One finished training episode (a row of `progress.csv`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeRecord {
+    pub episode: u64,
+    pub round: u64,
+    pub env: usize,
+    pub env_steps: u64,
+    pub wall_time_s: f64,
+    pub episode_return: f64,
+    pub length: u64,
+    pub critic_loss: Option<f64>,
+    pub actor_loss: Option<f64>,
+    pub blow_ups: u64,
+    pub eval_return: Option<f64>,
+    pub eval_eta_mean: Option<f64>,
+}
+
+impl EpisodeRecord {
+    fn csv_row(&self) -> String {
+        let opt = |v: Option<f64>| v.map(|x| format!("{x}")).unwrap_or_default();
+        format!(
+            "{},{},{},{},{:.3},{},{},{},{},{},{},{}",
+            self.episode,
+            self.round,
+            self.env,
+            self.env_steps,
+            self.wall_time_s,
+            self.episode_return,
+            self.length,
+            opt(self.critic_loss),
+            opt(self.actor_loss),
+            self.blow_ups,
+            opt(self.eval_return),
+            opt(self.eval_eta_mean)
+        )
+    }
+}
+
+/// What the loop reports as it goes.
+#[derive(Debug, Clone)]
+pub enum TrainEvent {
+    /// A run starts (or resumes) with these counters.
+    Start { counters: Counters, total_episodes: u64, resumed: bool },
+    /// One vector step was taken.
+    Step { env_steps: u64 },
+    Episode(EpisodeRecord),
+    Eval { round: u64, mean_return: f64, eta_mean: Option<f64>, best: bool },
+    Checkpoint { path: PathBuf, round: u64 },
+    BlowUp { env: usize, round: u64, message: String },
+}
+
+/// How a run ended.
+#[derive(Debug, Clone)]
+pub struct TrainSummary {
+    pub counters: Counters,
+    /// False when it stopped early (SIGINT or `max_rounds_this_call`).
+    pub finished: bool,
+    pub best_policy: PathBuf,
+    pub out: PathBuf,
+}
+
+/// The learner's state.
+struct Learner {
+    config: TrainConfig,
+    seed: u64,
+    agent: Td3,
+    replay: ReplayBuffer,
+    normalizer: Normalizer,
+    rng: Rng,
+    counters: Counters,
+    batch: Batch,
+    norm_obs: Vec<f32>,
+    norm_next: Vec<f32>,
+}
+
+fn round_seed(seed: u64, round: u64) -> u64 {
+    let mut r = Rng::new(seed ^ round.wrapping_mul(0xA24B_AED4_963E_E407));
+    r.next_u64()
+}
+
+fn eval_seed(seed: u64) -> u64 {
+    round_seed(seed ^ 0x5EED_E7A1, u64::MAX)
+}
+
+impl Learner {
+    fn new(config: TrainConfig, seed: u64, obs_len: usize, action_len: usize, device: tch::Device) -> Self {
+        let mut rng = Rng::new(seed);
+        let agent = Td3::new(obs_len, action_len, &config, device, &mut rng);
+        let replay = ReplayBuffer::new(config.replay_kind(), config.replay_capacity, obs_len, action_len);
+        let normalizer = Normalizer::new(obs_len, config.obs_clip);
+        Self {
+            config,
+            seed,
+            agent,
+            replay,
+            normalizer,
+            rng,
+            counters: Counters::default(),
+            batch: Batch::default(),
+            norm_obs: Vec::new(),
+            norm_next: Vec::new(),
+        }
+    }
+
+    fn normalize_rows(&self, rows: &[f32], out: &mut Vec<f32>) {
+        out.resize(rows.len(), 0.0);
+        let n = self.normalizer.len();
+        for (src, dst) in rows.chunks(n).zip(out.chunks_mut(n)) {
+            self.normalizer.normalize_into(src, dst);
+        }
+    }
+
+    /// Deterministic actions `π(normalise(o))` for every environment.
+    fn policy_actions(&self, obs: &[Vec<f32>]) -> Vec<Vec<f32>> {
+        let flat: Vec<f32> = obs.iter().flat_map(|o| self.normalizer.normalize(o)).collect();
+        let a = self.agent.act(&flat, obs.len());
+        a.chunks(self.agent.action_len).map(|c| c.to_vec()).collect()
+    }
+
+    /// Training actions: uniform during warm-up, else `clip(π(s) + N(0, σ²), -1, 1)`.
+    fn explore_actions(&mut self, obs: &[Vec<f32>]) -> Vec<Vec<f32>> {
+        let action_len = self.agent.action_len;
+        if self.counters.transitions < self.config.warmup_transitions {
+            return obs
+                .iter()
+                .map(|_| (0..action_len).map(|_| self.rng.uniform_in(-1.0, 1.0) as f32).collect())
+                .collect();
+        }
+        let sigma = self.config.exploration_noise;
+        let mut actions = self.policy_actions(obs);
+        for a in actions.iter_mut().flatten() {
+            *a = (*a as f64 + sigma * self.rng.normal()).clamp(-1.0, 1.0) as f32;
+        }
+        actions
+    }
+
+    /// One gradient step on a sampled mini-batch; returns (critic loss, actor loss).
+    fn gradient_step(&mut self) -> (f64, Option<f64>) {
+        let b = self.config.batch_size;
+        let mut batch = std::mem::take(&mut self.batch);
+        self.replay.sample_into(b, &mut self.rng, &mut batch);
+        let (sigma, clip) = (self.config.target_noise, self.config.target_noise_clip);
+        let noise: Vec<f32> = (0..b * self.agent.action_len)
+            .map(|_| (sigma * self.rng.normal()).clamp(-clip, clip) as f32)
+            .collect();
+        let (mut norm_obs, mut norm_next) = (std::mem::take(&mut self.norm_obs), std::mem::take(&mut self.norm_next));
+        self.normalize_rows(&batch.obs, &mut norm_obs);
+        self.normalize_rows(&batch.next_obs, &mut norm_next);
+        let tensors = BatchTensors::from_host(
+            b,
+            &norm_obs,
+            &batch.actions,
+            &batch.rewards,
+            &norm_next,
+            &batch.terminated,
+            &batch.weights,
+            &noise,
+            self.agent.device,
+        );
+        let stats = self.agent.update(&tensors);
+        self.replay.update_priorities(&batch.indices, &stats.td_errors);
+        self.counters.gradient_steps += 1;
+        self.batch = batch;
+        self.norm_obs = norm_obs;
+        self.norm_next = norm_next;
+        (stats.critic_loss, stats.actor_loss)
+    }
+
+    fn policy_meta(&self) -> PolicyMeta {
+        PolicyMeta {
+            obs_len: self.agent.obs_len,
+            action_len: self.agent.action_len,
+            sizes: self.agent.actor.sizes.clone(),
+            normalizer: self.normalizer.clone(),
+            episodes: self.counters.episodes,
+            eval_return: self.counters.last_eval_return,
+        }
+    }
+
+    fn checkpoint_bytes(&self, num_envs: usize) -> Vec<u8> {
+        let tensors = self.agent.named_tensors();
+        let meta = CheckpointMeta {
+            config: self.config.clone(),
+            seed: self.seed,
+            obs_len: self.agent.obs_len,
+            action_len: self.agent.action_len,
+            num_envs,
+            counters: self.counters.clone(),
+            rng: self.rng.clone(),
+            normalizer: self.normalizer.clone(),
+            critic_updates: self.agent.critic_updates,
+            actor_updates: self.agent.actor_updates,
+            actor_adam_step: self.agent.actor_optimizer.step,
+            critic_adam_step: self.agent.critic_optimizer.step,
+            replay_len: self.replay.len(),
+            replay_next: self.replay.next,
+            replay_max_priority: self.replay.max_priority,
+            tensor_names: tensors.iter().map(|(n, t)| (n.clone(), t.size())).collect(),
+        };
+        let mut arrays: Vec<(String, Array)> =
+            tensors.iter().map(|(n, t)| (n.clone(), Array::F32(to_vec(t)))).collect();
+        let r = &self.replay;
+        let n = r.len();
+        let (o, a) = (r.obs_len, r.action_len);
+        arrays.push(("replay.obs".into(), Array::F32(r.obs[..n * o].to_vec())));
+        arrays.push(("replay.actions".into(), Array::F32(r.actions[..n * a].to_vec())));
+        arrays.push(("replay.rewards".into(), Array::F32(r.rewards[..n].to_vec())));
+        arrays.push(("replay.next_obs".into(), Array::F32(r.next_obs[..n * o].to_vec())));
+        arrays.push(("replay.terminated".into(), Array::F32(r.terminated[..n].to_vec())));
+        arrays.push(("replay.priorities".into(), Array::F64(r.priorities_alpha())));
+        checkpoint::encode(CHECKPOINT_KIND, &meta, &arrays)
+    }
+
+    fn from_checkpoint(path: &Path, device: tch::Device) -> Result<(Self, usize)> {
+        let archive = checkpoint::load(path, CHECKPOINT_KIND)?;
+        let meta: CheckpointMeta = archive.meta()?;
+        let bad = |reason: String| checkpoint::CheckpointError { path: path.to_path_buf(), reason };
+        meta.config.validate().map_err(|e| bad(format!("stored config: {e}")))?;
+        let mut learner = Self::new(meta.config.clone(), meta.seed, meta.obs_len, meta.action_len, device);
+        let tensors = learner.agent.named_tensors();
+        if tensors.len() != meta.tensor_names.len() {
+            return Err(bad(format!("{} tensors stored, the agent has {}", meta.tensor_names.len(), tensors.len())).into());
+        }
+        tch::no_grad(|| -> Result<()> {
+            for ((name, t), (stored_name, shape)) in tensors.iter().zip(&meta.tensor_names) {
+                if name != stored_name || &t.size() != shape {
+                    return Err(bad(format!("tensor {stored_name} {shape:?} where the agent has {name} {:?}", t.size())).into());
+                }
+                let values = archive.f32(name, t.numel())?;
+                let src = tch::Tensor::from_slice(values).reshape(shape.as_slice()).to_device(t.device());
+                t.shallow_clone().copy_(&src);
+            }
+            Ok(())
+        })?;
+        drop(tensors);
+        learner.agent.critic_updates = meta.critic_updates;
+        learner.agent.actor_updates = meta.actor_updates;
+        learner.agent.actor_optimizer.step = meta.actor_adam_step;
+        learner.agent.critic_optimizer.step = meta.critic_adam_step;
+        let n = meta.replay_len;
+        let (o, a) = (meta.obs_len, meta.action_len);
+        learner
+            .replay
+            .restore(
+                n,
+                meta.replay_next,
+                meta.replay_max_priority,
+                archive.f32("replay.obs", n * o)?,
+                archive.f32("replay.actions", n * a)?,
+                archive.f32("replay.rewards", n)?,
+                archive.f32("replay.next_obs", n * o)?,
+                archive.f32("replay.terminated", n)?,
+                archive.f64("replay.priorities", n)?,
+            )
+            .map_err(bad)?;
+        if meta.normalizer.len() != meta.obs_len {
+            return Err(bad("normaliser length differs from the observation length".into()).into());
+        }
+        learner.normalizer = meta.normalizer;
+        learner.rng = meta.rng;
+        learner.counters = meta.counters;
+        Ok((learner, meta.num_envs))
+    }
+}
+
+/// Per-period amplitude mean of `eta_l` samples taken every `dt` (SPEC §4's η_mean over the last
+/// 10 periods, or all complete ones when fewer).
+fn eta_mean(eta: &[f64], timing: &EnvTiming) -> Option<f64> {
+    let (dt, period) = (timing.action_interval_s?, timing.excitation_period_s?);
+    let t: Vec<f64> = (0..eta.len()).map(|k| (k + 1) as f64 * dt).collect();
+    let amps = crate::analysis::period_amplitudes(&t, eta, period, t.first().copied().unwrap_or(0.0));
+    crate::analysis::eta_mean(&amps, amps.len().min(10))
+}
+
+/// One deterministic evaluation round: mean return and mean η_mean over the environments.
+fn evaluate<E: VecEnv>(env: &mut E, learner: &Learner, timing: &EnvTiming) -> Result<(f64, Option<f64>, u64)> {
+    let n = env.num_envs();
+    let mut obs = env.reset(eval_seed(learner.seed))?;
+    let mut returns = vec![0.0f64; n];
+    let mut done = vec![false; n];
+    let mut eta: Vec<Vec<f64>> = vec![Vec::new(); n];
+    let mut steps = 0u64;
+    while done.iter().any(|d| !d) {
+        let actions = learner.policy_actions(&obs);
+        let results = env.step(&actions)?;
+        ensure!(results.len() == n, "the environment returned {} steps for {n} envs", results.len());
+        steps += 1;
+        for (k, s) in results.iter().enumerate() {
+            if done[k] {
+                continue;
+            }
+            if let Some(msg) = &s.info.blow_up {
+                bail!("evaluation: tank {k} blew up: {msg}");
+            }
+            returns[k] += s.reward as f64;
+            eta[k].push(s.info.eta_l);
+            if s.terminated || s.truncated {
+                done[k] = true;
+            }
+        }
+        obs = results.into_iter().map(|s| s.obs).collect();
+    }
+    let mean_return = returns.iter().sum::<f64>() / n as f64;
+    let etas: Vec<f64> = eta.iter().filter_map(|e| eta_mean(e, timing)).collect();
+    let eta_mean = (!etas.is_empty()).then(|| etas.iter().sum::<f64>() / etas.len() as f64);
+    Ok((mean_return, eta_mean, steps))
+}
+
+/// Keeps the first `rows` data rows of `progress.csv` (the header stays).
+fn truncate_progress(path: &Path, rows: u64) -> Result<()> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default();
+    ensure!(header == PROGRESS_HEADER, "{}: unexpected header {header:?}", path.display());
+    let kept: Vec<&str> = lines.take(rows as usize).collect();
+    ensure!(
+        kept.len() as u64 == rows,
+        "{}: has {} rows, the checkpoint counted {rows}",
+        path.display(),
+        kept.len()
+    );
+    let mut out = String::with_capacity(text.len());
+    out.push_str(PROGRESS_HEADER);
+    out.push('\n');
+    for l in kept {
+        out.push_str(l);
+        out.push('\n');
+    }
+    checkpoint::write_atomic(path, out.as_bytes()).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Reads `progress.csv` back as (episode, return) and evaluation points, for the curve.
+pub fn read_progress(path: &Path) -> Result<Vec<(u64, f64, Option<f64>)>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let cols: Vec<&str> = line.split(',').collect();
+        ensure!(cols.len() == 12, "{}:{}: {} columns, expected 12", path.display(), i + 1, cols.len());
+        let episode: u64 = cols[0].parse().with_context(|| format!("{}:{}", path.display(), i + 1))?;
+        let ret: f64 = cols[5].parse().with_context(|| format!("{}:{}", path.display(), i + 1))?;
+        let eval = if cols[10].is_empty() { None } else { cols[10].parse().ok() };
+        out.push((episode, ret, eval));
+    }
+    Ok(out)
+}
+
+/// Trains on `env` as configured; see the module documentation.
+pub fn train<E: VecEnv>(
+    env: &mut E,
+    config: &TrainConfig,
+    opts: &TrainOptions,
+    on_event: &mut dyn FnMut(TrainEvent),
+) -> Result<TrainSummary> {
+    STOP.store(false, Ordering::SeqCst);
+    let n = env.num_envs();
+    ensure!(n > 0, "the vector environment has no environments");
+    let (obs_len, action_len) = (env.observation_len(), env.action_len());
+    let device = opts.device.unwrap_or_else(super::torch::device);
+    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+    let ckpt_path = opts.out.join(CHECKPOINT_FILE);
+    let progress_path = opts.out.join(PROGRESS_FILE);
+    let best_dir = opts.out.join("best");
+
+    let mut learner = if opts.resume {
+        let (mut l, stored_envs) = Learner::from_checkpoint(&ckpt_path, device)?;
+        ensure!(
+            l.agent.obs_len == obs_len && l.agent.action_len == action_len && stored_envs == n,
+            "{}: trained with {stored_envs} envs, obs {} and action {}; this environment has {n}, {obs_len} and {action_len}",
+            ckpt_path.display(),
+            l.agent.obs_len,
+            l.agent.action_len
+        );
+        if let Some(e) = opts.episodes_override {
+            l.config.episodes = e;
+        }
+        truncate_progress(&progress_path, l.counters.progress_rows)?;
+        l
+    } else {
+        config.validate().map_err(anyhow::Error::msg)?;
+        ensure!(
+            !ckpt_path.exists(),
+            "{} exists: resume it with --resume, or choose another --out",
+            ckpt_path.display()
+        );
+        let l = Learner::new(config.clone(), opts.seed, obs_len, action_len, device);
+        let mut f = std::fs::File::create(&progress_path).with_context(|| format!("creating {}", progress_path.display()))?;
+        writeln!(f, "{PROGRESS_HEADER}")?;
+        std::fs::write(
+            opts.out.join("config.toml"),
+            toml::to_string(&TrainSection { train: l.config.clone() })?,
+        )?;
+        l
+    };
+    if learner.config.torch_threads > 0 {
+        tch::set_num_threads(learner.config.torch_threads as i32);
+    }
+    on_event(TrainEvent::Start {
+        counters: learner.counters.clone(),
+        total_episodes: learner.config.episodes,
+        resumed: opts.resume,
+    });
+
+    let mut progress = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&progress_path)
+        .with_context(|| format!("opening {}", progress_path.display()))?;
+    let start = Instant::now();
+    let wall_before = learner.counters.wall_time_s;
+    let mut rounds_this_call = 0u64;
+    let mut stopped_early = false;
+
+    while learner.counters.episodes < learner.config.episodes {
+        let round = learner.counters.rounds;
+        let mut obs = env.reset(round_seed(learner.seed, round))?;
+        ensure!(obs.len() == n && obs.iter().all(|o| o.len() == obs_len), "reset returned malformed observations");
+        learner.normalizer.update(&obs);
+        let mut returns = vec![0.0f64; n];
+        let mut lengths = vec![0u64; n];
+        let mut finished: Vec<Option<(f64, u64)>> = vec![None; n];
+        let (mut critic_sum, mut critic_count, mut actor_sum, mut actor_count) = (0.0, 0u64, 0.0, 0u64);
+        let mut blow_ups_round = 0u64;
+
+        while finished.iter().any(|f| f.is_none()) {
+            let actions = learner.explore_actions(&obs);
+            let t_env = Instant::now();
+            let steps = env.step(&actions)?;
+            learner.counters.env_time_s += t_env.elapsed().as_secs_f64();
+            ensure!(steps.len() == n, "the environment returned {} steps for {n} envs", steps.len());
+            let mut collected = 0u64;
+            for (k, s) in steps.iter().enumerate() {
+                learner.counters.env_steps += 1;
+                if let Some(msg) = &s.info.blow_up {
+                    // The tank was reset from its warm start: drop the transition and the
+                    // unfinished episode; count the event.
+                    learner.counters.blow_ups += 1;
+                    blow_ups_round += 1;
+                    tracing::warn!("round {round}, tank {k}: blow-up, tank reset: {msg}");
+                    on_event(TrainEvent::BlowUp { env: k, round, message: msg.clone() });
+                    returns[k] = 0.0;
+                    lengths[k] = 0;
+                    continue;
+                }
+                let next = s.final_obs.as_ref().unwrap_or(&s.obs);
+                ensure!(next.len() == obs_len, "tank {k}: observation of length {}", next.len());
+                learner.replay.push(&obs[k], &actions[k], s.reward, next, s.terminated);
+                learner.counters.transitions += 1;
+                collected += 1;
+                returns[k] += s.reward as f64;
+                lengths[k] += 1;
+                if s.terminated || s.truncated {
+                    if finished[k].is_none() {
+                        finished[k] = Some((returns[k], lengths[k]));
+                    }
+                    returns[k] = 0.0;
+                    lengths[k] = 0;
+                }
+            }
+            let next_obs: Vec<Vec<f32>> = steps.into_iter().map(|s| s.obs).collect();
+            learner.normalizer.update(&next_obs);
+            obs = next_obs;
+
+            let t_learn = Instant::now();
+            if learner.counters.transitions >= learner.config.warmup_transitions
+                && learner.replay.len() >= learner.config.batch_size.min(learner.replay.capacity)
+            {
+                for _ in 0..collected * learner.config.updates_per_transition {
+                    let (c, a) = learner.gradient_step();
+                    critic_sum += c;
+                    critic_count += 1;
+                    if let Some(a) = a {
+                        actor_sum += a;
+                        actor_count += 1;
+                    }
+                }
+            }
+            learner.counters.learner_time_s += t_learn.elapsed().as_secs_f64();
+            on_event(TrainEvent::Step { env_steps: learner.counters.env_steps });
+        }
+        learner.counters.rounds += 1;
+        rounds_this_call += 1;
+
+        // Evaluation after this round?
+        let every = learner.config.eval_every_rounds;
+        let last_round = learner.counters.episodes + n as u64 >= learner.config.episodes;
+        let mut eval_now = None;
+        if every > 0 && (learner.counters.rounds % every == 0 || last_round) {
+            let (ret, eta, steps) = evaluate(env, &learner, &opts.timing)?;
+            learner.counters.eval_rounds += 1;
+            learner.counters.last_eval_return = Some(ret);
+            learner.counters.last_eval_eta_mean = eta;
+            let best = learner.counters.best_eval_return.is_none_or(|b| ret > b);
+            if best {
+                learner.counters.best_eval_return = Some(ret);
+                TrainedPolicy::save(&best_dir, &learner.agent.actor, &learner.policy_meta())
+                    .with_context(|| format!("writing {}", best_dir.display()))?;
+            }
+            let _ = steps;
+            on_event(TrainEvent::Eval { round, mean_return: ret, eta_mean: eta, best });
+            eval_now = Some((ret, eta));
+        }
+
+        // The round's episodes, in env order.
+        let wall = wall_before + start.elapsed().as_secs_f64();
+        let mut rows = String::new();
+        for (k, f) in finished.iter().enumerate() {
+            let (ret, len) = f.expect("every env finished");
+            learner.counters.episodes += 1;
+            learner.counters.progress_rows += 1;
+            let is_last = k == n - 1;
+            let rec = EpisodeRecord {
+                episode: learner.counters.episodes,
+                round,
+                env: k,
+                env_steps: learner.counters.env_steps,
+                wall_time_s: wall,
+                episode_return: ret,
+                length: len,
+                critic_loss: (critic_count > 0).then(|| critic_sum / critic_count as f64),
+                actor_loss: (actor_count > 0).then(|| actor_sum / actor_count as f64),
+                blow_ups: if is_last { blow_ups_round } else { 0 },
+                eval_return: if is_last { eval_now.map(|e| e.0) } else { None },
+                eval_eta_mean: if is_last { eval_now.and_then(|e| e.1) } else { None },
+            };
+            rows.push_str(&rec.csv_row());
+            rows.push('\n');
+            on_event(TrainEvent::Episode(rec));
+        }
+        progress.write_all(rows.as_bytes())?;
+        progress.sync_data()?;
+        learner.counters.wall_time_s = wall;
+
+        let done = learner.counters.episodes >= learner.config.episodes;
+        let stop = STOP.load(Ordering::SeqCst)
+            || opts.max_rounds_this_call.is_some_and(|m| rounds_this_call >= m);
+        if done || stop || learner.counters.rounds % learner.config.checkpoint_every_rounds == 0 {
+            let bytes = learner.checkpoint_bytes(n);
+            checkpoint::write_atomic(&ckpt_path, &bytes).with_context(|| format!("writing {}", ckpt_path.display()))?;
+            on_event(TrainEvent::Checkpoint { path: ckpt_path.clone(), round });
+        }
+        if stop && !done {
+            stopped_early = true;
+            break;
+        }
+    }
+
+    if !best_dir.join(super::policy::POLICY_FILE).exists() {
+        // No evaluation ran (eval_every_rounds = 0): the final policy is the best known.
+        TrainedPolicy::save(&best_dir, &learner.agent.actor, &learner.policy_meta())?;
+    }
+    if let Err(e) = write_learning_curve(&opts.out) {
+        tracing::warn!("learning curve not written: {e:#}");
+    }
+    Ok(TrainSummary { counters: learner.counters, finished: !stopped_early, best_policy: best_dir, out: opts.out.clone() })
+}
+
+#[derive(Serialize)]
+struct TrainSection {
+    train: TrainConfig,
+}
+
+/// `DIR/learning_curve.png` from `DIR/progress.csv`: episode returns, their running mean, and
+/// evaluation returns.
+pub fn write_learning_curve(dir: &Path) -> Result<PathBuf> {
+    let rows = read_progress(&dir.join(PROGRESS_FILE))?;
+    let path = dir.join(CURVE_FILE);
+    super::curve::plot(&path, &rows)?;
+    Ok(path)
+}
