@@ -7,6 +7,8 @@ use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use slosh::case::Case;
+
+mod train_cli;
 use slosh::simulate::{simulate, SimulateOptions};
 
 #[derive(Parser)]
@@ -104,6 +106,52 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,
     },
+    /// Train a TD3 controller on N tanks of a case (SPEC §6), then evaluate the best policy
+    /// against no control and the expert. Writes DIR/progress.csv, DIR/learning_curve.png,
+    /// DIR/checkpoint.ckpt (resumable) and DIR/best/policy.ckpt.
+    Train {
+        /// Case file (default: the built-in coarse baseline; `scripts/main` uses the coarse
+        /// baseline with the moving rigid baffle, whose coupling is stable).
+        case: Option<PathBuf>,
+        /// Number of tanks stepped together (one transition each per step).
+        #[arg(long, default_value_t = 2)]
+        envs: usize,
+        #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+        backend: Backend,
+        /// Training episodes in all, over every tank (default: train.episodes, 240).
+        #[arg(long)]
+        episodes: Option<u64>,
+        /// Seed of the run (network initialisation, exploration, replay, tank resets).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output folder.
+        #[arg(long, default_value = "out/train")]
+        out: PathBuf,
+        /// Resume the run in DIR from its last checkpoint (DIR replaces --out).
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
+        /// TOML file whose [train] section sets the learner (defaults: `slosh::rl::config`).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Override one [train] field, e.g. `--set batch_size=128` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Skip the final evaluation against no control and the expert.
+        #[arg(long)]
+        no_eval: bool,
+        /// Actions of the final evaluation runs.
+        #[arg(long, default_value_t = 400)]
+        eval_actions: usize,
+        /// Actions per training episode (SPEC §5: 200); shorter for quick checks.
+        #[arg(long, default_value_t = 200)]
+        episode_actions: usize,
+        /// Warm-start cache folder.
+        #[arg(long, default_value = "cache")]
+        cache: PathBuf,
+        /// Override the particle spacing dp (m).
+        #[arg(long)]
+        dp: Option<f64>,
+    },
     /// Measure solver throughput (fluid particle-acoustic-steps per second) and time per pass.
     Bench {
         /// Case file (default: the built-in bench case, baseline tank at dp = 2 mm).
@@ -129,6 +177,13 @@ enum Command {
         /// Warm-start cache folder for --env.
         #[arg(long, default_value = "cache")]
         cache: PathBuf,
+        /// Measure the learner instead: TD3 updates per second (batch 256, 256-256 networks,
+        /// prioritised replay) on random transitions of the elastic observation length.
+        #[arg(long)]
+        learner: bool,
+        /// Updates timed with --learner.
+        #[arg(long, default_value_t = 200)]
+        updates: u64,
     },
 }
 
@@ -177,6 +232,7 @@ fn main() -> Result<()> {
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
         .init();
+    slosh::rl::policy::register_loader();
     let cli = Cli::parse();
     match cli.command {
         Command::Simulate { case, duration, out, vtp_every, dp, backend: _ } => {
@@ -311,7 +367,72 @@ fn main() -> Result<()> {
             }
             eprintln!("wrote {}", out.display());
         }
-        Command::Bench { case, backend: _, steps: _, json, env: true, envs, env_steps, cache } => {
+        Command::Train {
+            case,
+            envs,
+            backend: _,
+            episodes,
+            seed,
+            out,
+            resume,
+            config,
+            set,
+            no_eval,
+            eval_actions,
+            episode_actions,
+            cache,
+            dp,
+        } => {
+            let case = load_case(case.as_ref(), dp)?;
+            let args = train_cli::TrainArgs {
+                envs,
+                episodes,
+                seed,
+                out,
+                resume,
+                config,
+                set,
+                no_eval,
+                eval_actions,
+                episode_actions,
+                cache,
+            };
+            train_cli::run(&case, &args)?;
+        }
+        Command::Bench { json, learner: true, updates, .. } => {
+            let r = slosh::rl::bench::bench_learner(
+                &slosh::rl::config::TrainConfig::default(),
+                slosh::env::tank::OBS_LEN_ELASTIC,
+                updates,
+            );
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!(
+                    "{} TD3 updates (batch {}, hidden {:?}, {} replay) on {} with {} threads in \
+                     {:.2} s: {:.1} updates/s",
+                    r.updates,
+                    r.batch_size,
+                    r.hidden,
+                    r.replay,
+                    r.device,
+                    r.torch_threads,
+                    r.seconds,
+                    r.updates_per_s
+                );
+            }
+        }
+        Command::Bench {
+            case,
+            backend: _,
+            steps: _,
+            json,
+            env: true,
+            envs,
+            env_steps,
+            cache,
+            ..
+        } => {
             let case = match case {
                 Some(p) => Case::load(&p)?,
                 None => Case::default_case(),

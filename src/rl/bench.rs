@@ -39,7 +39,8 @@ pub fn bench_learner(config: &TrainConfig, obs_len: usize, updates: u64) -> Lear
     let mut batch = Batch::default();
     let mut step = |rng: &mut Rng, agent: &mut Td3, replay: &mut ReplayBuffer| {
         replay.sample_into(b, rng, &mut batch);
-        let noise: Vec<f32> = (0..b).map(|_| (0.2 * rng.normal()).clamp(-0.5, 0.5) as f32).collect();
+        let noise: Vec<f32> =
+            (0..b).map(|_| (0.2 * rng.normal()).clamp(-0.5, 0.5) as f32).collect();
         let t = BatchTensors::from_host(
             b,
             &batch.obs,

@@ -69,7 +69,8 @@ pub struct Archive {
 
 impl Archive {
     pub fn meta<T: DeserializeOwned>(&self) -> Result<T, CheckpointError> {
-        serde_json::from_value(self.meta.clone()).map_err(|e| err(&self.path, format!("metadata: {e}")))
+        serde_json::from_value(self.meta.clone())
+            .map_err(|e| err(&self.path, format!("metadata: {e}")))
     }
 
     fn find(&self, name: &str) -> Result<&Array, CheckpointError> {
@@ -84,7 +85,10 @@ impl Archive {
     pub fn f32(&self, name: &str, len: usize) -> Result<&[f32], CheckpointError> {
         match self.find(name)? {
             Array::F32(v) if v.len() == len => Ok(v),
-            Array::F32(v) => Err(err(&self.path, format!("array {name:?} has {} values, expected {len}", v.len()))),
+            Array::F32(v) => Err(err(
+                &self.path,
+                format!("array {name:?} has {} values, expected {len}", v.len()),
+            )),
             Array::F64(_) => Err(err(&self.path, format!("array {name:?} is f64, expected f32"))),
         }
     }
@@ -93,7 +97,10 @@ impl Archive {
     pub fn f64(&self, name: &str, len: usize) -> Result<&[f64], CheckpointError> {
         match self.find(name)? {
             Array::F64(v) if v.len() == len => Ok(v),
-            Array::F64(v) => Err(err(&self.path, format!("array {name:?} has {} values, expected {len}", v.len()))),
+            Array::F64(v) => Err(err(
+                &self.path,
+                format!("array {name:?} has {} values, expected {len}", v.len()),
+            )),
             Array::F32(_) => Err(err(&self.path, format!("array {name:?} is f32, expected f64"))),
         }
     }
@@ -107,8 +114,12 @@ pub fn encode(kind: &str, meta: &impl Serialize, arrays: &[(String, Array)]) -> 
         arrays: arrays
             .iter()
             .map(|(name, a)| match a {
-                Array::F32(v) => ArrayHeader { name: name.clone(), dtype: "f32".into(), len: v.len() },
-                Array::F64(v) => ArrayHeader { name: name.clone(), dtype: "f64".into(), len: v.len() },
+                Array::F32(v) => {
+                    ArrayHeader { name: name.clone(), dtype: "f32".into(), len: v.len() }
+                }
+                Array::F64(v) => {
+                    ArrayHeader { name: name.clone(), dtype: "f64".into(), len: v.len() }
+                }
             })
             .collect(),
     };
@@ -157,13 +168,30 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 }
 
 /// Encodes and writes an archive atomically.
-pub fn save(path: &Path, kind: &str, meta: &impl Serialize, arrays: &[(String, Array)]) -> std::io::Result<()> {
+pub fn save(
+    path: &Path,
+    kind: &str,
+    meta: &impl Serialize,
+    arrays: &[(String, Array)],
+) -> std::io::Result<()> {
     write_atomic(path, &encode(kind, meta, arrays))
 }
 
-fn take<'a>(bytes: &'a [u8], at: &mut usize, n: usize, path: &Path, what: &str) -> Result<&'a [u8], CheckpointError> {
+fn take<'a>(
+    bytes: &'a [u8],
+    at: &mut usize,
+    n: usize,
+    path: &Path,
+    what: &str,
+) -> Result<&'a [u8], CheckpointError> {
     let end = at.checked_add(n).filter(|&e| e <= bytes.len()).ok_or_else(|| {
-        err(path, format!("truncated: {what} needs {n} bytes at offset {at}, the file has {}", bytes.len()))
+        err(
+            path,
+            format!(
+                "truncated: {what} needs {n} bytes at offset {at}, the file has {}",
+                bytes.len()
+            ),
+        )
     })?;
     let s = &bytes[*at..end];
     *at = end;
@@ -176,13 +204,19 @@ pub fn decode(path: &Path, bytes: &[u8], kind: &str) -> Result<Archive, Checkpoi
         return Err(err(path, "not a slosh checkpoint (bad magic bytes)"));
     }
     let mut at = 8;
-    let version = u32::from_le_bytes(take(bytes, &mut at, 4, path, "format version")?.try_into().unwrap());
+    let version =
+        u32::from_le_bytes(take(bytes, &mut at, 4, path, "format version")?.try_into().unwrap());
     if version != FORMAT_VERSION {
-        return Err(err(path, format!("format version {version}, this slosh reads version {FORMAT_VERSION}")));
+        return Err(err(
+            path,
+            format!("format version {version}, this slosh reads version {FORMAT_VERSION}"),
+        ));
     }
-    let header_len = u64::from_le_bytes(take(bytes, &mut at, 8, path, "header length")?.try_into().unwrap());
+    let header_len =
+        u64::from_le_bytes(take(bytes, &mut at, 8, path, "header length")?.try_into().unwrap());
     let header_bytes = take(bytes, &mut at, header_len as usize, path, "header")?;
-    let data_len = u64::from_le_bytes(take(bytes, &mut at, 8, path, "data length")?.try_into().unwrap());
+    let data_len =
+        u64::from_le_bytes(take(bytes, &mut at, 8, path, "data length")?.try_into().unwrap());
     let data = take(bytes, &mut at, data_len as usize, path, "array data")?;
     let body_end = at;
     let stored = u32::from_le_bytes(take(bytes, &mut at, 4, path, "checksum")?.try_into().unwrap());
@@ -193,7 +227,8 @@ pub fn decode(path: &Path, bytes: &[u8], kind: &str) -> Result<Archive, Checkpoi
     if actual != stored {
         return Err(err(path, format!("checksum mismatch (stored {stored:08x}, computed {actual:08x}): the file is corrupted")));
     }
-    let header: Header = serde_json::from_slice(header_bytes).map_err(|e| err(path, format!("header: {e}")))?;
+    let header: Header =
+        serde_json::from_slice(header_bytes).map_err(|e| err(path, format!("header: {e}")))?;
     if header.kind != kind {
         return Err(err(path, format!("holds a {:?}, expected a {kind:?}", header.kind)));
     }
@@ -211,14 +246,21 @@ pub fn decode(path: &Path, bytes: &[u8], kind: &str) -> Result<Archive, Checkpoi
         })?;
         offset += n;
         let array = if width == 4 {
-            Array::F32(chunk.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect())
+            Array::F32(
+                chunk.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect(),
+            )
         } else {
-            Array::F64(chunk.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect())
+            Array::F64(
+                chunk.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect(),
+            )
         };
         arrays.push((a.name.clone(), array));
     }
     if offset != data.len() {
-        return Err(err(path, format!("{} data bytes not described by the header", data.len() - offset)));
+        return Err(err(
+            path,
+            format!("{} data bytes not described by the header", data.len() - offset),
+        ));
     }
     Ok(Archive { path: path.to_path_buf(), meta: header.meta, arrays })
 }
@@ -262,23 +304,35 @@ mod tests {
             (good[..good.len() - 7].to_vec(), "test", "truncated"),
             (good[..5].to_vec(), "test", "bad magic"),
             (b"PK\x03\x04 a zip file, say".to_vec(), "test", "bad magic"),
-            ({
-                let mut b = good.clone();
-                let k = b.len() - 10;
-                b[k] ^= 0x40;
-                b
-            }, "test", "checksum mismatch"),
-            ({
-                let mut b = good.clone();
-                b[8] = 9;
-                b
-            }, "test", "format version 9"),
+            (
+                {
+                    let mut b = good.clone();
+                    let k = b.len() - 10;
+                    b[k] ^= 0x40;
+                    b
+                },
+                "test",
+                "checksum mismatch",
+            ),
+            (
+                {
+                    let mut b = good.clone();
+                    b[8] = 9;
+                    b
+                },
+                "test",
+                "format version 9",
+            ),
             (good.clone(), "policy", "expected a \"policy\""),
-            ({
-                let mut b = good.clone();
-                b.push(0);
-                b
-            }, "test", "unexpected bytes"),
+            (
+                {
+                    let mut b = good.clone();
+                    b.push(0);
+                    b
+                },
+                "test",
+                "unexpected bytes",
+            ),
         ];
         for (bytes, kind, reason) in cases {
             let e = decode(p, &bytes, kind).unwrap_err().to_string();

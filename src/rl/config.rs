@@ -133,7 +133,9 @@ impl TrainConfig {
         let section: TrainSection = toml::from_str(text).map_err(|e| e.to_string())?;
         let config = match section.train {
             None => Self::default(),
-            Some(value) => value.try_into().map_err(|e: toml::de::Error| format!("[train]: {e}"))?,
+            Some(value) => {
+                value.try_into().map_err(|e: toml::de::Error| format!("[train]: {e}"))?
+            }
         };
         config.validate()?;
         Ok(config)
@@ -156,7 +158,10 @@ impl TrainConfig {
             }
         }
         if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 65536) {
-            return Err(format!("train.hidden must list 1.. widths in 1..=65536, got {:?}", self.hidden));
+            return Err(format!(
+                "train.hidden must list 1.. widths in 1..=65536, got {:?}",
+                self.hidden
+            ));
         }
         open01("actor_lr", self.actor_lr)?;
         open01("critic_lr", self.critic_lr)?;
@@ -180,7 +185,10 @@ impl TrainConfig {
             return Err("train.policy_delay must be >= 1, got 0".into());
         }
         if self.batch_size == 0 || self.batch_size > 1 << 20 {
-            return Err(format!("train.batch_size must be in 1..=1048576, got {}", self.batch_size));
+            return Err(format!(
+                "train.batch_size must be in 1..=1048576, got {}",
+                self.batch_size
+            ));
         }
         if self.replay_capacity < self.batch_size || self.replay_capacity > 50_000_000 {
             return Err(format!(
@@ -228,8 +236,10 @@ mod tests {
 
     #[test]
     fn train_section_overrides_and_unknown_keys_are_named() {
-        let c = TrainConfig::from_toml_str("[tank]\nx = 1\n[train]\ngamma = 0.9\nreplay = \"uniform\"\n")
-            .unwrap();
+        let c = TrainConfig::from_toml_str(
+            "[tank]\nx = 1\n[train]\ngamma = 0.9\nreplay = \"uniform\"\n",
+        )
+        .unwrap();
         assert_eq!(c.gamma, 0.9);
         assert_eq!(c.replay_kind(), ReplayKind::Uniform);
         assert_eq!(c.tau, 0.005);

@@ -24,7 +24,12 @@ impl PointMassVecEnv {
     const BOUND: f64 = 3.0;
 
     pub fn new(num_envs: usize) -> Self {
-        Self { rng: Rng::new(0), x: vec![0.0; num_envs], v: vec![0.0; num_envs], t: vec![0; num_envs] }
+        Self {
+            rng: Rng::new(0),
+            x: vec![0.0; num_envs],
+            v: vec![0.0; num_envs],
+            t: vec![0; num_envs],
+        }
     }
 
     fn start(&mut self, k: usize) {
@@ -58,17 +63,27 @@ impl VecEnv for PointMassVecEnv {
     }
 
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
-        anyhow::ensure!(actions.len() == self.num_envs(), "{} actions for {} envs", actions.len(), self.num_envs());
+        anyhow::ensure!(
+            actions.len() == self.num_envs(),
+            "{} actions for {} envs",
+            actions.len(),
+            self.num_envs()
+        );
         let mut out = Vec::with_capacity(actions.len());
         for (k, action) in actions.iter().enumerate() {
-            anyhow::ensure!(action.len() == 1, "action {k} has {} values, expected 1", action.len());
+            anyhow::ensure!(
+                action.len() == 1,
+                "action {k} has {} values, expected 1",
+                action.len()
+            );
             let a = action[0].clamp(-1.0, 1.0) as f64;
             self.v[k] += (Self::FORCE * a - Self::DAMPING * self.v[k]) * Self::DT;
             self.x[k] += self.v[k] * Self::DT;
             self.t[k] += 1;
             let terminated = self.x[k].abs() > Self::BOUND;
             let truncated = !terminated && self.t[k] >= Self::EPISODE_LEN;
-            let reward = if terminated { -10.0 } else { -(self.x[k].powi(2) + 0.1 * self.v[k].powi(2)) };
+            let reward =
+                if terminated { -10.0 } else { -(self.x[k].powi(2) + 0.1 * self.v[k].powi(2)) };
             let info = StepInfo {
                 eta_l: self.x[k],
                 command: a,
@@ -79,7 +94,14 @@ impl VecEnv for PointMassVecEnv {
             if terminated || truncated {
                 self.start(k);
             }
-            out.push(Step { obs: self.obs(k), reward: reward as f32, terminated, truncated, final_obs, info });
+            out.push(Step {
+                obs: self.obs(k),
+                reward: reward as f32,
+                terminated,
+                truncated,
+                final_obs,
+                info,
+            });
         }
         Ok(out)
     }

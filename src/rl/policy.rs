@@ -62,11 +62,21 @@ impl TrainedPolicy {
         let archive = checkpoint::load(&file, POLICY_KIND)?;
         let meta: PolicyMeta = archive.meta()?;
         let bad = |reason: String| CheckpointError { path: file.clone(), reason };
-        if meta.sizes.len() < 2 || meta.sizes[0] != meta.obs_len || *meta.sizes.last().unwrap() != meta.action_len {
-            return Err(bad(format!("actor sizes {:?} do not fit obs {} / action {}", meta.sizes, meta.obs_len, meta.action_len)));
+        if meta.sizes.len() < 2
+            || meta.sizes[0] != meta.obs_len
+            || *meta.sizes.last().unwrap() != meta.action_len
+        {
+            return Err(bad(format!(
+                "actor sizes {:?} do not fit obs {} / action {}",
+                meta.sizes, meta.obs_len, meta.action_len
+            )));
         }
         if meta.normalizer.len() != meta.obs_len {
-            return Err(bad(format!("normaliser has {} components, expected {}", meta.normalizer.len(), meta.obs_len)));
+            return Err(bad(format!(
+                "normaliser has {} components, expected {}",
+                meta.normalizer.len(),
+                meta.obs_len
+            )));
         }
         let mut values = Vec::new();
         for (k, w) in meta.sizes.windows(2).enumerate() {
@@ -87,4 +97,43 @@ impl TrainedPolicy {
             to_vec(&self.actor.forward(&s).tanh())
         })
     }
+}
+
+/// A stored policy behind the environment's [`crate::env::policy::Policy`] trait, for
+/// `slosh eval --policy DIR/best` and `simulate --policy DIR/best`.
+pub struct CheckpointPolicy {
+    name: String,
+    policy: TrainedPolicy,
+}
+
+impl crate::env::policy::Policy for CheckpointPolicy {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn act(&mut self, obs: &[f32], _ctx: &crate::env::policy::PolicyContext) -> f32 {
+        self.policy.act(obs)[0]
+    }
+}
+
+/// Loads `path` for `case`, refusing a policy trained on another observation layout.
+pub fn load_for_case(
+    path: &Path,
+    case: &crate::case::Case,
+) -> anyhow::Result<Box<dyn crate::env::policy::Policy>> {
+    let policy = TrainedPolicy::load(path)?;
+    let want = crate::env::tank::ObservationLayout::for_case(case).len();
+    anyhow::ensure!(
+        policy.meta.obs_len == want && policy.meta.action_len == 1,
+        "{}: trained on observations of length {} (actions {}), case {} has {want} (1)",
+        policy_file(path).display(),
+        policy.meta.obs_len,
+        policy.meta.action_len,
+        case.name
+    );
+    Ok(Box::new(CheckpointPolicy { name: path.display().to_string(), policy }))
+}
+
+/// Registers [`load_for_case`] as the environment's checkpoint loader (call once at start-up).
+pub fn register_loader() {
+    crate::env::policy::register_checkpoint_loader(load_for_case);
 }

@@ -102,7 +102,14 @@ impl ReplayBuffer {
     }
 
     /// Stores one transition, overwriting the oldest when full.
-    pub fn push(&mut self, obs: &[f32], action: &[f32], reward: f32, next_obs: &[f32], terminated: bool) {
+    pub fn push(
+        &mut self,
+        obs: &[f32],
+        action: &[f32],
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+    ) {
         let i = self.next;
         let (o, a) = (self.obs_len, self.action_len);
         self.obs[i * o..(i + 1) * o].copy_from_slice(obs);
@@ -227,7 +234,9 @@ impl ReplayBuffer {
         priorities_alpha: &[f64],
     ) -> Result<(), String> {
         let (o, a) = (self.obs_len, self.action_len);
-        if len > self.capacity || next >= self.capacity.max(1) || (len < self.capacity && next != len)
+        if len > self.capacity
+            || next >= self.capacity.max(1)
+            || (len < self.capacity && next != len)
         {
             return Err(format!(
                 "replay: len {len} / next {next} do not fit capacity {}",
@@ -353,9 +362,10 @@ mod tests {
         }
         // The smallest priority (slot 2) has weight exactly 1 when drawn.
         assert!(seen[2] && (w[2] / w_max - 1.0).abs() < 1e-12);
-        // A new transition enters with the largest priority seen (3.0 + ε).
-        b.push(&[0.0, 0.0], &[0.0], 0.0, &[0.0, 0.0], false);
+        // A new transition enters with the largest priority seen (3.0 + ε), over the oldest.
         assert_eq!(b.next, 0);
+        b.push(&[0.0, 0.0], &[0.0], 0.0, &[0.0, 0.0], false);
+        assert_eq!(b.next, 1);
         assert!((b.priority_alpha(0) - (3.0f64 + 1e-6).powf(alpha)).abs() < 1e-9);
     }
 

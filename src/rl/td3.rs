@@ -260,8 +260,11 @@ impl Td3 {
         device: Device,
         rng: &mut Rng,
     ) -> Self {
-        let actor_sizes: Vec<usize> =
-            [obs_len].into_iter().chain(config.hidden.iter().copied()).chain([action_len]).collect();
+        let actor_sizes: Vec<usize> = [obs_len]
+            .into_iter()
+            .chain(config.hidden.iter().copied())
+            .chain([action_len])
+            .collect();
         let critic_sizes: Vec<usize> = [obs_len + action_len]
             .into_iter()
             .chain(config.hidden.iter().copied())
@@ -270,11 +273,8 @@ impl Td3 {
         let actor = Mlp::new(&actor_sizes, device, rng);
         let critic1 = Mlp::new(&critic_sizes, device, rng);
         let critic2 = Mlp::new(&critic_sizes, device, rng);
-        let params = Td3Params {
-            gamma: config.gamma,
-            tau: config.tau,
-            policy_delay: config.policy_delay,
-        };
+        let params =
+            Td3Params { gamma: config.gamma, tau: config.tau, policy_delay: config.policy_delay };
         Self::from_networks(actor, critic1, critic2, params, config, device, obs_len, action_len)
     }
 
@@ -337,15 +337,12 @@ impl Td3 {
     /// Steps 1–2: `y = r + γ (1 - d) min_i q_φ̃i(s', clip(π_θ̃(s') + ε, -1, 1))`, no gradient.
     pub fn target(&self, b: &BatchTensors) -> Tensor {
         tch::no_grad(|| {
-            let next_action = (self.actor_target.forward(&b.next_obs).tanh() + &b.noise).clamp(-1.0, 1.0);
+            let next_action =
+                (self.actor_target.forward(&b.next_obs).tanh() + &b.noise).clamp(-1.0, 1.0);
             let q1 = Self::q(&self.critic1_target, &b.next_obs, &next_action);
             let q2 = Self::q(&self.critic2_target, &b.next_obs, &next_action);
             clipped_double_q_target(&b.rewards, &b.terminated, &q1, &q2, self.params.gamma)
         })
-    }
-
-    fn critic_parameters(&self) -> Vec<&Tensor> {
-        self.critic1.parameters().into_iter().chain(self.critic2.parameters()).collect()
     }
 
     /// One TD3 update (steps 1–4 above).
@@ -357,7 +354,8 @@ impl Td3 {
         let q2 = Self::q(&self.critic2, &b.obs, &b.actions);
         let (e1, e2) = (&q1 - &y, &q2 - &y);
         let critic_loss = ((&e1 * &e1 + &e2 * &e2) * &b.weights).mean(Kind::Float);
-        let critic_params = self.critic_parameters();
+        let critic_params: Vec<&Tensor> =
+            self.critic1.parameters().into_iter().chain(self.critic2.parameters()).collect();
         zero_grads(&critic_params);
         critic_loss.backward();
         self.critic_optimizer.step(&critic_params);
@@ -398,7 +396,9 @@ impl Td3 {
                 out.push((format!("{name}.{k}"), p));
             }
         }
-        for (name, opt) in [("actor_adam", &self.actor_optimizer), ("critic_adam", &self.critic_optimizer)] {
+        for (name, opt) in
+            [("actor_adam", &self.actor_optimizer), ("critic_adam", &self.critic_optimizer)]
+        {
             for (k, (m, v)) in opt.m.iter().zip(&opt.v).enumerate() {
                 out.push((format!("{name}.m.{k}"), m));
                 out.push((format!("{name}.v.{k}"), v));
@@ -420,11 +420,20 @@ mod tests {
     fn hand_agent(gamma: f64) -> Td3 {
         let cpu = Device::Cpu;
         // Actor target: a = tanh(0.5 * relu(2 s + 0) + 0) = tanh(s) for s > 0.
-        let actor = Mlp::from_values(&[1, 1, 1], &[(vec![2.0], vec![0.0]), (vec![0.5], vec![0.0])], cpu);
+        let actor =
+            Mlp::from_values(&[1, 1, 1], &[(vec![2.0], vec![0.0]), (vec![0.5], vec![0.0])], cpu);
         // Critic 1: q = 1 * relu(1 s + 1 a + 0) + 0 = s + a (for s + a > 0).
-        let c1 = Mlp::from_values(&[2, 1, 1], &[(vec![1.0, 1.0], vec![0.0]), (vec![1.0], vec![0.0])], cpu);
+        let c1 = Mlp::from_values(
+            &[2, 1, 1],
+            &[(vec![1.0, 1.0], vec![0.0]), (vec![1.0], vec![0.0])],
+            cpu,
+        );
         // Critic 2: q = 2 * relu(1 s + 0 a + 0) - 1 = 2 s - 1.
-        let c2 = Mlp::from_values(&[2, 1, 1], &[(vec![1.0, 0.0], vec![0.0]), (vec![2.0], vec![-1.0])], cpu);
+        let c2 = Mlp::from_values(
+            &[2, 1, 1],
+            &[(vec![1.0, 0.0], vec![0.0]), (vec![2.0], vec![-1.0])],
+            cpu,
+        );
         let params = Td3Params { gamma, tau: 0.005, policy_delay: 2 };
         Td3::from_networks(actor, c1, c2, params, &small_config(), cpu, 1, 1)
     }
@@ -432,7 +441,17 @@ mod tests {
     fn batch(next_obs: &[f32], rewards: &[f32], terminated: &[f32], noise: &[f32]) -> BatchTensors {
         let n = next_obs.len();
         let ones = vec![1.0; n];
-        BatchTensors::from_host(n, next_obs, &ones, rewards, next_obs, terminated, &ones, noise, Device::Cpu)
+        BatchTensors::from_host(
+            n,
+            next_obs,
+            &ones,
+            rewards,
+            next_obs,
+            terminated,
+            &ones,
+            noise,
+            Device::Cpu,
+        )
     }
 
     #[test]
@@ -445,7 +464,12 @@ mod tests {
         // Sample 2: same as 1 but terminated: y = r = 0.5.
         // Sample 3: s' = 1, ε = -0.2: ã = tanh(1) - 0.2 = 0.561594; q1' = 1.561594, q2' = 1;
         //   y = -1 + 0.9 * 1 = -0.1.
-        let b = batch(&[0.5, 2.0, 2.0, 1.0], &[1.0, 0.5, 0.5, -1.0], &[0.0, 0.0, 1.0, 0.0], &[0.1, 0.3, 0.3, -0.2]);
+        let b = batch(
+            &[0.5, 2.0, 2.0, 1.0],
+            &[1.0, 0.5, 0.5, -1.0],
+            &[0.0, 0.0, 1.0, 0.0],
+            &[0.1, 0.3, 0.3, -0.2],
+        );
         let y = to_vec(&agent.target(&b));
         let expected = [1.0, 3.2, 0.5, -0.1];
         for (got, want) in y.iter().zip(expected) {
@@ -471,7 +495,8 @@ mod tests {
     }
 
     fn random_batch(rng: &mut Rng, n: usize, obs_len: usize) -> BatchTensors {
-        let mut v = |k: usize, s: f64| -> Vec<f32> { (0..k).map(|_| (s * rng.normal()) as f32).collect() };
+        let mut v =
+            |k: usize, s: f64| -> Vec<f32> { (0..k).map(|_| (s * rng.normal()) as f32).collect() };
         let obs = v(n * obs_len, 1.0);
         let act: Vec<f32> = v(n, 0.5).iter().map(|a| a.clamp(-1.0, 1.0)).collect();
         let rew = v(n, 1.0);
@@ -523,7 +548,8 @@ mod tests {
         let rew: Vec<f32> = (0..n).map(|j| obs[2 * j] + act[j]).collect();
         let zeros = vec![0.0; n];
         let ones = vec![1.0; n];
-        let b = BatchTensors::from_host(n, &obs, &act, &rew, &obs, &zeros, &ones, &zeros, Device::Cpu);
+        let b =
+            BatchTensors::from_host(n, &obs, &act, &rew, &obs, &zeros, &ones, &zeros, Device::Cpu);
         let first = agent.update(&b).critic_loss;
         let mut last = first;
         for _ in 0..300 {

@@ -65,8 +65,8 @@ fn load_cuda_library() -> &'static Result<(), String> {
         if !path.exists() {
             return Err(format!("{} not installed", path.display()));
         }
-        let c_path = std::ffi::CString::new(path.to_string_lossy().as_bytes())
-            .map_err(|e| e.to_string())?;
+        let c_path =
+            std::ffi::CString::new(path.to_string_lossy().as_bytes()).map_err(|e| e.to_string())?;
         // SAFETY: dlopen with a valid NUL-terminated path; the handle is kept open for the life
         // of the process (never dlclosed), as torch's registered hooks point into it.
         let handle = unsafe { libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_GLOBAL) };

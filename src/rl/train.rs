@@ -162,13 +162,31 @@ impl EpisodeRecord {
 #[derive(Debug, Clone)]
 pub enum TrainEvent {
     /// A run starts (or resumes) with these counters.
-    Start { counters: Counters, total_episodes: u64, resumed: bool },
+    Start {
+        counters: Counters,
+        total_episodes: u64,
+        resumed: bool,
+    },
     /// One vector step was taken.
-    Step { env_steps: u64 },
+    Step {
+        env_steps: u64,
+    },
     Episode(EpisodeRecord),
-    Eval { round: u64, mean_return: f64, eta_mean: Option<f64>, best: bool },
-    Checkpoint { path: PathBuf, round: u64 },
-    BlowUp { env: usize, round: u64, message: String },
+    Eval {
+        round: u64,
+        mean_return: f64,
+        eta_mean: Option<f64>,
+        best: bool,
+    },
+    Checkpoint {
+        path: PathBuf,
+        round: u64,
+    },
+    BlowUp {
+        env: usize,
+        round: u64,
+        message: String,
+    },
 }
 
 /// How a run ended.
@@ -205,10 +223,17 @@ fn eval_seed(seed: u64) -> u64 {
 }
 
 impl Learner {
-    fn new(config: TrainConfig, seed: u64, obs_len: usize, action_len: usize, device: tch::Device) -> Self {
+    fn new(
+        config: TrainConfig,
+        seed: u64,
+        obs_len: usize,
+        action_len: usize,
+        device: tch::Device,
+    ) -> Self {
         let mut rng = Rng::new(seed);
         let agent = Td3::new(obs_len, action_len, &config, device, &mut rng);
-        let replay = ReplayBuffer::new(config.replay_kind(), config.replay_capacity, obs_len, action_len);
+        let replay =
+            ReplayBuffer::new(config.replay_kind(), config.replay_capacity, obs_len, action_len);
         let normalizer = Normalizer::new(obs_len, config.obs_clip);
         Self {
             config,
@@ -265,7 +290,8 @@ impl Learner {
         let noise: Vec<f32> = (0..b * self.agent.action_len)
             .map(|_| (sigma * self.rng.normal()).clamp(-clip, clip) as f32)
             .collect();
-        let (mut norm_obs, mut norm_next) = (std::mem::take(&mut self.norm_obs), std::mem::take(&mut self.norm_next));
+        let (mut norm_obs, mut norm_next) =
+            (std::mem::take(&mut self.norm_obs), std::mem::take(&mut self.norm_next));
         self.normalize_rows(&batch.obs, &mut norm_obs);
         self.normalize_rows(&batch.next_obs, &mut norm_next);
         let tensors = BatchTensors::from_host(
@@ -338,18 +364,29 @@ impl Learner {
         let meta: CheckpointMeta = archive.meta()?;
         let bad = |reason: String| checkpoint::CheckpointError { path: path.to_path_buf(), reason };
         meta.config.validate().map_err(|e| bad(format!("stored config: {e}")))?;
-        let mut learner = Self::new(meta.config.clone(), meta.seed, meta.obs_len, meta.action_len, device);
+        let mut learner =
+            Self::new(meta.config.clone(), meta.seed, meta.obs_len, meta.action_len, device);
         let tensors = learner.agent.named_tensors();
         if tensors.len() != meta.tensor_names.len() {
-            return Err(bad(format!("{} tensors stored, the agent has {}", meta.tensor_names.len(), tensors.len())).into());
+            return Err(bad(format!(
+                "{} tensors stored, the agent has {}",
+                meta.tensor_names.len(),
+                tensors.len()
+            ))
+            .into());
         }
         tch::no_grad(|| -> Result<()> {
             for ((name, t), (stored_name, shape)) in tensors.iter().zip(&meta.tensor_names) {
                 if name != stored_name || &t.size() != shape {
-                    return Err(bad(format!("tensor {stored_name} {shape:?} where the agent has {name} {:?}", t.size())).into());
+                    return Err(bad(format!(
+                        "tensor {stored_name} {shape:?} where the agent has {name} {:?}",
+                        t.size()
+                    ))
+                    .into());
                 }
                 let values = archive.f32(name, t.numel())?;
-                let src = tch::Tensor::from_slice(values).reshape(shape.as_slice()).to_device(t.device());
+                let src =
+                    tch::Tensor::from_slice(values).reshape(shape.as_slice()).to_device(t.device());
                 t.shallow_clone().copy_(&src);
             }
             Ok(())
@@ -390,12 +427,17 @@ impl Learner {
 fn eta_mean(eta: &[f64], timing: &EnvTiming) -> Option<f64> {
     let (dt, period) = (timing.action_interval_s?, timing.excitation_period_s?);
     let t: Vec<f64> = (0..eta.len()).map(|k| (k + 1) as f64 * dt).collect();
-    let amps = crate::analysis::period_amplitudes(&t, eta, period, t.first().copied().unwrap_or(0.0));
+    let amps =
+        crate::analysis::period_amplitudes(&t, eta, period, t.first().copied().unwrap_or(0.0));
     crate::analysis::eta_mean(&amps, amps.len().min(10))
 }
 
 /// One deterministic evaluation round: mean return and mean η_mean over the environments.
-fn evaluate<E: VecEnv>(env: &mut E, learner: &Learner, timing: &EnvTiming) -> Result<(f64, Option<f64>, u64)> {
+fn evaluate<E: VecEnv>(
+    env: &mut E,
+    learner: &Learner,
+    timing: &EnvTiming,
+) -> Result<(f64, Option<f64>, u64)> {
     let n = env.num_envs();
     let mut obs = env.reset(eval_seed(learner.seed))?;
     let mut returns = vec![0.0f64; n];
@@ -405,7 +447,11 @@ fn evaluate<E: VecEnv>(env: &mut E, learner: &Learner, timing: &EnvTiming) -> Re
     while done.iter().any(|d| !d) {
         let actions = learner.policy_actions(&obs);
         let results = env.step(&actions)?;
-        ensure!(results.len() == n, "the environment returned {} steps for {n} envs", results.len());
+        ensure!(
+            results.len() == n,
+            "the environment returned {} steps for {n} envs",
+            results.len()
+        );
         steps += 1;
         for (k, s) in results.iter().enumerate() {
             if done[k] {
@@ -430,7 +476,8 @@ fn evaluate<E: VecEnv>(env: &mut E, learner: &Learner, timing: &EnvTiming) -> Re
 
 /// Keeps the first `rows` data rows of `progress.csv` (the header stays).
 fn truncate_progress(path: &Path, rows: u64) -> Result<()> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut lines = text.lines();
     let header = lines.next().unwrap_or_default();
     ensure!(header == PROGRESS_HEADER, "{}: unexpected header {header:?}", path.display());
@@ -448,17 +495,26 @@ fn truncate_progress(path: &Path, rows: u64) -> Result<()> {
         out.push_str(l);
         out.push('\n');
     }
-    checkpoint::write_atomic(path, out.as_bytes()).with_context(|| format!("writing {}", path.display()))
+    checkpoint::write_atomic(path, out.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// Reads `progress.csv` back as (episode, return) and evaluation points, for the curve.
 pub fn read_progress(path: &Path) -> Result<Vec<(u64, f64, Option<f64>)>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate().skip(1) {
         let cols: Vec<&str> = line.split(',').collect();
-        ensure!(cols.len() == 12, "{}:{}: {} columns, expected 12", path.display(), i + 1, cols.len());
-        let episode: u64 = cols[0].parse().with_context(|| format!("{}:{}", path.display(), i + 1))?;
+        ensure!(
+            cols.len() == 12,
+            "{}:{}: {} columns, expected 12",
+            path.display(),
+            i + 1,
+            cols.len()
+        );
+        let episode: u64 =
+            cols[0].parse().with_context(|| format!("{}:{}", path.display(), i + 1))?;
         let ret: f64 = cols[5].parse().with_context(|| format!("{}:{}", path.display(), i + 1))?;
         let eval = if cols[10].is_empty() { None } else { cols[10].parse().ok() };
         out.push((episode, ret, eval));
@@ -478,7 +534,8 @@ pub fn train<E: VecEnv>(
     ensure!(n > 0, "the vector environment has no environments");
     let (obs_len, action_len) = (env.observation_len(), env.action_len());
     let device = opts.device.unwrap_or_else(super::torch::device);
-    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+    std::fs::create_dir_all(&opts.out)
+        .with_context(|| format!("creating {}", opts.out.display()))?;
     let ckpt_path = opts.out.join(CHECKPOINT_FILE);
     let progress_path = opts.out.join(PROGRESS_FILE);
     let best_dir = opts.out.join("best");
@@ -505,7 +562,8 @@ pub fn train<E: VecEnv>(
             ckpt_path.display()
         );
         let l = Learner::new(config.clone(), opts.seed, obs_len, action_len, device);
-        let mut f = std::fs::File::create(&progress_path).with_context(|| format!("creating {}", progress_path.display()))?;
+        let mut f = std::fs::File::create(&progress_path)
+            .with_context(|| format!("creating {}", progress_path.display()))?;
         writeln!(f, "{PROGRESS_HEADER}")?;
         std::fs::write(
             opts.out.join("config.toml"),
@@ -534,12 +592,16 @@ pub fn train<E: VecEnv>(
     while learner.counters.episodes < learner.config.episodes {
         let round = learner.counters.rounds;
         let mut obs = env.reset(round_seed(learner.seed, round))?;
-        ensure!(obs.len() == n && obs.iter().all(|o| o.len() == obs_len), "reset returned malformed observations");
+        ensure!(
+            obs.len() == n && obs.iter().all(|o| o.len() == obs_len),
+            "reset returned malformed observations"
+        );
         learner.normalizer.update(&obs);
         let mut returns = vec![0.0f64; n];
         let mut lengths = vec![0u64; n];
         let mut finished: Vec<Option<(f64, u64)>> = vec![None; n];
-        let (mut critic_sum, mut critic_count, mut actor_sum, mut actor_count) = (0.0, 0u64, 0.0, 0u64);
+        let (mut critic_sum, mut critic_count, mut actor_sum, mut actor_count) =
+            (0.0, 0u64, 0.0, 0u64);
         let mut blow_ups_round = 0u64;
 
         while finished.iter().any(|f| f.is_none()) {
@@ -547,7 +609,11 @@ pub fn train<E: VecEnv>(
             let t_env = Instant::now();
             let steps = env.step(&actions)?;
             learner.counters.env_time_s += t_env.elapsed().as_secs_f64();
-            ensure!(steps.len() == n, "the environment returned {} steps for {n} envs", steps.len());
+            ensure!(
+                steps.len() == n,
+                "the environment returned {} steps for {n} envs",
+                steps.len()
+            );
             let mut collected = 0u64;
             for (k, s) in steps.iter().enumerate() {
                 learner.counters.env_steps += 1;
@@ -656,7 +722,8 @@ pub fn train<E: VecEnv>(
             || opts.max_rounds_this_call.is_some_and(|m| rounds_this_call >= m);
         if done || stop || learner.counters.rounds % learner.config.checkpoint_every_rounds == 0 {
             let bytes = learner.checkpoint_bytes(n);
-            checkpoint::write_atomic(&ckpt_path, &bytes).with_context(|| format!("writing {}", ckpt_path.display()))?;
+            checkpoint::write_atomic(&ckpt_path, &bytes)
+                .with_context(|| format!("writing {}", ckpt_path.display()))?;
             on_event(TrainEvent::Checkpoint { path: ckpt_path.clone(), round });
         }
         if stop && !done {
@@ -672,7 +739,12 @@ pub fn train<E: VecEnv>(
     if let Err(e) = write_learning_curve(&opts.out) {
         tracing::warn!("learning curve not written: {e:#}");
     }
-    Ok(TrainSummary { counters: learner.counters, finished: !stopped_early, best_policy: best_dir, out: opts.out.clone() })
+    Ok(TrainSummary {
+        counters: learner.counters,
+        finished: !stopped_early,
+        best_policy: best_dir,
+        out: opts.out.clone(),
+    })
 }
 
 #[derive(Serialize)]

@@ -1,0 +1,227 @@
+//! `slosh train`: the tank environment, the learner's loop, a progress bar, SIGINT, and the final
+//! evaluation of the best policy against no control and the expert.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use slosh::case::Case;
+use slosh::env::tank::ACTION_INTERVAL;
+use slosh::env::{EnvOptions, TankVecEnv};
+use slosh::rl::config::TrainConfig;
+use slosh::rl::train::{self, EnvTiming, TrainEvent, TrainOptions};
+
+pub struct TrainArgs {
+    pub envs: usize,
+    pub episodes: Option<u64>,
+    pub seed: u64,
+    pub out: PathBuf,
+    pub resume: Option<PathBuf>,
+    pub config: Option<PathBuf>,
+    pub set: Vec<String>,
+    pub no_eval: bool,
+    pub eval_actions: usize,
+    pub episode_actions: usize,
+    pub cache: PathBuf,
+}
+
+/// The `[train]` config from `--config` and `--set KEY=VALUE` overrides (unknown keys refused).
+pub fn config_from_args(config: Option<&PathBuf>, set: &[String]) -> Result<TrainConfig> {
+    let base = match config {
+        Some(p) => {
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            TrainConfig::from_toml_str(&text)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?
+        }
+        None => TrainConfig::default(),
+    };
+    if set.is_empty() {
+        return Ok(base);
+    }
+    let mut table = toml::Value::try_from(&base)?;
+    for kv in set {
+        let (key, value) = kv
+            .split_once('=')
+            .with_context(|| format!("--set {kv}: expected KEY=VALUE, e.g. batch_size=128"))?;
+        let key = key.trim().trim_start_matches("train.");
+        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
+            .map(|mut t| t.remove("v").expect("parsed key"))
+            .unwrap_or_else(|_| toml::Value::String(value.trim().to_string()));
+        table.as_table_mut().expect("config is a table").insert(key.to_string(), value);
+    }
+    let config: TrainConfig =
+        table.try_into().map_err(|e: toml::de::Error| anyhow::anyhow!("--set: {e}"))?;
+    config.validate().map_err(|e| anyhow::anyhow!("--set: {e}"))?;
+    Ok(config)
+}
+
+extern "C" fn on_sigint(_: libc::c_int) {
+    train::request_stop();
+}
+
+pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
+    anyhow::ensure!(args.envs >= 1, "--envs must be at least 1, got {}", args.envs);
+    let mut config = config_from_args(args.config.as_ref(), &args.set)?;
+    if let Some(e) = args.episodes {
+        anyhow::ensure!(e >= 1, "--episodes must be at least 1");
+        config.episodes = e;
+    }
+    let (out, resume) = match &args.resume {
+        Some(dir) => (dir.clone(), true),
+        None => (args.out.clone(), false),
+    };
+    let info = slosh::rl::torch::torch_info();
+    eprintln!(
+        "torch {} ({}), learner on {:?}",
+        info.version,
+        if info.cuda_available { "CUDA available" } else { "CPU only" },
+        slosh::rl::torch::device()
+    );
+    let env_opts = EnvOptions {
+        num_envs: args.envs,
+        cache_dir: args.cache.clone(),
+        episode_actions: args.episode_actions,
+        ..EnvOptions::default()
+    };
+    let mut env = TankVecEnv::new(case, env_opts)?;
+    let opts = TrainOptions {
+        out: out.clone(),
+        resume,
+        seed: args.seed,
+        episodes_override: if resume { args.episodes } else { None },
+        max_rounds_this_call: None,
+        timing: EnvTiming {
+            action_interval_s: Some(ACTION_INTERVAL),
+            excitation_period_s: Some(1.0 / case.excitation.frequency),
+        },
+        device: None,
+    };
+    // SAFETY: installs a handler that only stores to an atomic flag.
+    unsafe {
+        libc::signal(libc::SIGINT, on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t);
+    }
+
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "train [{bar:40}] {msg}, {elapsed_precise} elapsed, ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    let (mut episodes, mut total, mut last_return, mut last_eval) = (0u64, 0u64, None, None);
+    let message = |episodes: u64, total: u64, r: Option<f64>, e: Option<f64>| {
+        let f = |v: Option<f64>| v.map(|x| format!("{x:.3}")).unwrap_or_else(|| "-".into());
+        format!("episode {episodes}/{total}, return {}, eval return {}", f(r), f(e))
+    };
+    let summary = train::train(&mut env, &config, &opts, &mut |event| match event {
+        TrainEvent::Start { counters, total_episodes, resumed } => {
+            episodes = counters.episodes;
+            total = total_episodes;
+            bar.set_length(total_episodes * args.episode_actions as u64);
+            bar.set_position(counters.env_steps / args.envs as u64 * args.envs as u64);
+            if resumed {
+                bar.println(format!(
+                    "resumed {} at episode {}, round {}, {} env-steps",
+                    out.display(),
+                    counters.episodes,
+                    counters.rounds,
+                    counters.env_steps
+                ));
+            }
+            bar.set_message(message(episodes, total, None, None));
+        }
+        TrainEvent::Step { env_steps } => bar.set_position(env_steps),
+        TrainEvent::Episode(rec) => {
+            episodes = rec.episode;
+            last_return = Some(rec.episode_return);
+            bar.set_message(message(episodes, total, last_return, last_eval));
+        }
+        TrainEvent::Eval { round, mean_return, eta_mean, best } => {
+            last_eval = Some(mean_return);
+            bar.println(format!(
+                "round {round}: evaluation return {mean_return:.4}, eta_mean {}{}",
+                eta_mean.map(|e| format!("{:.2} mm", e * 1e3)).unwrap_or_else(|| "-".into()),
+                if best { " (best so far)" } else { "" }
+            ));
+        }
+        TrainEvent::BlowUp { env, round, message } => {
+            bar.println(format!("round {round}, tank {env}: blow-up, tank reset ({message})"));
+        }
+        TrainEvent::Checkpoint { .. } => {}
+    })?;
+    bar.finish_and_clear();
+    let c = &summary.counters;
+    eprintln!(
+        "{} episodes, {} env-steps, {} gradient steps, {} blow-ups in {:.0} s (env {:.0} s, \
+         learner {:.0} s); best evaluation return {}; wrote {}",
+        c.episodes,
+        c.env_steps,
+        c.gradient_steps,
+        c.blow_ups,
+        c.wall_time_s,
+        c.env_time_s,
+        c.learner_time_s,
+        c.best_eval_return.map(|r| format!("{r:.4}")).unwrap_or_else(|| "-".into()),
+        out.display()
+    );
+    if !summary.finished {
+        eprintln!("stopped early; continue with: slosh train --resume {}", out.display());
+        return Ok(());
+    }
+    if args.no_eval {
+        return Ok(());
+    }
+    final_eval(case, &summary.best_policy, args, &out)
+}
+
+/// `slosh eval` of the best policy and of the expert, each against no control, as one table.
+fn final_eval(
+    case: &Case,
+    best: &std::path::Path,
+    args: &TrainArgs,
+    out: &std::path::Path,
+) -> Result<()> {
+    let best = best.display().to_string();
+    let mut rows = Vec::new();
+    for (label, policy) in [("trained (best)", best.as_str()), ("expert", "expert")] {
+        let mut p = slosh::env::policy::from_arg(policy, case, None)?;
+        let opts = slosh::env::eval::EvalOptions {
+            actions: args.eval_actions,
+            cache_dir: args.cache.clone(),
+            out: Some(out.join("eval").join(if policy == "expert" { "expert" } else { "best" })),
+            show_progress: true,
+            ..Default::default()
+        };
+        let bar = ProgressBar::new((2 * args.eval_actions) as u64);
+        bar.set_style(
+            ProgressStyle::with_template("eval {prefix} [{bar:40}] {pos}/{len} actions, ETA {eta}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(label);
+        let r = slosh::env::eval::eval(case, p.as_mut(), &opts, |k, _| bar.set_position(k as u64))?;
+        bar.finish_and_clear();
+        rows.push((label, r));
+    }
+    println!(
+        "evaluation on {} ({} actions, eta_mean over the last {} periods):",
+        case.name, args.eval_actions, rows[0].1.periods
+    );
+    println!(
+        "{:<16} {:>22} {:>20} {:>10}",
+        "policy", "eta_mean none (mm)", "eta_mean ctrl (mm)", "reduction"
+    );
+    for (label, r) in &rows {
+        println!(
+            "{:<16} {:>22.3} {:>20.3} {:>9.1}%",
+            label,
+            r.eta_mean_uncontrolled * 1e3,
+            r.eta_mean_controlled * 1e3,
+            r.reduction * 100.0
+        );
+    }
+    Ok(())
+}

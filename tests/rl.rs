@@ -1,0 +1,222 @@
+//! The learner (issue 6): TD3 learns the point-mass test environment; stored policies act
+//! identically after loading; a stopped-and-resumed run equals an uninterrupted one; corrupted
+//! checkpoints are refused by name and reason; and an end-to-end run on the tiny tank.
+
+use std::path::Path;
+
+use slosh::env::VecEnv;
+use slosh::rl::config::TrainConfig;
+use slosh::rl::normalizer::Normalizer;
+use slosh::rl::point_mass::PointMassVecEnv;
+use slosh::rl::policy::{PolicyMeta, TrainedPolicy};
+use slosh::rl::rng::Rng;
+use slosh::rl::td3::Td3;
+use slosh::rl::train::{train, Counters, EnvTiming, TrainOptions, CHECKPOINT_FILE, PROGRESS_FILE};
+
+fn options(out: &Path, seed: u64) -> TrainOptions {
+    TrainOptions {
+        out: out.to_path_buf(),
+        resume: false,
+        seed,
+        episodes_override: None,
+        max_rounds_this_call: None,
+        timing: EnvTiming::default(),
+        device: Some(tch::Device::Cpu),
+    }
+}
+
+/// Mean return of one round of `policy` on `n` point masses from reset seed `seed`.
+fn round_return(n: usize, seed: u64, policy: impl Fn(&[f32]) -> f32) -> f64 {
+    let mut env = PointMassVecEnv::new(n);
+    let mut obs = env.reset(seed).unwrap();
+    let mut total = 0.0;
+    for _ in 0..PointMassVecEnv::EPISODE_LEN {
+        let actions: Vec<Vec<f32>> = obs.iter().map(|o| vec![policy(o)]).collect();
+        let steps = env.step(&actions).unwrap();
+        total += steps.iter().map(|s| s.reward as f64).sum::<f64>();
+        obs = steps.into_iter().map(|s| s.obs).collect();
+    }
+    total / n as f64
+}
+
+#[test]
+fn td3_learns_to_bring_the_point_mass_to_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 4;
+    let config = TrainConfig {
+        hidden: vec![64, 64],
+        batch_size: 128,
+        warmup_transitions: 1000,
+        episodes: 4 * 60, // 60 rounds of 4 tanks: 12,000 transitions and about 11,000 updates
+        eval_every_rounds: 5,
+        checkpoint_every_rounds: 1000,
+        ..TrainConfig::default()
+    };
+    let summary =
+        train(&mut PointMassVecEnv::new(n), &config, &options(dir.path(), 1), &mut |_| {}).unwrap();
+    assert!(summary.finished);
+    let c = &summary.counters;
+    assert_eq!(c.episodes, 240);
+    assert_eq!(c.transitions, 240 * PointMassVecEnv::EPISODE_LEN as u64);
+    // One gradient step per transition after the warm-up.
+    assert_eq!(c.gradient_steps, c.transitions - config.warmup_transitions);
+
+    // References on fresh start states: doing nothing, and a hand-tuned PD controller.
+    let policy = TrainedPolicy::load(&summary.best_policy).unwrap();
+    let learned = round_return(16, 99, |o| policy.act(o)[0]);
+    let idle = round_return(16, 99, |_| 0.0);
+    let pd = round_return(16, 99, |o| (-1.5 * o[0] - 1.2 * o[1]).clamp(-1.0, 1.0));
+    eprintln!(
+        "returns: learned {learned:.3}, PD {pd:.3}, idle {idle:.3}, best eval {:?}",
+        c.best_eval_return
+    );
+    assert!(pd > 0.5 * idle, "the PD reference works: {pd} vs {idle}");
+    // Returns are negative: the learned policy must come within 25 % of the PD controller.
+    assert!(learned > 1.25 * pd, "learned return {learned:.3}, PD {pd:.3}, idle {idle:.3}");
+}
+
+#[test]
+fn a_stored_policy_acts_exactly_as_the_trained_actor() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = Rng::new(3);
+    let config = TrainConfig { hidden: vec![32, 16], ..TrainConfig::default() };
+    let agent = Td3::new(5, 1, &config, tch::Device::Cpu, &mut rng);
+    let mut normalizer = Normalizer::new(5, 10.0);
+    let data: Vec<Vec<f32>> =
+        (0..40).map(|_| (0..5).map(|k| (k as f64 + rng.normal()) as f32).collect()).collect();
+    normalizer.update(&data);
+    let meta = PolicyMeta {
+        obs_len: 5,
+        action_len: 1,
+        sizes: agent.actor.sizes.clone(),
+        normalizer: normalizer.clone(),
+        episodes: 7,
+        eval_return: Some(-1.5),
+    };
+    TrainedPolicy::save(dir.path(), &agent.actor, &meta).unwrap();
+    let loaded = TrainedPolicy::load(dir.path()).unwrap();
+    assert_eq!(loaded.meta.normalizer, normalizer);
+    for o in &data {
+        let direct = agent.act(&normalizer.normalize(o), 1);
+        assert_eq!(loaded.act(o), direct, "bit-identical actions");
+    }
+}
+
+/// `progress.csv` without its wall-time column.
+fn progress_without_time(dir: &Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join(PROGRESS_FILE))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut c: Vec<&str> = l.split(',').collect();
+            c.remove(4);
+            c.join(",")
+        })
+        .collect()
+}
+
+fn without_times(c: &Counters) -> Counters {
+    Counters { wall_time_s: 0.0, env_time_s: 0.0, learner_time_s: 0.0, ..c.clone() }
+}
+
+fn small_config() -> TrainConfig {
+    TrainConfig {
+        hidden: vec![16, 16],
+        batch_size: 32,
+        warmup_transitions: 150,
+        episodes: 3 * 6,
+        eval_every_rounds: 2,
+        replay_capacity: 500, // smaller than the run, so the ring wraps
+        ..TrainConfig::default()
+    }
+}
+
+#[test]
+fn a_killed_and_resumed_run_continues_exactly_where_the_checkpoint_left_it() {
+    let whole = tempfile::tempdir().unwrap();
+    let config = small_config();
+    let a = train(&mut PointMassVecEnv::new(3), &config, &options(whole.path(), 5), &mut |_| {})
+        .unwrap();
+    assert!(a.finished);
+    assert_eq!(a.counters.rounds, 6);
+
+    let parts = tempfile::tempdir().unwrap();
+    let mut first = options(parts.path(), 5);
+    first.max_rounds_this_call = Some(2);
+    let b1 = train(&mut PointMassVecEnv::new(3), &config, &first, &mut |_| {}).unwrap();
+    assert!(!b1.finished);
+    assert_eq!((b1.counters.rounds, b1.counters.episodes), (2, 6));
+    // As if killed later: rows written after the checkpoint, and a half-written checkpoint.
+    let mut progress = std::fs::read_to_string(parts.path().join(PROGRESS_FILE)).unwrap();
+    progress.push_str("7,2,0,999,1.0,-3.0,50,,,0,,\n8,2,1,99");
+    std::fs::write(parts.path().join(PROGRESS_FILE), progress).unwrap();
+    std::fs::write(parts.path().join(format!("{CHECKPOINT_FILE}.tmp")), b"SLOSHCKP\x01\x00")
+        .unwrap();
+
+    let mut resumed = options(parts.path(), 12345); // the stored seed wins
+    resumed.resume = true;
+    let mut start = None;
+    let b2 = train(&mut PointMassVecEnv::new(3), &config, &resumed, &mut |e| {
+        if let slosh::rl::train::TrainEvent::Start { counters, .. } = e {
+            start = Some(counters);
+        }
+    })
+    .unwrap();
+    assert_eq!(without_times(&start.unwrap()), without_times(&b1.counters), "resumed counters");
+    assert!(b2.finished);
+    assert_eq!(without_times(&b2.counters), without_times(&a.counters));
+    assert_eq!(progress_without_time(parts.path()), progress_without_time(whole.path()));
+    assert_eq!(progress_without_time(whole.path()).len(), 1 + 18, "one row per episode");
+
+    let pa = TrainedPolicy::load(&a.best_policy).unwrap();
+    let pb = TrainedPolicy::load(&b2.best_policy).unwrap();
+    let mut rng = Rng::new(0);
+    for _ in 0..20 {
+        let o = [rng.normal() as f32, rng.normal() as f32];
+        assert_eq!(pa.act(&o), pb.act(&o));
+    }
+    assert!(whole.path().join("learning_curve.png").exists());
+}
+
+#[test]
+fn corrupted_truncated_or_foreign_checkpoints_are_refused_by_file_and_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = TrainConfig { episodes: 3 * 2, ..small_config() };
+    train(&mut PointMassVecEnv::new(3), &config, &options(dir.path(), 1), &mut |_| {}).unwrap();
+    let ckpt = dir.path().join(CHECKPOINT_FILE);
+    let good = std::fs::read(&ckpt).unwrap();
+    let resume = |bytes: &[u8]| {
+        std::fs::write(&ckpt, bytes).unwrap();
+        let mut o = options(dir.path(), 1);
+        o.resume = true;
+        o.episodes_override = Some(12);
+        train(&mut PointMassVecEnv::new(3), &config, &o, &mut |_| {}).unwrap_err().to_string()
+    };
+    let mut flipped = good.clone();
+    let k = flipped.len() / 2;
+    flipped[k] ^= 1;
+    let policy_bytes = std::fs::read(dir.path().join("best/policy.ckpt")).unwrap();
+    for (bytes, reason) in [
+        (good[..good.len() / 3].to_vec(), "truncated"),
+        (flipped, "checksum mismatch"),
+        (b"not a checkpoint at all".to_vec(), "bad magic"),
+        (policy_bytes, "expected a \"slosh-train-checkpoint\""),
+    ] {
+        let e = resume(&bytes);
+        assert!(e.contains(&ckpt.display().to_string()), "names the file: {e}");
+        assert!(e.contains(reason), "expected {reason:?}: {e}");
+    }
+    // A resume into another environment shape is refused too.
+    std::fs::write(&ckpt, &good).unwrap();
+    let mut o = options(dir.path(), 1);
+    o.resume = true;
+    let e = train(&mut PointMassVecEnv::new(2), &config, &o, &mut |_| {}).unwrap_err().to_string();
+    assert!(e.contains("trained with 3 envs"), "{e}");
+    // The policy file is checked the same way.
+    let policy = dir.path().join("best/policy.ckpt");
+    let mut p = std::fs::read(&policy).unwrap();
+    p.truncate(p.len() - 1);
+    std::fs::write(&policy, &p).unwrap();
+    let e = TrainedPolicy::load(&dir.path().join("best")).unwrap_err().to_string();
+    assert!(e.contains("policy.ckpt") && e.contains("truncated"), "{e}");
+}
