@@ -50,6 +50,7 @@ fn td3_learns_to_bring_the_point_mass_to_rest() {
         episodes: 4 * 60, // 60 rounds of 4 tanks: 12,000 transitions and about 11,000 updates
         eval_every_rounds: 5,
         checkpoint_every_rounds: 1000,
+        torch_threads: 1,
         ..TrainConfig::default()
     };
     let summary =
@@ -127,6 +128,7 @@ fn small_config() -> TrainConfig {
         episodes: 3 * 6,
         eval_every_rounds: 2,
         replay_capacity: 500, // smaller than the run, so the ring wraps
+        torch_threads: 1,
         ..TrainConfig::default()
     }
 }
@@ -219,4 +221,70 @@ fn corrupted_truncated_or_foreign_checkpoints_are_refused_by_file_and_reason() {
     std::fs::write(&policy, &p).unwrap();
     let e = TrainedPolicy::load(&dir.path().join("best")).unwrap_err().to_string();
     assert!(e.contains("policy.ckpt") && e.contains("truncated"), "{e}");
+}
+
+#[test]
+fn end_to_end_training_on_the_tiny_tank_then_eval_of_the_best_policy() {
+    use slosh::env::{EnvOptions, TankVecEnv};
+    let case_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cases/test_tiny.toml");
+    let mut case = slosh::case::Case::load(&case_path).unwrap();
+    case.name = "test_rl_quick".into();
+    case.control.warmup_time = 2.0;
+    let cache = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let env_options = EnvOptions {
+        num_envs: 2,
+        cache_dir: cache.path().into(),
+        episode_actions: 10,
+        show_progress: false,
+        ..EnvOptions::default()
+    };
+    let mut env = TankVecEnv::new(&case, env_options).unwrap();
+    let config = TrainConfig {
+        hidden: vec![32, 32],
+        batch_size: 16,
+        warmup_transitions: 20,
+        episodes: 2 * 3,
+        eval_every_rounds: 1,
+        torch_threads: 1,
+        ..TrainConfig::default()
+    };
+    let mut opts = options(out.path(), 2);
+    opts.timing = EnvTiming {
+        action_interval_s: Some(slosh::env::tank::ACTION_INTERVAL),
+        excitation_period_s: Some(1.0 / case.excitation.frequency),
+    };
+    let mut evals = 0;
+    let summary = train(&mut env, &config, &opts, &mut |e| {
+        if let slosh::rl::train::TrainEvent::Eval { mean_return, .. } = e {
+            assert!(mean_return.is_finite());
+            evals += 1;
+        }
+    })
+    .unwrap();
+    assert!(summary.finished);
+    assert_eq!((summary.counters.episodes, summary.counters.env_steps), (6, 60));
+    assert_eq!(summary.counters.gradient_steps, 60 - 20);
+    assert_eq!(evals, 3);
+    let rows = progress_without_time(out.path());
+    assert_eq!(rows.len(), 7);
+    assert!(out.path().join("learning_curve.png").exists());
+
+    // The stored policy drives the environment's own evaluation (`slosh eval --policy DIR/best`).
+    let mut policy =
+        slosh::env::policy::from_arg(summary.best_policy.to_str().unwrap(), &case, None);
+    if policy.is_err() {
+        slosh::rl::policy::register_loader();
+        policy = slosh::env::policy::from_arg(summary.best_policy.to_str().unwrap(), &case, None);
+    }
+    let mut policy = policy.unwrap();
+    let eval_options = slosh::env::eval::EvalOptions {
+        actions: 20,
+        periods: 1,
+        cache_dir: cache.path().into(),
+        show_progress: false,
+        ..Default::default()
+    };
+    let report = slosh::env::eval::eval(&case, policy.as_mut(), &eval_options, |_, _| {}).unwrap();
+    assert!(report.eta_mean_controlled.is_finite() && report.eta_mean_uncontrolled > 0.0);
 }

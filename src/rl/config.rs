@@ -67,9 +67,11 @@ pub struct TrainConfig {
     pub obs_clip: f64,
 
     // --- loop ---
-    /// Training episodes per tank... in all: the run stops after this many finished training
-    /// episodes, counted over all tanks (default: 240; sized for about an hour on 2 CPU cores on
-    /// the coarse case).
+    /// The run stops after this many finished training episodes, counted over all tanks
+    /// (default: 20). Sized from measurement for about an hour on a 2-core machine without a GPU:
+    /// a coarse-case tank step (0.05 s simulated) costs about 1.15 CPU-seconds, so 20 episodes of
+    /// 200 actions on 2 tanks (~40 min), 3 evaluation rounds and the final evaluation fill the
+    /// hour. On a GPU, name the paper case, many tanks and more episodes.
     pub episodes: u64,
     /// A deterministic evaluation round (every tank, no noise, no learning) after every this
     /// many training rounds; 0 disables it (default: 4).
@@ -102,7 +104,7 @@ impl Default for TrainConfig {
             per_alpha: 0.6,
             per_beta: 0.4,
             obs_clip: 10.0,
-            episodes: 240,
+            episodes: 20,
             eval_every_rounds: 4,
             checkpoint_every_rounds: 1,
             torch_threads: 0,

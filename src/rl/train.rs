@@ -647,11 +647,15 @@ pub fn train<E: VecEnv>(
             learner.normalizer.update(&next_obs);
             obs = next_obs;
 
+            // One gradient step per transition collected after the warm-up ones.
             let t_learn = Instant::now();
-            if learner.counters.transitions >= learner.config.warmup_transitions
+            let after = learner.counters.transitions;
+            let learned =
+                after.saturating_sub((after - collected).max(learner.config.warmup_transitions));
+            if learned > 0
                 && learner.replay.len() >= learner.config.batch_size.min(learner.replay.capacity)
             {
-                for _ in 0..collected * learner.config.updates_per_transition {
+                for _ in 0..learned * learner.config.updates_per_transition {
                     let (c, a) = learner.gradient_step();
                     critic_sum += c;
                     critic_count += 1;
