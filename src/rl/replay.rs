@@ -279,7 +279,7 @@ mod tests {
         let mut b = ReplayBuffer::new(kind, n, 2, 1);
         for i in 0..n {
             let x = i as f32;
-            b.push(&[x, -x], &[0.5], x, &[x + 1.0, 0.0], i % 3 == 0);
+            b.push(&[x, -x], &[0.5], x, &[x + 1.0, 0.0], i.is_multiple_of(3));
         }
         b
     }

@@ -364,7 +364,7 @@ impl Td3 {
 
         // Step 4: delayed actor and target updates.
         let mut actor_loss = None;
-        if self.critic_updates % self.params.policy_delay == 0 {
+        if self.critic_updates.is_multiple_of(self.params.policy_delay) {
             let loss = -Self::q(&self.critic1, &b.obs, &self.policy(&b.obs)).mean(Kind::Float);
             let actor_params = self.actor.parameters();
             zero_grads(&actor_params);
@@ -526,7 +526,7 @@ mod tests {
             let stats = agent.update(&b);
             assert_eq!(agent.critic_updates, k);
             assert_ne!(snapshot(&agent.critic1), c1, "critics update every step");
-            let delayed = k % 2 == 0;
+            let delayed = k.is_multiple_of(2);
             assert_eq!(stats.actor_loss.is_some(), delayed, "update {k}");
             assert_eq!(snapshot(&agent.actor) != actor, delayed, "actor at update {k}");
             assert_eq!(snapshot(&agent.actor_target) != target, delayed, "actor target at {k}");

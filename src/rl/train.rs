@@ -675,7 +675,7 @@ pub fn train<E: VecEnv>(
         let every = learner.config.eval_every_rounds;
         let last_round = learner.counters.episodes + n as u64 >= learner.config.episodes;
         let mut eval_now = None;
-        if every > 0 && (learner.counters.rounds % every == 0 || last_round) {
+        if every > 0 && (learner.counters.rounds.is_multiple_of(every) || last_round) {
             let (ret, eta, steps) = evaluate(env, &learner, &opts.timing)?;
             learner.counters.eval_rounds += 1;
             learner.counters.last_eval_return = Some(ret);
@@ -724,7 +724,10 @@ pub fn train<E: VecEnv>(
         let done = learner.counters.episodes >= learner.config.episodes;
         let stop = STOP.load(Ordering::SeqCst)
             || opts.max_rounds_this_call.is_some_and(|m| rounds_this_call >= m);
-        if done || stop || learner.counters.rounds % learner.config.checkpoint_every_rounds == 0 {
+        if done
+            || stop
+            || learner.counters.rounds.is_multiple_of(learner.config.checkpoint_every_rounds)
+        {
             let bytes = learner.checkpoint_bytes(n);
             checkpoint::write_atomic(&ckpt_path, &bytes)
                 .with_context(|| format!("writing {}", ckpt_path.display()))?;
