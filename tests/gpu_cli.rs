@@ -50,6 +50,9 @@ fn info_json_lists_adapters() {
     if have_adapter() {
         assert!(!adapters.is_empty());
     }
+    // The learner's torch: SPEC §8 `info` lists it too.
+    assert!(v["torch"]["version"].as_str().unwrap().starts_with("2.15.0"), "{v}");
+    assert!(v["torch"]["cuda_available"].is_boolean(), "{v}");
 }
 
 #[test]
