@@ -26,6 +26,9 @@ pub struct LearnerBench {
 
 /// Times `updates` updates after a few warm-up ones, on a buffer of random transitions.
 pub fn bench_learner(config: &TrainConfig, obs_len: usize, updates: u64) -> LearnerBench {
+    if config.torch_threads > 0 {
+        tch::set_num_threads(config.torch_threads as i32);
+    }
     let device = super::torch::device();
     let mut rng = Rng::new(1);
     let mut agent = Td3::new(obs_len, 1, config, device, &mut rng);

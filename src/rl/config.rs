@@ -78,7 +78,9 @@ pub struct TrainConfig {
     pub eval_every_rounds: u64,
     /// A checkpoint after every this many training rounds (default: 1).
     pub checkpoint_every_rounds: u64,
-    /// Torch CPU threads; 0 keeps torch's default (default: 0).
+    /// Torch CPU threads; 0 keeps torch's default (default: 1). On a shared 2-core machine
+    /// torch's OpenMP threads spin against the solver and other processes: `slosh bench
+    /// --learner` measured 67.9 updates/s with 1 thread and 8.2 with 2 at a load of 6.
     pub torch_threads: usize,
 }
 
@@ -107,7 +109,7 @@ impl Default for TrainConfig {
             episodes: 20,
             eval_every_rounds: 4,
             checkpoint_every_rounds: 1,
-            torch_threads: 0,
+            torch_threads: 1,
         }
     }
 }
