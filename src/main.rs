@@ -160,7 +160,7 @@ enum Command {
         envs: usize,
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,
-        /// Training episodes in all, over every tank (default: train.episodes, 20).
+        /// Training episodes in all, over every tank (default: train.episodes, 10).
         #[arg(long)]
         episodes: Option<u64>,
         /// Seed of the run (network initialisation, exploration, replay, tank resets).

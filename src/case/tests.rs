@@ -134,7 +134,7 @@ fn asset_resolutions_and_baffles() {
         ("baseline.toml", 0.0015, 0.006, false, BaffleMode::MovingElastic),
         ("baseline_coarse.toml", 0.005, 0.010, true, BaffleMode::MovingElastic),
         ("baseline_medium.toml", 0.003, 0.006, false, BaffleMode::MovingElastic),
-        ("bench.toml", 0.002, 0.006, false, BaffleMode::Fixed),
+        ("bench.toml", 0.002, 0.006, false, BaffleMode::MovingElastic),
     ];
     for (name, dp, model, thickened, mode) in cases {
         let case = asset(name);

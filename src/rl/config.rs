@@ -68,10 +68,12 @@ pub struct TrainConfig {
 
     // --- loop ---
     /// The run stops after this many finished training episodes, counted over all tanks
-    /// (default: 20). Sized from measurement for about an hour on a 2-core machine without a GPU:
-    /// a coarse-case tank step (0.05 s simulated) costs about 1.15 CPU-seconds, so 20 episodes of
-    /// 200 actions on 2 tanks (~40 min), 3 evaluation rounds and the final evaluation fill the
-    /// hour. On a GPU, name the paper case, many tanks and more episodes.
+    /// (default: 10). Sized for about an hour on a 2-core machine without a GPU on the default
+    /// case: a coarse tank step (0.05 s simulated) with the rigid baffle cost about 1.15
+    /// CPU-seconds (measured); the elastic default runs 11 acoustic steps per advection step
+    /// instead of 5 (the added-mass bound), so about 2.5 CPU-seconds (estimated from that ratio,
+    /// not measured), and 10 episodes of 200 actions on 2 tanks take ~40 min. On a GPU, name the
+    /// paper case, many tanks and more episodes.
     pub episodes: u64,
     /// A deterministic evaluation round (every tank, no noise, no learning) after every this
     /// many training rounds; 0 disables it (default: 4).
@@ -106,7 +108,7 @@ impl Default for TrainConfig {
             per_alpha: 0.6,
             per_beta: 0.4,
             obs_clip: 10.0,
-            episodes: 20,
+            episodes: 10,
             eval_every_rounds: 4,
             checkpoint_every_rounds: 1,
             torch_threads: 1,
