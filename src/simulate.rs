@@ -161,14 +161,22 @@ pub fn simulate(
         w.finish().map_err(io_err(&strain_path))?;
     }
 
-    let summary = summarize(case, &sim, &samples, start.elapsed().as_secs_f64());
+    let summary = summarize(case, &sim, sim.steps(), &samples, start.elapsed().as_secs_f64());
     let summary_path = opts.out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
     std::fs::write(&summary_path, json + "\n").map_err(io_err(&summary_path))?;
     Ok(summary)
 }
 
-fn summarize(case: &Case, sim: &TankSimulation, samples: &[ProbeSample], wall: f64) -> Summary {
+/// `summary.json` of a run of `case` that took `steps` advection steps of `sim`'s size and
+/// sampled `samples`, in `wall` seconds (the CPU path and the GPU path both write it).
+pub fn summarize(
+    case: &Case,
+    sim: &TankSimulation,
+    steps: u64,
+    samples: &[ProbeSample],
+    wall: f64,
+) -> Summary {
     let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
     let eta_l: Vec<f64> = samples.iter().map(|s| s.eta_left() as f64).collect();
     let d = case.fluid.depth;
@@ -186,9 +194,9 @@ fn summarize(case: &Case, sim: &TankSimulation, samples: &[ProbeSample], wall: f
         dp: case.resolution.dp,
         fluid_particles: sim.fluid.len(),
         boundary_particles: sim.boundary.len(),
-        duration_s: sim.time(),
-        advection_steps: sim.steps(),
-        acoustic_steps: sim.steps() * sim.params.acoustic_steps as u64,
+        duration_s: steps as f64 * sim.params.advection_dt as f64,
+        advection_steps: steps,
+        acoustic_steps: steps * sim.params.acoustic_steps as u64,
         advection_dt_s: sim.params.advection_dt as f64,
         acoustic_dt_s: sim.params.acoustic_dt as f64,
         wall_time_s: wall,

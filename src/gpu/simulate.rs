@@ -6,12 +6,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::analysis::{eta_mean, period_amplitudes};
 use crate::case::Case;
 use crate::gpu::{GpuBatch, GpuError, GpuRuntime};
 use crate::output::csv::CsvWriter;
 use crate::probes::{ProbeLayout, ProbeSample};
-use crate::simulate::{Summary, ETA_MEAN_PERIODS};
+use crate::simulate::{summarize, Summary};
 use crate::sph::simulation::TankSimulation;
 
 /// Errors of a GPU simulate run.
@@ -120,41 +119,4 @@ pub fn simulate_gpu(
         summaries.push(summary);
     }
     Ok(summaries)
-}
-
-/// The CPU path's summary fields from the GPU samples.
-fn summarize(
-    case: &Case,
-    sim: &TankSimulation,
-    steps: u64,
-    samples: &[ProbeSample],
-    wall: f64,
-) -> Summary {
-    let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
-    let eta_l: Vec<f64> = samples.iter().map(|s| s.eta_left() as f64).collect();
-    let d = case.fluid.depth;
-    let amplitudes = if case.excitation.amplitude > 0.0 {
-        period_amplitudes(&t, &eta_l, 1.0 / case.excitation.frequency, 0.0)
-    } else {
-        Vec::new()
-    };
-    let max_elevation = samples
-        .iter()
-        .map(|s| (s.eta_left() as f64 - d).abs().max((s.eta_right() as f64 - d).abs()))
-        .fold(0.0, f64::max);
-    Summary {
-        case: case.name.clone(),
-        dp: case.resolution.dp,
-        fluid_particles: sim.fluid.len(),
-        boundary_particles: sim.boundary.len(),
-        duration_s: steps as f64 * sim.params.advection_dt as f64,
-        advection_steps: steps,
-        acoustic_steps: steps * sim.params.acoustic_steps as u64,
-        advection_dt_s: sim.params.advection_dt as f64,
-        acoustic_dt_s: sim.params.acoustic_dt as f64,
-        wall_time_s: wall,
-        eta_mean: eta_mean(&amplitudes, ETA_MEAN_PERIODS),
-        period_amplitudes: amplitudes,
-        max_elevation,
-    }
 }
