@@ -185,27 +185,33 @@ fn final_eval(
     out: &std::path::Path,
 ) -> Result<()> {
     let best = best.display().to_string();
-    let mut rows = Vec::new();
-    for (label, policy) in [("trained (best)", best.as_str()), ("expert", "expert")] {
-        let mut p = slosh::env::policy::from_arg(policy, case, None)?;
-        let opts = slosh::env::eval::EvalOptions {
-            actions: args.eval_actions,
-            cache_dir: args.cache.clone(),
-            out: Some(out.join("eval").join(if policy == "expert" { "expert" } else { "best" })),
-            show_progress: true,
-            ..Default::default()
-        };
-        let bar = ProgressBar::new((2 * args.eval_actions) as u64);
-        bar.set_style(
-            ProgressStyle::with_template("eval {prefix} [{bar:40}] {pos}/{len} actions, ETA {eta}")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        bar.set_prefix(label);
-        let r = slosh::env::eval::eval(case, p.as_mut(), &opts, |k, _| bar.set_position(k as u64))?;
-        bar.finish_and_clear();
-        rows.push((label, r));
-    }
+    let labels = ["trained (best)", "expert"];
+    let mut trained = slosh::env::policy::from_arg(&best, case, None)?;
+    let mut expert = slosh::env::policy::from_arg("expert", case, None)?;
+    let eval_dir = out.join("eval");
+    let mut policies: [(&mut dyn slosh::env::policy::Policy, Option<std::path::PathBuf>); 2] = [
+        (trained.as_mut(), Some(eval_dir.join("best"))),
+        (expert.as_mut(), Some(eval_dir.join("expert"))),
+    ];
+    let opts = slosh::env::eval::EvalOptions {
+        actions: args.eval_actions,
+        cache_dir: args.cache.clone(),
+        show_progress: true,
+        ..Default::default()
+    };
+    // The uncontrolled run is shared: three runs side by side, not four.
+    let bar = ProgressBar::new((3 * args.eval_actions) as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "eval: none, trained, expert [{bar:40}] {pos}/{len} actions, ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    let reports =
+        slosh::env::eval::eval_many(case, &mut policies, &opts, |k, _| bar.set_position(k as u64))?;
+    bar.finish_and_clear();
+    let rows: Vec<_> = labels.into_iter().zip(reports).collect();
     println!(
         "evaluation on {} ({} actions, eta_mean over the last {} periods):",
         case.name, args.eval_actions, rows[0].1.periods

@@ -121,6 +121,22 @@ pub fn eval(
     options: &EvalOptions,
     progress: impl Fn(usize, usize) + Sync,
 ) -> anyhow::Result<EvalReport> {
+    let out = options.out.clone();
+    let mut reports = eval_many(case, &mut [(policy, out)], options, progress)?;
+    Ok(reports.remove(0))
+}
+
+/// Evaluates several policies on `case` against one uncontrolled run: the uncontrolled run and
+/// every controlled one start from the same warm start and run in parallel, so `k` policies cost
+/// `k + 1` runs instead of `2k`. Each policy's report and outputs (CSV, plots, summary) go to its
+/// own folder (`options.out` is not used). `progress(done, total)` counts actions of all runs.
+pub fn eval_many(
+    case: &Case,
+    policies: &mut [(&mut dyn Policy, Option<PathBuf>)],
+    options: &EvalOptions,
+    progress: impl Fn(usize, usize) + Sync,
+) -> anyhow::Result<Vec<EvalReport>> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
     anyhow::ensure!(options.actions >= 1, "--actions must be at least 1");
     anyhow::ensure!(options.periods >= 1, "--periods must be at least 1");
     let started = std::time::Instant::now();
@@ -133,22 +149,28 @@ pub fn eval(
         options.actions,
         options.periods
     );
-    let total = 2 * options.actions;
-    let done = [std::sync::atomic::AtomicUsize::new(0), std::sync::atomic::AtomicUsize::new(0)];
+    let runs = policies.len() + 1;
+    let total = runs * options.actions;
+    let done: Vec<AtomicUsize> = (0..runs).map(|_| AtomicUsize::new(0)).collect();
     let report = |i: usize, k: usize| {
-        done[i].store(k, std::sync::atomic::Ordering::Relaxed);
-        let sum = done[0].load(std::sync::atomic::Ordering::Relaxed)
-            + done[1].load(std::sync::atomic::Ordering::Relaxed);
-        progress(sum, total);
+        done[i].store(k, Ordering::Relaxed);
+        progress(done.iter().map(|d| d.load(Ordering::Relaxed)).sum(), total);
     };
-    let mut env_u = TankEnv::new(proto.clone());
-    let mut env_c = TankEnv::new(proto.clone());
+    // Run 0 is the uncontrolled one, run i + 1 the i-th policy's.
     let mut none = NoPolicy;
-    let (uncontrolled, controlled) = rayon::join(
-        || run(&mut env_u, &mut none, options.actions, |k| report(0, k)),
-        || run(&mut env_c, policy, options.actions, |k| report(1, k)),
-    );
-    let (uncontrolled, controlled) = (uncontrolled?, controlled?);
+    let mut jobs: Vec<(TankEnv, &mut dyn Policy)> = std::iter::once(&mut none as &mut dyn Policy)
+        .chain(policies.iter_mut().map(|(p, _)| &mut **p))
+        .map(|p| (TankEnv::new(proto.clone()), p))
+        .collect();
+    let results: Vec<anyhow::Result<Run>> = {
+        use rayon::prelude::*;
+        jobs.par_iter_mut()
+            .enumerate()
+            .map(|(i, (env, policy))| run(env, *policy, options.actions, |k| report(i, k)))
+            .collect()
+    };
+    let mut results = results.into_iter().collect::<anyhow::Result<Vec<Run>>>()?.into_iter();
+    let uncontrolled = results.next().expect("the uncontrolled run");
     let t0 = proto.control_start;
     let f = case.excitation.frequency;
     let mean = |r: &Run, which: &str| {
@@ -157,30 +179,35 @@ pub fn eval(
         })
     };
     let eu = mean(&uncontrolled, "uncontrolled")?;
-    let ec = mean(&controlled, "controlled")?;
-    let report = EvalReport {
-        eta_mean_uncontrolled: eu,
-        eta_mean_controlled: ec,
-        reduction: 1.0 - ec / eu,
-        case: case.name.clone(),
-        policy: policy.name().to_string(),
-        backend: "cpu".into(),
-        frequency_hz: f,
-        depth_m: case.fluid.depth,
-        dp_m: case.resolution.dp,
-        eta_mean_warmup: proto.eta_mean_warmup,
-        eta_b: proto.eta_b,
-        actions: options.actions,
-        periods: options.periods,
-        mean_reward_uncontrolled: uncontrolled.mean_reward,
-        mean_reward_controlled: controlled.mean_reward,
-        baffle_driven: proto.sim.baffle.is_some(),
-        wall_time_s: started.elapsed().as_secs_f64(),
-    };
-    if let Some(out) = &options.out {
-        write_outputs(out, &report, t0, case.fluid.depth, &uncontrolled.trace, &controlled.trace)?;
+    let mut reports = Vec::with_capacity(policies.len());
+    for ((policy, out), controlled) in policies.iter().zip(results) {
+        let ec = mean(&controlled, "controlled")?;
+        let report = EvalReport {
+            eta_mean_uncontrolled: eu,
+            eta_mean_controlled: ec,
+            reduction: 1.0 - ec / eu,
+            case: case.name.clone(),
+            policy: policy.name().to_string(),
+            backend: "cpu".into(),
+            frequency_hz: f,
+            depth_m: case.fluid.depth,
+            dp_m: case.resolution.dp,
+            eta_mean_warmup: proto.eta_mean_warmup,
+            eta_b: proto.eta_b,
+            actions: options.actions,
+            periods: options.periods,
+            mean_reward_uncontrolled: uncontrolled.mean_reward,
+            mean_reward_controlled: controlled.mean_reward,
+            baffle_driven: proto.sim.baffle.is_some(),
+            wall_time_s: started.elapsed().as_secs_f64(),
+        };
+        if let Some(out) = out {
+            let depth = case.fluid.depth;
+            write_outputs(out, &report, t0, depth, &uncontrolled.trace, &controlled.trace)?;
+        }
+        reports.push(report);
     }
-    Ok(report)
+    Ok(reports)
 }
 
 /// `eta.csv`, `baffle.csv`, `energies.csv`, `summary.json` and the plots `eta_l.png`,
