@@ -57,6 +57,20 @@ pub fn config_from_args(config: Option<&PathBuf>, set: &[String]) -> Result<Trai
     Ok(config)
 }
 
+/// The training environment as text for the checkpoint: the case (by name and a hash of every
+/// field but its output settings) and the episode settings, so a resume on another case is refused.
+fn environment(case: &Case, args: &TrainArgs) -> String {
+    let mut c = case.clone();
+    c.output = Default::default();
+    let text = toml::to_string(&c).expect("a case serializes to TOML");
+    format!(
+        "case {} ({:016x}), {} actions per episode",
+        case.name,
+        slosh::env::warmup::fnv1a64(text.as_bytes()),
+        args.episode_actions
+    )
+}
+
 extern "C" fn on_sigint(_: libc::c_int) {
     train::request_stop();
 }
@@ -97,6 +111,7 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
             excitation_period_s: Some(1.0 / case.excitation.frequency),
         },
         device: None,
+        environment: Some(environment(case, args)),
     };
     // SAFETY: installs a handler that only stores to an atomic flag.
     unsafe {

@@ -22,6 +22,7 @@ fn options(out: &Path, seed: u64) -> TrainOptions {
         max_rounds_this_call: None,
         timing: EnvTiming::default(),
         device: Some(tch::Device::Cpu),
+        environment: None,
     }
 }
 

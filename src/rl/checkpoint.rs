@@ -157,6 +157,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = PathBuf::from(tmp);
     {
         let mut f = File::create(&tmp)?;
+        if stall_here(path) {
+            // Test hook: half the bytes on disk, then wait to be killed (see `stall_here`).
+            f.write_all(&bytes[..bytes.len() / 2])?;
+            f.sync_all()?;
+            eprintln!(
+                "failpoint: stalled writing {} after {} of {} bytes",
+                tmp.display(),
+                bytes.len() / 2,
+                bytes.len()
+            );
+            loop {
+                std::thread::sleep(std::time::Duration::from_secs(1));
+            }
+        }
         f.write_all(bytes)?;
         f.sync_all()?;
     }
@@ -165,6 +179,27 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let _ = d.sync_all();
     }
     Ok(())
+}
+
+/// Fault injection for the kill tests: with `SLOSH_FAILPOINT_STALL_WRITE=NAME:K` in the
+/// environment, the K-th atomic write (counting from 1) of a file called NAME in this process
+/// writes half its bytes to `NAME.tmp`, says so on stderr and then blocks, so a test can kill the
+/// process in the middle of writing that file. Unset, it costs one environment lookup per write.
+fn stall_here(path: &Path) -> bool {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static WRITES: AtomicU64 = AtomicU64::new(0);
+    let Some(spec) = std::env::var_os("SLOSH_FAILPOINT_STALL_WRITE") else {
+        return false;
+    };
+    let spec = spec.to_string_lossy();
+    let Some((name, k)) = spec.rsplit_once(':') else {
+        return false;
+    };
+    if path.file_name().and_then(|n| n.to_str()) != Some(name) {
+        return false;
+    }
+    let k: u64 = k.parse().unwrap_or(0);
+    WRITES.fetch_add(1, Ordering::SeqCst) + 1 == k
 }
 
 /// Encodes and writes an archive atomically.

@@ -76,6 +76,9 @@ pub struct TrainOptions {
     pub timing: EnvTiming,
     /// Device for the networks (default: CUDA when available).
     pub device: Option<tch::Device>,
+    /// What the environment is (case and episode settings, as text), stored in the checkpoint;
+    /// a resume whose environment differs from the stored one is refused (default: unchecked).
+    pub environment: Option<String>,
 }
 
 /// Counters and running figures, all in the checkpoint.
@@ -118,6 +121,9 @@ struct CheckpointMeta {
     replay_next: usize,
     replay_max_priority: f64,
     tensor_names: Vec<(String, Vec<i64>)>,
+    /// [`TrainOptions::environment`] of the run that wrote it.
+    #[serde(default)]
+    environment: Option<String>,
 }
 
 /// One finished training episode (a row of `progress.csv`).
@@ -208,6 +214,7 @@ struct Learner {
     normalizer: Normalizer,
     rng: Rng,
     counters: Counters,
+    environment: Option<String>,
     batch: Batch,
     norm_obs: Vec<f32>,
     norm_next: Vec<f32>,
@@ -243,6 +250,7 @@ impl Learner {
             normalizer,
             rng,
             counters: Counters::default(),
+            environment: None,
             batch: Batch::default(),
             norm_obs: Vec::new(),
             norm_next: Vec::new(),
@@ -344,6 +352,7 @@ impl Learner {
             replay_next: self.replay.next,
             replay_max_priority: self.replay.max_priority,
             tensor_names: tensors.iter().map(|(n, t)| (n.clone(), t.size())).collect(),
+            environment: self.environment.clone(),
         };
         let mut arrays: Vec<(String, Array)> =
             tensors.iter().map(|(n, t)| (n.clone(), Array::F32(to_vec(t)))).collect();
@@ -418,6 +427,7 @@ impl Learner {
         learner.normalizer = meta.normalizer;
         learner.rng = meta.rng;
         learner.counters = meta.counters;
+        learner.environment = meta.environment;
         Ok((learner, meta.num_envs))
     }
 }
@@ -542,6 +552,14 @@ pub fn train<E: VecEnv>(
 
     let mut learner = if opts.resume {
         let (mut l, stored_envs) = Learner::from_checkpoint(&ckpt_path, device)?;
+        if let (Some(stored), Some(now)) = (&l.environment, &opts.environment) {
+            ensure!(
+                stored == now,
+                "{}: written for {stored}; this run is {now}: resume with the same case file and \
+                 episode settings",
+                ckpt_path.display()
+            );
+        }
         ensure!(
             l.agent.obs_len == obs_len && l.agent.action_len == action_len && stored_envs == n,
             "{}: trained with {stored_envs} envs, obs {} and action {}; this environment has {n}, {obs_len} and {action_len}",
@@ -561,7 +579,8 @@ pub fn train<E: VecEnv>(
             "{} exists: resume it with --resume, or choose another --out",
             ckpt_path.display()
         );
-        let l = Learner::new(config.clone(), opts.seed, obs_len, action_len, device);
+        let mut l = Learner::new(config.clone(), opts.seed, obs_len, action_len, device);
+        l.environment = opts.environment.clone();
         let mut f = std::fs::File::create(&progress_path)
             .with_context(|| format!("creating {}", progress_path.display()))?;
         writeln!(f, "{PROGRESS_HEADER}")?;
