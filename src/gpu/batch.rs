@@ -623,6 +623,17 @@ impl GpuBatch {
 
     /// Encodes one pass over all tanks.
     pub fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, which: GpuPass) {
+        self.encode_pass_timed(encoder, which, None);
+    }
+
+    /// [`Self::encode_pass`] with timestamps written at the beginning and end of its compute
+    /// pass (the clears and copies of `cell_binning` around it are not inside).
+    pub fn encode_pass_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        which: GpuPass,
+        timestamp_writes: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) {
         let per_particle = (self.gpu_params.n_fluid.div_ceil(WORKGROUP_SIZE), 1);
         let n_tanks = self.tanks.len() as u32;
         let s = &self.scratch;
@@ -632,7 +643,7 @@ impl GpuBatch {
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(which.name()),
-                timestamp_writes: None,
+                timestamp_writes,
             });
             match which {
                 GpuPass::CellBinning => {

@@ -72,9 +72,39 @@ pub fn bench_gpu(
     let particles: usize = sims.iter().map(|s| s.fluid.len()).sum();
     let throughput = particles as f64 * acoustic_steps as f64 / wall;
 
-    // Seconds per pass: `reps` dispatches of one pass in one submission, waited for.
-    let ctx = &runtime.ctx;
     let reps = 10u32;
+    let (passes, pass_timing) = if runtime.ctx.timestamps {
+        (pass_seconds_by_timestamps(&batch, reps), format!(
+            "timestamp queries around each of {reps} dispatches of the pass (compute pass only), all tanks"
+        ))
+    } else {
+        (
+            pass_seconds_by_waiting(&batch, reps),
+            format!("submit-and-wait around {reps} dispatches of the pass, all tanks"),
+        )
+    };
+    Ok(GpuBenchReport {
+        backend: "gpu".into(),
+        adapter: runtime.ctx.adapter.name.clone(),
+        envs,
+        case: case.name.clone(),
+        fluid_particles: particles,
+        acoustic_steps,
+        wall_time_s: wall,
+        particle_steps_per_s: throughput,
+        passes,
+        threads: 1,
+        device_memory_per_tank_bytes: batch.device_memory_per_tank(),
+        particle_steps_per_s_per_tank: throughput / envs as f64,
+        pass_timing,
+        steps_per_submission,
+    })
+}
+
+/// Mean seconds per call of every pass: `reps` dispatches of one pass in one submission, waited
+/// for (includes the submission's overhead).
+fn pass_seconds_by_waiting(batch: &GpuBatch, reps: u32) -> BTreeMap<String, f64> {
+    let ctx = &batch.runtime().ctx;
     let mut passes = BTreeMap::new();
     for pass in GpuPass::ALL {
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
@@ -86,20 +116,51 @@ pub fn bench_gpu(
         ctx.wait();
         passes.insert(pass.name().to_string(), t0.elapsed().as_secs_f64() / reps as f64);
     }
-    Ok(GpuBenchReport {
-        backend: "gpu".into(),
-        adapter: ctx.adapter.name.clone(),
-        envs,
-        case: case.name.clone(),
-        fluid_particles: particles,
-        acoustic_steps,
-        wall_time_s: wall,
-        particle_steps_per_s: throughput,
-        passes,
-        threads: 1,
-        device_memory_per_tank_bytes: batch.device_memory_per_tank(),
-        particle_steps_per_s_per_tank: throughput / envs as f64,
-        pass_timing: format!("submit-and-wait around {reps} dispatches of the pass, all tanks"),
-        steps_per_submission,
-    })
+    passes
+}
+
+/// Mean seconds per call of every pass from device timestamps written at the beginning and end of
+/// each of `reps` compute passes (one submission for all).
+fn pass_seconds_by_timestamps(batch: &GpuBatch, reps: u32) -> BTreeMap<String, f64> {
+    let ctx = &batch.runtime().ctx;
+    let count = 2 * reps * GpuPass::ALL.len() as u32;
+    let queries = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+        label: Some("pass_timestamps"),
+        ty: wgpu::QueryType::Timestamp,
+        count,
+    });
+    let resolved = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("pass_timestamps_resolved"),
+        size: count as u64 * 8,
+        usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let mut index = 0;
+    for pass in GpuPass::ALL {
+        for _ in 0..reps {
+            let writes = wgpu::ComputePassTimestampWrites {
+                query_set: &queries,
+                beginning_of_pass_write_index: Some(index),
+                end_of_pass_write_index: Some(index + 1),
+            };
+            batch.encode_pass_timed(&mut encoder, pass, Some(writes));
+            index += 2;
+        }
+    }
+    encoder.resolve_query_set(&queries, 0..count, &resolved, 0);
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait();
+    let ticks: Vec<u64> = batch.read(&resolved);
+    let seconds_per_tick = ctx.queue.get_timestamp_period() as f64 * 1e-9;
+    let mut passes = BTreeMap::new();
+    for (k, pass) in GpuPass::ALL.iter().enumerate() {
+        let span = |r: usize| {
+            let i = 2 * (k * reps as usize + r);
+            ticks[i + 1].saturating_sub(ticks[i])
+        };
+        let total: u64 = (0..reps as usize).map(span).sum();
+        passes.insert(pass.name().to_string(), total as f64 * seconds_per_tick / reps as f64);
+    }
+    passes
 }
