@@ -66,6 +66,26 @@ struct Params {
     half_dp: f32,
     // m g (N per m of width), for the potential energy.
     weight: f32,
+    // Baffle particles per tank (0: no coupled baffle); every tank has the same baffle.
+    n_baffle: u32,
+    // Solid sub-steps per acoustic step and acoustic steps per advection step.
+    solid_sub_steps: u32,
+    acoustic_steps: u32,
+    // Solid sub-step dt_s (s), Σ dt_s = dt.
+    solid_dt: f32,
+    // Volume V0 (m²) and mass ρ_s V0 (kg per m of width) of every baffle particle.
+    baffle_volume: f32,
+    baffle_mass: f32,
+    // Lamé λ and 2G of the solid (Pa).
+    solid_lambda: f32,
+    solid_two_shear: f32,
+    // ρ_s c_s h (kg/m/s) and κ/W(0) (m²) of the solid's artificial damping.
+    solid_rho_c_h: f32,
+    solid_damping: f32,
+    // Fluid neighbours a baffle particle's list holds on the CPU path (overflow is a trip).
+    fsi_capacity: u32,
+    // Stride of the solid's reference neighbour lists.
+    solid_capacity: u32,
     _pad0: u32,
 }
 
@@ -82,7 +102,18 @@ struct TankParams {
     step: u32,
     // Mean fluid height at t = 0 (m): the potential energy is summed about it, in f32.
     rest_height: f32,
-    _pad1: u32,
+    // Commanded base velocity u_x (m/s) held over this advection step (0: base fixed).
+    base_velocity: f32,
+}
+
+// A reference neighbour of a solid particle (as `Neighbor` of the CPU path): index within the
+// tank's baffle, W0, dW0, r0 and e0.
+struct SolidNeighbor {
+    j: u32,
+    w: f32,
+    dw: f32,
+    r: f32,
+    e: vec2<f32>,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -129,6 +160,47 @@ struct TankParams {
 // Probe block per tank (see probes.wgsl), and the probe points.
 @group(0) @binding(31) var<storage, read_write> probe: array<f32>;
 @group(0) @binding(32) var<storage, read_write> probe_points: array<vec2<f32>>;
+// The coupled baffle (SPEC §3.3–3.4), params.n_baffle particles per tank, tank t at
+// t · n_baffle: the solid's state, its scratch, and what the fluid sees of it.
+@group(0) @binding(33) var<storage, read_write> baffle_pos: array<vec2<f32>>;
+@group(0) @binding(34) var<storage, read_write> baffle_vel: array<vec2<f32>>;
+@group(0) @binding(35) var<storage, read_write> baffle_deformation: array<mat2x2<f32>>;
+@group(0) @binding(36) var<storage, read_write> baffle_deformation_rate: array<mat2x2<f32>>;
+// Corrected first Piola–Kirchhoff stress P̃ = P B0ᵀ and the internal force of a sub-step.
+@group(0) @binding(37) var<storage, read_write> baffle_stress: array<mat2x2<f32>>;
+@group(0) @binding(38) var<storage, read_write> baffle_elastic_force: array<vec2<f32>>;
+@group(0) @binding(39) var<storage, read_write> baffle_pos_step_start: array<vec2<f32>>;
+// Velocity averaged over the last acoustic step, and the acceleration the fluid sees (ā of the
+// prescribed particles, zero for the free ones, see solid_sub_cycle.rs).
+@group(0) @binding(40) var<storage, read_write> baffle_vel_ave: array<vec2<f32>>;
+@group(0) @binding(41) var<storage, read_write> baffle_wall_acc: array<vec2<f32>>;
+// Positions the fluid sees during the advection step (frozen at its start) and current normals.
+@group(0) @binding(42) var<storage, read_write> baffle_wall_pos: array<vec2<f32>>;
+@group(0) @binding(43) var<storage, read_write> baffle_normal: array<vec2<f32>>;
+// Fluid forces on every baffle particle (N per m of width).
+@group(0) @binding(44) var<storage, read_write> baffle_viscous_force: array<vec2<f32>>;
+@group(0) @binding(45) var<storage, read_write> baffle_pressure_force: array<vec2<f32>>;
+@group(0) @binding(46) var<storage, read_write> baffle_dissipation_force: array<vec2<f32>>;
+// Reference configuration, one tank's worth shared by all (indices within a tank's baffle).
+@group(0) @binding(47) var<storage, read_write> baffle_pos0: array<vec2<f32>>;
+@group(0) @binding(48) var<storage, read_write> baffle_normal0: array<vec2<f32>>;
+@group(0) @binding(49) var<storage, read_write> baffle_correction0: array<mat2x2<f32>>;
+// 1: a prescribed (base) particle.
+@group(0) @binding(50) var<storage, read_write> baffle_constrained: array<u32>;
+// params.solid_capacity slots per particle, baffle_neighbor_count[s] of them used.
+@group(0) @binding(51) var<storage, read_write> baffle_neighbors: array<SolidNeighbor>;
+@group(0) @binding(52) var<storage, read_write> baffle_neighbor_count: array<u32>;
+// Cell list of the baffle particles in every tank's cells (global cell and particle indices).
+@group(0) @binding(53) var<storage, read_write> baffle_cell_start: array<u32>;
+@group(0) @binding(54) var<storage, read_write> baffle_cell_count: array<atomic<u32>>;
+@group(0) @binding(55) var<storage, read_write> baffle_sorted: array<u32>;
+@group(0) @binding(56) var<storage, read_write> baffle_cell_of: array<u32>;
+// Acoustic step within the advection step, per tank (solid_normal resets it, solid_sub_cycle
+// advances it).
+@group(0) @binding(57) var<storage, read_write> baffle_clock: array<u32>;
+// Base displacement x (m) in the middle and at the end of every solid sub-step, per submission
+// step, tank, acoustic step and sub-step (computed in f64 on the host, as the CPU path does).
+@group(0) @binding(58) var<storage, read_write> base_table: array<vec2<f32>>;
 
 fn is_finite_f32(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;

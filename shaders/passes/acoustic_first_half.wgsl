@@ -51,22 +51,44 @@ fn acoustic_first_half(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     let acc_prior = force_prior[i] / params.mass;
+    // Walls, then the tank's own baffle particles (the same terms with the baffle's volume,
+    // velocity, acceleration and normal), cell by cell: the order of the CPU's boundary list.
     for (var y = win.y0; y <= win.y1; y++) {
         let row = y * params.grid_nx;
-        for (var s = boundary_cell_start[row + win.x0]; s < boundary_cell_start[row + win.x1 + 1u]; s++) {
-            let k = boundary_sorted[s];
-            let d = xi - boundary_pos[k];
-            let r2 = squared(d);
-            if r2 < params.cutoff_sq {
-                let n = make_pair(d, r2);
-                let dw_vk = n.dw * boundary_volume[k];
-                var face_acc = dot(acc_prior - boundary_acc_ave[k], -n.e);
-                if params.clip_wall_pressure != 0u {
-                    face_acc = max(face_acc, 0.0);
+        for (var x = win.x0; x <= win.x1; x++) {
+            let c = row + x;
+            for (var s = boundary_cell_start[c]; s < boundary_cell_start[c + 1u]; s++) {
+                let k = boundary_sorted[s];
+                let d = xi - boundary_pos[k];
+                let r2 = squared(d);
+                if r2 < params.cutoff_sq {
+                    let n = make_pair(d, r2);
+                    let dw_vk = n.dw * boundary_volume[k];
+                    var face_acc = dot(acc_prior - boundary_acc_ave[k], -n.e);
+                    if params.clip_wall_pressure != 0u {
+                        face_acc = max(face_acc, 0.0);
+                    }
+                    let p_wall = pi + rhoi * n.r * face_acc;
+                    f -= (bi * n.e) * ((pi + p_wall) * dw_vk);
+                    dissipation += (pi - p_wall) * params.inv_rho0_c0 * dw_vk;
                 }
-                let p_wall = pi + rhoi * n.r * face_acc;
-                f -= (bi * n.e) * ((pi + p_wall) * dw_vk);
-                dissipation += (pi - p_wall) * params.inv_rho0_c0 * dw_vk;
+            }
+            let bc = tanks[t].cell_offset + c;
+            for (var s = baffle_cell_start[bc]; s < baffle_cell_start[bc + 1u]; s++) {
+                let k = baffle_sorted[s];
+                let d = xi - baffle_wall_pos[k];
+                let r2 = squared(d);
+                if r2 < params.cutoff_sq {
+                    let n = make_pair(d, r2);
+                    let dw_vk = n.dw * params.baffle_volume;
+                    var face_acc = dot(acc_prior - baffle_wall_acc[k], -n.e);
+                    if params.clip_wall_pressure != 0u {
+                        face_acc = max(face_acc, 0.0);
+                    }
+                    let p_wall = pi + rhoi * n.r * face_acc;
+                    f -= (bi * n.e) * ((pi + p_wall) * dw_vk);
+                    dissipation += (pi - p_wall) * params.inv_rho0_c0 * dw_vk;
+                }
             }
         }
     }

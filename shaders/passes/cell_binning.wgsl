@@ -115,3 +115,78 @@ fn cell_binning(@builtin(global_invocation_id) gid: vec3<u32>) {
     spare_drho_dt[k] = drho_dt[i];
     spare_force[k] = force[i];
 }
+
+// The boundary side of the binning: every tank's baffle particles (at the positions the fluid
+// sees this advection step) into that tank's cells, a stable counting sort as the CPU path bins
+// its boundary particles (walls are binned once on the host; they never move). One workgroup
+// per tank: clear, count, scan, scatter, then each cell's slots by particle index.
+@compute @workgroup_size(SCAN_WORKGROUP_SIZE)
+fn cell_binning_baffle(
+    @builtin(workgroup_id) wid: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+) {
+    let t = wid.x;
+    let cells = params.cells_per_tank;
+    let offset = tanks[t].cell_offset;
+    let first = t * params.n_baffle;
+    for (var c = lid; c < cells; c += SCAN_WORKGROUP_SIZE) {
+        atomicStore(&baffle_cell_count[offset + c], 0u);
+    }
+    storageBarrier();
+    for (var s = lid; s < params.n_baffle; s += SCAN_WORKGROUP_SIZE) {
+        let b = first + s;
+        let cc = cell_coords(baffle_wall_pos[b]);
+        let cell = offset + cc.y * params.grid_nx + cc.x;
+        baffle_cell_of[b] = cell;
+        atomicAdd(&baffle_cell_count[cell], 1u);
+    }
+    storageBarrier();
+    let chunk = (cells + SCAN_WORKGROUP_SIZE - 1u) / SCAN_WORKGROUP_SIZE;
+    let begin = min(lid * chunk, cells);
+    let end = min(begin + chunk, cells);
+    var sum = 0u;
+    for (var c = begin; c < end; c++) {
+        sum += atomicLoad(&baffle_cell_count[offset + c]);
+    }
+    scan_buffer[lid] = sum;
+    workgroupBarrier();
+    for (var stride = 1u; stride < SCAN_WORKGROUP_SIZE; stride *= 2u) {
+        var add = 0u;
+        if lid >= stride {
+            add = scan_buffer[lid - stride];
+        }
+        workgroupBarrier();
+        scan_buffer[lid] += add;
+        workgroupBarrier();
+    }
+    var run = first + scan_buffer[lid] - sum;
+    for (var c = begin; c < end; c++) {
+        let n = atomicLoad(&baffle_cell_count[offset + c]);
+        baffle_cell_start[offset + c] = run;
+        atomicStore(&baffle_cell_count[offset + c], run);
+        run += n;
+    }
+    if lid == SCAN_WORKGROUP_SIZE - 1u {
+        baffle_cell_start[offset + cells] = run;
+    }
+    storageBarrier();
+    for (var s = lid; s < params.n_baffle; s += SCAN_WORKGROUP_SIZE) {
+        let b = first + s;
+        let slot = atomicAdd(&baffle_cell_count[baffle_cell_of[b]], 1u);
+        baffle_sorted[slot] = b;
+    }
+    storageBarrier();
+    for (var c = lid; c < cells; c += SCAN_WORKGROUP_SIZE) {
+        let start = baffle_cell_start[offset + c];
+        let stop = baffle_cell_start[offset + c + 1u];
+        for (var k = start + 1u; k < stop; k++) {
+            let v = baffle_sorted[k];
+            var m = k;
+            while m > start && baffle_sorted[m - 1u] > v {
+                baffle_sorted[m] = baffle_sorted[m - 1u];
+                m -= 1u;
+            }
+            baffle_sorted[m] = v;
+        }
+    }
+}

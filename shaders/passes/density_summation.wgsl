@@ -1,5 +1,6 @@
 // Density re-initialisation for a free surface (twin of src/sph/passes/density_summation.rs):
-// ρ_sum,i = ρ0/σ0 · [W(0) + Σ_j W_ij + Σ_k W_ik V_k/V0], ρ_i = max(ρ_sum,i, ρ0), V_i = m/ρ_i.
+// ρ_sum,i = ρ0/σ0 · [W(0) + Σ_j W_ij + Σ_k W_ik V_k/V0]
+// over fluid, walls and the tank's baffle particles, ρ_i = max(ρ_sum,i, ρ0), V_i = m/ρ_i.
 
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn density_summation(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -22,14 +23,24 @@ fn density_summation(@builtin(global_invocation_id) gid: vec3<u32>) {
                 sigma_inner += make_pair(d, r2).w;
             }
         }
-        let b0 = boundary_cell_start[row + win.x0];
-        let b1 = boundary_cell_start[row + win.x1 + 1u];
-        for (var s = b0; s < b1; s++) {
-            let k = boundary_sorted[s];
-            let d = xi - boundary_pos[k];
-            let r2 = squared(d);
-            if r2 < params.cutoff_sq {
-                sigma_contact += make_pair(d, r2).w * boundary_volume[k];
+        // Walls, then the tank's own baffle particles, cell by cell: the CPU's boundary order.
+        for (var x = win.x0; x <= win.x1; x++) {
+            let c = row + x;
+            for (var s = boundary_cell_start[c]; s < boundary_cell_start[c + 1u]; s++) {
+                let k = boundary_sorted[s];
+                let d = xi - boundary_pos[k];
+                let r2 = squared(d);
+                if r2 < params.cutoff_sq {
+                    sigma_contact += make_pair(d, r2).w * boundary_volume[k];
+                }
+            }
+            let bc = tanks[t].cell_offset + c;
+            for (var s = baffle_cell_start[bc]; s < baffle_cell_start[bc + 1u]; s++) {
+                let d = xi - baffle_wall_pos[baffle_sorted[s]];
+                let r2 = squared(d);
+                if r2 < params.cutoff_sq {
+                    sigma_contact += make_pair(d, r2).w * params.baffle_volume;
+                }
             }
         }
     }

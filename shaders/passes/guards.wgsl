@@ -19,3 +19,23 @@ fn guards(@builtin(global_invocation_id) gid: vec3<u32>) {
         record_trip(t, GUARD_SPEED, local);
     }
 }
+
+fn is_finite_mat2(m: mat2x2<f32>) -> bool {
+    return is_finite_vec2(m[0]) && is_finite_vec2(m[1]);
+}
+
+// The baffle's guard (the CPU's `Trip::BaffleNonFinite`): a non-finite position, velocity or
+// deformation gradient raises the non-finite flag as particle fluid_count + s of its tank.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn guards_baffle(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let b = gid.x;
+    if b >= params.n_baffle * params.n_tanks {
+        return;
+    }
+    let t = b / params.n_baffle;
+    let finite = is_finite_vec2(baffle_pos[b]) && is_finite_vec2(baffle_vel[b])
+        && is_finite_mat2(baffle_deformation[b]);
+    if !finite {
+        record_trip(t, GUARD_NON_FINITE, tanks[t].fluid_count + b % params.n_baffle);
+    }
+}

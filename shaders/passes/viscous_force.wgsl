@@ -29,17 +29,34 @@ fn viscous_force(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
         }
     }
+    // Walls, then the tank's own baffle particles (the same terms with the baffle's volume,
+    // velocity, acceleration and normal), cell by cell: the order of the CPU's boundary list.
     for (var y = win.y0; y <= win.y1; y++) {
         let row = y * params.grid_nx;
-        for (var s = boundary_cell_start[row + win.x0]; s < boundary_cell_start[row + win.x1 + 1u]; s++) {
-            let k = boundary_sorted[s];
-            let d = xi - boundary_pos[k];
-            let r2 = squared(d);
-            if r2 < params.cutoff_sq {
-                let n = make_pair(d, r2);
-                let bie = dot(n.e, bi * n.e);
-                let dv = (vi - boundary_vel_ave[k]) * 2.0;
-                sum += dv * (2.0 * bie * mu * n.dw * boundary_volume[k] / (n.r + eps));
+        for (var x = win.x0; x <= win.x1; x++) {
+            let c = row + x;
+            for (var s = boundary_cell_start[c]; s < boundary_cell_start[c + 1u]; s++) {
+                let k = boundary_sorted[s];
+                let d = xi - boundary_pos[k];
+                let r2 = squared(d);
+                if r2 < params.cutoff_sq {
+                    let n = make_pair(d, r2);
+                    let bie = dot(n.e, bi * n.e);
+                    let dv = (vi - boundary_vel_ave[k]) * 2.0;
+                    sum += dv * (2.0 * bie * mu * n.dw * boundary_volume[k] / (n.r + eps));
+                }
+            }
+            let bc = tanks[t].cell_offset + c;
+            for (var s = baffle_cell_start[bc]; s < baffle_cell_start[bc + 1u]; s++) {
+                let k = baffle_sorted[s];
+                let d = xi - baffle_wall_pos[k];
+                let r2 = squared(d);
+                if r2 < params.cutoff_sq {
+                    let n = make_pair(d, r2);
+                    let bie = dot(n.e, bi * n.e);
+                    let dv = (vi - baffle_vel_ave[k]) * 2.0;
+                    sum += dv * (2.0 * bie * mu * n.dw * params.baffle_volume / (n.r + eps));
+                }
             }
         }
     }

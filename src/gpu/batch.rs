@@ -5,13 +5,15 @@
 //! pipelines (`WgPasses`). The tanks of a batch share the geometry (walls stored once, one cell
 //! grid per tank) and the time steps; they may differ by fluid layout and excitation.
 
+use std::collections::HashMap;
 use std::sync::Arc;
 
 use bytemuck::Pod;
 
+use crate::gpu::baffle::{GpuBaffle, GpuBaffleState};
 use crate::gpu::device::GpuContext;
 use crate::gpu::layout::{GpuParams, GpuTankParams};
-use crate::gpu::pipelines::WgPasses;
+use crate::gpu::pipelines::{WgPasses, LAST_BINDING};
 use crate::gpu::{GpuError, GpuGuardError, GpuTripKind};
 use crate::math::{Mat2, Vec2};
 use crate::probes::{ProbeLayout, ProbeSample};
@@ -49,47 +51,76 @@ impl GpuRuntime {
 /// The passes of one advection step on the device, in schedule order (names as the CPU twins).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum GpuPass {
+    /// The baffle as the fluid sees it this step: normals `n = R(F) n0`, frozen positions
+    /// (step 0 of the CPU schedule; runs only with a coupled baffle, like the `Fsi*` passes).
+    SolidNormal,
     CellBinning,
     NeighborSearch,
     DensitySummation,
     KernelCorrection,
     ViscousForce,
+    FsiViscousForce,
     AcousticFirstHalf,
+    FsiPressureForce,
+    SolidSubCycle,
     AcousticSecondHalf,
+    FsiDissipationForce,
     Guards,
     Probes,
 }
 
 impl GpuPass {
     /// Every pass of the schedule, then the probe block.
-    pub const ALL: [GpuPass; 9] = [
+    pub const ALL: [GpuPass; 14] = [
+        GpuPass::SolidNormal,
         GpuPass::CellBinning,
         GpuPass::NeighborSearch,
         GpuPass::DensitySummation,
         GpuPass::KernelCorrection,
         GpuPass::ViscousForce,
+        GpuPass::FsiViscousForce,
         GpuPass::AcousticFirstHalf,
+        GpuPass::FsiPressureForce,
+        GpuPass::SolidSubCycle,
         GpuPass::AcousticSecondHalf,
+        GpuPass::FsiDissipationForce,
         GpuPass::Guards,
         GpuPass::Probes,
     ];
 
     pub fn name(self) -> &'static str {
         match self {
+            GpuPass::SolidNormal => "solid_normal",
             GpuPass::CellBinning => "cell_binning",
             GpuPass::NeighborSearch => "neighbor_search",
             GpuPass::DensitySummation => "density_summation",
             GpuPass::KernelCorrection => "kernel_correction",
             GpuPass::ViscousForce => "viscous_force",
+            GpuPass::FsiViscousForce => "fsi_viscous_force",
             GpuPass::AcousticFirstHalf => "acoustic_first_half",
+            GpuPass::FsiPressureForce => "fsi_pressure_force",
+            GpuPass::SolidSubCycle => "solid_sub_cycle",
             GpuPass::AcousticSecondHalf => "acoustic_second_half",
+            GpuPass::FsiDissipationForce => "fsi_dissipation_force",
             GpuPass::Guards => "guards",
             GpuPass::Probes => "probes",
         }
     }
+
+    /// Whether the pass exists only with a coupled baffle.
+    pub fn is_baffle_pass(self) -> bool {
+        matches!(
+            self,
+            GpuPass::SolidNormal
+                | GpuPass::FsiViscousForce
+                | GpuPass::FsiPressureForce
+                | GpuPass::SolidSubCycle
+                | GpuPass::FsiDissipationForce
+        )
+    }
 }
 
-fn storage_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
+pub(crate) fn storage_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         // A binding must not be empty.
@@ -117,7 +148,8 @@ pub struct GpuFluid {
     pub pos_frozen: wgpu::Buffer,
 }
 
-/// Boundary particles shared by all tanks, with their static cell list.
+/// Wall particles shared by all tanks, with their static cell list (a coupled baffle is in
+/// `GpuBaffle`, per tank).
 #[derive(Debug)]
 pub struct GpuBoundary {
     pub pos: wgpu::Buffer,
@@ -170,8 +202,10 @@ pub struct GpuBatch {
     runtime: Arc<GpuRuntime>,
     pub fluid: GpuFluid,
     pub boundary: GpuBoundary,
+    pub baffle: GpuBaffle,
     pub scratch: GpuScratch,
-    bind_group: wgpu::BindGroup,
+    /// One bind group per entry point, with the buffers it uses.
+    bind_groups: HashMap<&'static str, wgpu::BindGroup>,
     /// Parameters of each tank (they agree on everything but the excitation).
     tank_params: Vec<SimParams>,
     pub grid: CellGrid,
@@ -202,19 +236,18 @@ impl GpuBatch {
         let first = sims.first().ok_or_else(|| GpuError::Batch("a batch needs a tank".into()))?;
         let max_steps = max_steps_per_submission.clamp(1, MAX_STEPS_PER_SUBMISSION);
         for (t, s) in sims.iter().enumerate() {
-            if s.baffle.is_some() {
-                return Err(GpuError::Batch(format!(
-                    "tank {t} has a coupled baffle; the GPU path has no baffle kernels yet \
-                     (run the baffle fixed, as a wall, or use --backend cpu)"
-                )));
-            }
             if shared_part(&s.params) != shared_part(&first.params) {
                 return Err(GpuError::Batch(format!(
                     "tank {t} differs from tank 0 in more than the excitation (resolution, \
                      fluid or time steps); the tanks of a batch share their time steps"
                 )));
             }
-            if s.grid != first.grid || s.boundary.pos != first.boundary.pos {
+            // Walls only: a coupled baffle (the end of the boundary arrays) differs per tank.
+            let walls = |sim: &TankSimulation| {
+                let n = sim.baffle.as_ref().map_or(sim.boundary.len(), |b| b.boundary_offset);
+                sim.boundary.pos[..n].to_vec()
+            };
+            if s.grid != first.grid || walls(s) != walls(first) {
                 return Err(GpuError::Batch(format!(
                     "tank {t} has other walls than tank 0; the tanks of a batch share walls"
                 )));
@@ -233,7 +266,17 @@ impl GpuBatch {
         let n_fluid: usize = sims.iter().map(|s| s.fluid.len()).sum();
         let grid = first.grid;
         let cells = grid.cells();
-        let boundary = &first.boundary;
+        // Walls only: a coupled baffle's particles (the end of the CPU's boundary arrays) live
+        // in `GpuBaffle`, one set per tank.
+        let n_walls = first.baffle.as_ref().map_or(first.boundary.len(), |b| b.boundary_offset);
+        let walls = BoundaryParticles {
+            pos: first.boundary.pos[..n_walls].to_vec(),
+            normal: first.boundary.normal[..n_walls].to_vec(),
+            vel_ave: first.boundary.vel_ave[..n_walls].to_vec(),
+            acc_ave: first.boundary.acc_ave[..n_walls].to_vec(),
+            volume: first.boundary.volume[..n_walls].to_vec(),
+        };
+        let boundary = &walls;
         let limit = device.limits().max_storage_buffer_binding_size;
         let largest = (n_fluid * std::mem::size_of::<Mat2>()) as u64;
         if largest > limit {
@@ -302,7 +345,9 @@ impl GpuBatch {
             probe: storage_buffer(device, "probe", f32s(n_tanks * probe_words)),
             probe_points: storage_buffer(device, "probe_points", vec2s(n_gauges + n_velocity)),
         };
-        let bind_group = Self::bind_group(&runtime, &fluid, &gpu_boundary, &scratch);
+        let acoustic_steps = first.params.acoustic_steps;
+        let baffle = GpuBaffle::new(device, sims, cells, max_steps, acoustic_steps)?;
+        let bind_groups = Self::bind_groups(&runtime, &fluid, &gpu_boundary, &baffle, &scratch);
 
         let mut tanks = Vec::with_capacity(n_tanks);
         let mut offset = 0u32;
@@ -322,7 +367,7 @@ impl GpuBatch {
             });
             offset += s.fluid.len() as u32;
         }
-        let gpu_params = GpuParams::new(
+        let mut gpu_params = GpuParams::new(
             &first.params,
             &grid,
             n_tanks,
@@ -331,6 +376,10 @@ impl GpuBatch {
             (FLUID_NEIGHBOR_CAPACITY, BOUNDARY_NEIGHBOR_CAPACITY),
             (n_gauges, n_velocity),
         );
+        if let Some(b) = first.baffle.as_ref() {
+            gpu_params = gpu_params.with_baffle(b);
+            baffle.write_reference(&ctx.queue, b);
+        }
         let queue = &ctx.queue;
         queue.write_buffer(&scratch.params, 0, bytemuck::bytes_of(&gpu_params));
         let tank_of: Vec<u32> = sims
@@ -353,12 +402,13 @@ impl GpuBatch {
         );
         queue.write_buffer(&gpu_boundary.sorted, 0, bytemuck::cast_slice(&boundary_cells.sorted));
 
-        let batch = Self {
+        let mut batch = Self {
             runtime,
             fluid,
             boundary: gpu_boundary,
+            baffle,
             scratch,
-            bind_group,
+            bind_groups,
             tank_params: sims.iter().map(|s| s.params).collect(),
             grid,
             gpu_params,
@@ -372,18 +422,21 @@ impl GpuBatch {
         batch.write_boundary_motion(boundary);
         let states: Vec<&FluidParticles> = sims.iter().map(|s| &s.fluid).collect();
         batch.write_fluid(&states);
+        let all: Vec<&TankSimulation> = sims.iter().collect();
+        batch.write_baffle(&all);
         batch.write_tank_params(&batch.tank_step_params(0));
         Ok(batch)
     }
 
-    fn bind_group(
+    fn bind_groups(
         runtime: &GpuRuntime,
         f: &GpuFluid,
         b: &GpuBoundary,
+        baffle: &GpuBaffle,
         s: &GpuScratch,
-    ) -> wgpu::BindGroup {
+    ) -> HashMap<&'static str, wgpu::BindGroup> {
         // Binding numbers of shaders/common.wgsl.
-        let buffers: [&wgpu::Buffer; 33] = [
+        let fluid: [&wgpu::Buffer; 33] = [
             &s.params,
             &s.tanks,
             &f.particle_tank,
@@ -418,19 +471,35 @@ impl GpuBatch {
             &s.probe,
             &s.probe_points,
         ];
-        let entries: Vec<wgpu::BindGroupEntry> = buffers
-            .iter()
-            .enumerate()
-            .map(|(k, buf)| wgpu::BindGroupEntry {
-                binding: k as u32,
-                resource: buf.as_entire_binding(),
+        let mut table: Vec<Option<&wgpu::Buffer>> = vec![None; LAST_BINDING as usize + 1];
+        for (k, buf) in fluid.into_iter().enumerate() {
+            table[k] = Some(buf);
+        }
+        for (k, buf) in baffle.bindings() {
+            table[k as usize] = Some(buf);
+        }
+        runtime
+            .passes
+            .entries()
+            .map(|(name, entry)| {
+                let entries: Vec<wgpu::BindGroupEntry> = entry
+                    .bindings
+                    .iter()
+                    .map(|&k| wgpu::BindGroupEntry {
+                        binding: k,
+                        resource: table[k as usize]
+                            .unwrap_or_else(|| panic!("{name}: no buffer for binding {k}"))
+                            .as_entire_binding(),
+                    })
+                    .collect();
+                let group = runtime.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(name),
+                    layout: &entry.bind_group_layout,
+                    entries: &entries,
+                });
+                (name, group)
             })
-            .collect();
-        runtime.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("slosh batch"),
-            layout: &runtime.passes.bind_group_layout,
-            entries: &entries,
-        })
+            .collect()
     }
 
     pub fn runtime(&self) -> &Arc<GpuRuntime> {
@@ -502,7 +571,7 @@ impl GpuBatch {
             &s.probe,
             &s.probe_points,
         ];
-        all.iter().map(|b| b.size()).sum::<u64>() / self.tanks.len() as u64
+        (all.iter().map(|b| b.size()).sum::<u64>() + self.baffle.bytes()) / self.tanks.len() as u64
     }
 
     /// `TankParams` of every tank for the advection step `steps + k`, step slot `k`.
@@ -511,11 +580,87 @@ impl GpuBatch {
         self.tanks
             .iter()
             .zip(&self.tank_params)
-            .map(|(tank, params)| {
+            .enumerate()
+            .map(|(t, (tank, params))| {
                 let a = params.body_acceleration(t_step);
-                GpuTankParams { body_acceleration: [a.x, a.y], step: k as u32, ..*tank }
+                let base_velocity = self.baffle.command.get(t).map_or(0.0, |&u| u as f32);
+                GpuTankParams {
+                    body_acceleration: [a.x, a.y],
+                    step: k as u32,
+                    base_velocity,
+                    ..*tank
+                }
             })
             .collect()
+    }
+
+    /// Sets the actuator command (base velocity u_x, m/s) of tank t for the next advection
+    /// steps, as `TankSimulation::set_command`. No effect without a coupled baffle.
+    pub fn set_command(&mut self, t: usize, command: f64) {
+        if let Some(c) = self.baffle.command.get_mut(t) {
+            *c = command;
+        }
+    }
+
+    /// Uploads every tank's baffle state from CPU tanks (no effect without a coupled baffle).
+    pub fn write_baffle(&mut self, sims: &[&TankSimulation]) {
+        assert_eq!(sims.len(), self.tanks.len(), "one state per tank");
+        self.baffle.write_state(&self.runtime.ctx.queue, sims);
+    }
+
+    /// Reads every tank's baffle state back (empty without a coupled baffle).
+    pub fn read_baffle(&self) -> Vec<GpuBaffleState> {
+        self.baffle.read_state(&|b| self.read::<f32>(b))
+    }
+
+    /// Copies the device's fluid and baffle state of every tank into CPU tanks (for
+    /// measurements taken with the CPU path's code and for snapshots).
+    pub fn store_into(&self, sims: &mut [TankSimulation]) {
+        let fluid = self.read_fluid();
+        let baffle = self.read_baffle();
+        for (t, sim) in sims.iter_mut().enumerate() {
+            sim.fluid = fluid[t].clone();
+            if let Some(state) = baffle.get(t) {
+                self.baffle.store_into(t, state, sim);
+            }
+        }
+    }
+
+    /// Writes the step table (`TankParams` of every tank for the next `n` advection steps) and
+    /// the base table of a coupled baffle, advancing the host's baffle clocks by `n` steps;
+    /// `command(t, s)`, if given, sets tank t's command for the step starting at time s. The
+    /// `tanks` buffer gets the first step's parameters (for running single passes).
+    pub fn write_step_tables(
+        &mut self,
+        n: usize,
+        mut command: Option<&mut dyn FnMut(usize, f64) -> f64>,
+    ) {
+        let mut table: Vec<GpuTankParams> = Vec::with_capacity(n * self.tanks.len());
+        let mut base: Vec<[f32; 2]> = Vec::new();
+        let p = self.tank_params[0];
+        for k in 0..n {
+            if let Some(c) = command.as_mut() {
+                let t_step = (self.steps + k as u64) as f64 * p.advection_dt as f64;
+                for t in 0..self.tanks.len() {
+                    self.set_command(t, c(t, t_step));
+                }
+            }
+            table.extend(self.tank_step_params(k));
+            if self.baffle.is_coupled() {
+                for t in 0..self.tanks.len() {
+                    let acoustic = (p.acoustic_steps, p.acoustic_dt);
+                    base.extend(self.baffle.step_table(t, acoustic, p.advection_dt));
+                }
+            }
+        }
+        let queue = &self.runtime.ctx.queue;
+        if !table.is_empty() {
+            queue.write_buffer(&self.scratch.tank_table, 0, bytemuck::cast_slice(&table));
+            self.write_tank_params(&table[..self.tanks.len()]);
+        }
+        if !base.is_empty() {
+            queue.write_buffer(&self.baffle.base_table, 0, bytemuck::cast_slice(&base));
+        }
     }
 
     /// Writes the `tanks` buffer directly (for running single passes).
@@ -616,8 +761,9 @@ impl GpuBatch {
     }
 
     fn dispatch(&self, pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32)) {
-        pass.set_pipeline(self.runtime.passes.pipeline(entry));
-        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_pipeline(&self.runtime.passes.entry(entry).pipeline);
+        let group = self.bind_groups.get(entry).expect("every entry point has its bind group");
+        pass.set_bind_group(0, group, &[]);
         pass.dispatch_workgroups(groups.0, groups.1, 1);
     }
 
@@ -625,6 +771,11 @@ impl GpuBatch {
     pub fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, which: GpuPass) {
         let per_particle = (self.gpu_params.n_fluid.div_ceil(WORKGROUP_SIZE), 1);
         let n_tanks = self.tanks.len() as u32;
+        let coupled = self.baffle.is_coupled();
+        if which.is_baffle_pass() && !coupled {
+            return;
+        }
+        let per_baffle_particle = ((self.baffle.n as u32 * n_tanks).div_ceil(WORKGROUP_SIZE), 1);
         let s = &self.scratch;
         if which == GpuPass::CellBinning {
             encoder.clear_buffer(&s.cell_count, 0, None);
@@ -642,6 +793,30 @@ impl GpuBatch {
                     self.dispatch(&mut pass, "cell_binning_scatter", per_particle);
                     self.dispatch(&mut pass, "cell_binning_sort", (cells, 1));
                     self.dispatch(&mut pass, "cell_binning", per_particle);
+                    if coupled {
+                        self.dispatch(&mut pass, "cell_binning_baffle", (n_tanks, 1));
+                    }
+                }
+                GpuPass::NeighborSearch => {
+                    self.dispatch(&mut pass, "neighbor_search", per_particle);
+                    if coupled {
+                        self.dispatch(&mut pass, "neighbor_search_baffle", per_baffle_particle);
+                    }
+                }
+                GpuPass::Guards => {
+                    self.dispatch(&mut pass, "guards", per_particle);
+                    if coupled {
+                        self.dispatch(&mut pass, "guards_baffle", per_baffle_particle);
+                    }
+                }
+                GpuPass::SolidSubCycle => {
+                    self.dispatch(&mut pass, "solid_sub_cycle", (n_tanks, 1));
+                }
+                GpuPass::SolidNormal
+                | GpuPass::FsiViscousForce
+                | GpuPass::FsiPressureForce
+                | GpuPass::FsiDissipationForce => {
+                    self.dispatch(&mut pass, which.name(), per_baffle_particle);
                 }
                 GpuPass::AcousticFirstHalf => {
                     self.dispatch(&mut pass, "acoustic_first_half_initialization", per_particle);
@@ -681,18 +856,28 @@ impl GpuBatch {
             0,
             size,
         );
+        // The baffle passes encode nothing without a coupled baffle.
         for pass in [
+            GpuPass::SolidNormal,
             GpuPass::CellBinning,
             GpuPass::NeighborSearch,
             GpuPass::DensitySummation,
             GpuPass::KernelCorrection,
             GpuPass::ViscousForce,
+            GpuPass::FsiViscousForce,
         ] {
             self.encode_pass(encoder, pass);
         }
         for _ in 0..self.tank_params[0].acoustic_steps {
-            self.encode_pass(encoder, GpuPass::AcousticFirstHalf);
-            self.encode_pass(encoder, GpuPass::AcousticSecondHalf);
+            for pass in [
+                GpuPass::AcousticFirstHalf,
+                GpuPass::FsiPressureForce,
+                GpuPass::SolidSubCycle,
+                GpuPass::AcousticSecondHalf,
+                GpuPass::FsiDissipationForce,
+            ] {
+                self.encode_pass(encoder, pass);
+            }
         }
         self.encode_pass(encoder, GpuPass::Guards);
     }
@@ -746,12 +931,25 @@ impl GpuBatch {
             Some((key, tank, kind)) => {
                 let step = first_step + (key >> GUARD_PARTICLE_BITS) as u64 + 1;
                 let dt = self.tank_params[0].advection_dt as f64;
+                let mut particle = (key & ((1 << GUARD_PARTICLE_BITS) - 1)) as usize;
+                // Indices past the tank's fluid are its baffle particles.
+                let fluid = self.tanks[tank].fluid_count as usize;
+                let kind = match kind {
+                    GpuTripKind::NonFinite if particle >= fluid => GpuTripKind::BaffleNonFinite,
+                    GpuTripKind::NeighborOverflow if particle >= fluid => {
+                        GpuTripKind::BaffleNeighborOverflow
+                    }
+                    other => other,
+                };
+                if particle >= fluid {
+                    particle -= fluid;
+                }
                 Err(GpuGuardError {
                     tank,
                     time: step as f64 * dt,
                     step,
                     kind,
-                    particle: (key & ((1 << GUARD_PARTICLE_BITS) - 1)) as usize,
+                    particle,
                     limit: self.tank_params[0].u_ref,
                 })
             }
@@ -764,7 +962,23 @@ impl GpuBatch {
         let mut left = steps;
         while left > 0 {
             let n = left.min(self.max_steps_per_submission as u64) as usize;
-            self.submit_steps(n, false)?;
+            self.submit_steps(n, false, None)?;
+            left -= n as u64;
+        }
+        Ok(())
+    }
+
+    /// As [`GpuBatch::advance`], with tank t's command for the advection step starting at time
+    /// s given by `command(t, s)` (as the CPU path's `set_command` before each step).
+    pub fn advance_commanded(
+        &mut self,
+        steps: u64,
+        command: &mut dyn FnMut(usize, f64) -> f64,
+    ) -> Result<(), GpuError> {
+        let mut left = steps;
+        while left > 0 {
+            let n = left.min(self.max_steps_per_submission as u64) as usize;
+            self.submit_steps(n, false, Some(&mut *command))?;
             left -= n as u64;
         }
         Ok(())
@@ -774,7 +988,7 @@ impl GpuBatch {
     /// probe block of every tank with the guards, the only read-back of an interval.
     pub fn advance_and_probe(&mut self, steps: usize) -> Result<Vec<GpuProbeBlock>, GpuError> {
         assert!(steps <= self.max_steps_per_submission, "one submission per interval");
-        Ok(self.submit_steps(steps, true)?.expect("probes were asked for"))
+        Ok(self.submit_steps(steps, true, None)?.expect("probes were asked for"))
     }
 
     /// The probe block of every tank now, without stepping.
@@ -786,12 +1000,10 @@ impl GpuBatch {
         &mut self,
         n: usize,
         with_probes: bool,
+        command: Option<&mut dyn FnMut(usize, f64) -> f64>,
     ) -> Result<Option<Vec<GpuProbeBlock>>, GpuError> {
+        self.write_step_tables(n, command);
         let ctx = &self.runtime.ctx;
-        let table: Vec<GpuTankParams> = (0..n).flat_map(|k| self.tank_step_params(k)).collect();
-        if !table.is_empty() {
-            ctx.queue.write_buffer(&self.scratch.tank_table, 0, bytemuck::cast_slice(&table));
-        }
         self.reset_guards();
         let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("advection steps"),

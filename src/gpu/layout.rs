@@ -4,7 +4,9 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::sph::neighbors::CellGrid;
+use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
+use crate::sph::baffle::{TankBaffle, FSI_NEIGHBOR_CAPACITY};
+use crate::sph::neighbors::{CellGrid, Neighbor};
 use crate::sph::params::SimParams;
 
 /// Constants of a batch (`Params` in WGSL). Units as in [`SimParams`].
@@ -53,10 +55,32 @@ pub struct GpuParams {
     pub half_dp: f32,
     /// m g (N per m of width).
     pub weight: f32,
+    /// Baffle particles per tank (0: no coupled baffle).
+    pub n_baffle: u32,
+    /// Solid sub-steps per acoustic step.
+    pub solid_sub_steps: u32,
+    /// Acoustic steps per advection step.
+    pub acoustic_steps: u32,
+    /// Solid sub-step dt_s (s).
+    pub solid_dt: f32,
+    /// Volume V0 (m²) and mass ρ_s V0 (kg per m of width) of a baffle particle.
+    pub baffle_volume: f32,
+    pub baffle_mass: f32,
+    /// Lamé λ and 2G (Pa).
+    pub solid_lambda: f32,
+    pub solid_two_shear: f32,
+    /// ρ_s c_s h_s of the artificial damping.
+    pub solid_rho_c_h: f32,
+    /// κ/W(0) of the artificial damping (m²).
+    pub solid_damping: f32,
+    /// Fluid-neighbour capacity of a baffle particle on the CPU path.
+    pub fsi_capacity: u32,
+    /// Stride of the solid's reference neighbour lists.
+    pub solid_capacity: u32,
     pub _pad0: u32,
 }
 
-const _: () = assert!(std::mem::size_of::<GpuParams>() == 120);
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 168);
 
 impl GpuParams {
     /// The batch constants, computed in `f32` exactly as the CPU passes compute them.
@@ -100,7 +124,37 @@ impl GpuParams {
             n_velocity_probes: probes.1 as u32,
             half_dp: 0.5 * params.dp,
             weight: params.mass * params.gravity,
+            n_baffle: 0,
+            solid_sub_steps: 0,
+            acoustic_steps: params.acoustic_steps,
+            solid_dt: 0.0,
+            baffle_volume: 0.0,
+            baffle_mass: 0.0,
+            solid_lambda: 0.0,
+            solid_two_shear: 0.0,
+            solid_rho_c_h: 0.0,
+            solid_damping: 0.0,
+            fsi_capacity: FSI_NEIGHBOR_CAPACITY as u32,
+            solid_capacity: SOLID_NEIGHBOR_CAPACITY as u32,
             _pad0: 0,
+        }
+    }
+
+    /// The constants of a coupled baffle, computed in `f32` exactly as the solid's passes do.
+    pub fn with_baffle(self, baffle: &TankBaffle) -> Self {
+        let solid = &baffle.solid;
+        let p = &solid.params;
+        Self {
+            n_baffle: solid.len() as u32,
+            solid_sub_steps: baffle.sub_steps,
+            solid_dt: baffle.sub_dt,
+            baffle_volume: solid.reference.volume0.first().copied().unwrap_or(0.0),
+            baffle_mass: solid.reference.mass.first().copied().unwrap_or(0.0),
+            solid_lambda: p.material.lambda(),
+            solid_two_shear: 2.0 * p.material.shear_modulus(),
+            solid_rho_c_h: p.material.rho0 * p.sound_speed() * p.kernel.h,
+            solid_damping: p.damping_factor / p.kernel.w0(),
+            ..self
         }
     }
 }
@@ -118,10 +172,31 @@ pub struct GpuTankParams {
     pub step: u32,
     /// Mean fluid height at t = 0 (m): the device sums the potential energy about it.
     pub rest_height: f32,
-    pub _pad1: u32,
+    /// Commanded base velocity u_x (m/s) over this advection step.
+    pub base_velocity: f32,
 }
 
 const _: () = assert!(std::mem::size_of::<GpuTankParams>() == 32);
+
+/// A reference neighbour of a solid particle (`SolidNeighbor` in WGSL; `Neighbor` on the host).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
+pub struct GpuSolidNeighbor {
+    /// Index within the tank's baffle.
+    pub j: u32,
+    pub w: f32,
+    pub dw: f32,
+    pub r: f32,
+    pub e: [f32; 2],
+}
+
+const _: () = assert!(std::mem::size_of::<GpuSolidNeighbor>() == 24);
+
+impl From<&Neighbor> for GpuSolidNeighbor {
+    fn from(n: &Neighbor) -> Self {
+        Self { j: n.j, w: n.w, dw: n.dw, r: n.r, e: [n.e.x, n.e.y] }
+    }
+}
 
 /// A Rust struct's layout, for the reflection test: WGSL name, size and `(field, offset)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -176,13 +251,34 @@ pub fn shared_layouts() -> Vec<StructLayout> {
                 n_velocity_probes,
                 half_dp,
                 weight,
+                n_baffle,
+                solid_sub_steps,
+                acoustic_steps,
+                solid_dt,
+                baffle_volume,
+                baffle_mass,
+                solid_lambda,
+                solid_two_shear,
+                solid_rho_c_h,
+                solid_damping,
+                fsi_capacity,
+                solid_capacity,
                 _pad0,
             ]
         ),
         layout_of!(
             GpuTankParams,
             "TankParams",
-            [body_acceleration, fluid_offset, fluid_count, cell_offset, step, rest_height, _pad1,]
+            [
+                body_acceleration,
+                fluid_offset,
+                fluid_count,
+                cell_offset,
+                step,
+                rest_height,
+                base_velocity,
+            ]
         ),
+        layout_of!(GpuSolidNeighbor, "SolidNeighbor", [j, w, dw, r, e]),
     ]
 }

@@ -6,8 +6,10 @@
 //! - [`shaders`]: the WGSL sources, one file per pass named like its CPU twin;
 //! - [`layout`]: the parameter structs shared with WGSL;
 //! - [`pipelines`]: the compiled passes (`WgPasses`);
+//! - [`baffle`]: the coupled baffle's buffers and host clocks (`GpuBaffle`);
 //! - [`batch`]: the buffers of N tanks and the advection step on the device (`GpuBatch`).
 
+pub mod baffle;
 pub mod batch;
 pub mod bench;
 pub mod device;
@@ -26,11 +28,15 @@ pub enum GpuTripKind {
     Speed,
     LeftDomain,
     NeighborOverflow,
+    /// A baffle particle's position, velocity or deformation gradient is non-finite.
+    BaffleNonFinite,
+    /// A baffle particle has more fluid neighbours than the CPU path's lists hold.
+    BaffleNeighborOverflow,
 }
 
 /// A guard tripped on the device: what, where (tank, particle in the tank's cell order) and when.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("tank {tank} at t = {time:.4} s (advection step {step}): fluid particle {particle} {}", describe(*.kind, *.limit))]
+#[error("tank {tank} at t = {time:.4} s (advection step {step}): {} particle {particle} {}", if matches!(.kind, GpuTripKind::BaffleNonFinite | GpuTripKind::BaffleNeighborOverflow) { "baffle" } else { "fluid" }, describe(*.kind, *.limit))]
 pub struct GpuGuardError {
     pub tank: usize,
     pub time: f64,
@@ -51,6 +57,12 @@ fn describe(kind: GpuTripKind, limit: f32) -> String {
              assume (raise fluid.reference_speed in the case file if this is physical)"
         ),
         GpuTripKind::LeftDomain => "left the tank's cell grid".to_string(),
+        GpuTripKind::BaffleNonFinite => {
+            "has a non-finite position, velocity or deformation gradient".to_string()
+        }
+        GpuTripKind::BaffleNeighborOverflow => {
+            "has more fluid neighbours than the CPU path's lists hold".to_string()
+        }
         GpuTripKind::NeighborOverflow => {
             "has more neighbours than the lists of the CPU path hold (the fluid is compressed far \
              beyond its rest spacing)"

@@ -34,8 +34,8 @@ macro_rules! pass_file {
     };
 }
 
-/// The fluid passes, in schedule order (the CPU twins are `src/sph/passes/<name>.rs`).
-pub const PASS_FILES: [ShaderFile; 8] = [
+/// Every pass, in schedule order (the CPU twins are `src/sph/passes/<name>.rs`).
+pub const PASS_FILES: [ShaderFile; 12] = [
     pass_file!(
         "cell_binning",
         [
@@ -43,19 +43,24 @@ pub const PASS_FILES: [ShaderFile; 8] = [
             "cell_binning_scan",
             "cell_binning_scatter",
             "cell_binning_sort",
-            "cell_binning"
+            "cell_binning",
+            "cell_binning_baffle"
         ]
     ),
-    pass_file!("neighbor_search", ["neighbor_search"]),
+    pass_file!("neighbor_search", ["neighbor_search", "neighbor_search_baffle"]),
     pass_file!("density_summation", ["density_summation"]),
     pass_file!("kernel_correction", ["kernel_correction"]),
     pass_file!("viscous_force", ["viscous_force"]),
+    pass_file!("fsi_viscous_force", ["fsi_viscous_force"]),
     pass_file!(
         "acoustic_first_half",
         ["acoustic_first_half_initialization", "acoustic_first_half"]
     ),
+    pass_file!("fsi_pressure_force", ["fsi_pressure_force"]),
+    pass_file!("solid_sub_cycle", ["solid_normal", "solid_sub_cycle"]),
     pass_file!("acoustic_second_half", ["acoustic_second_half"]),
-    pass_file!("guards", ["guards"]),
+    pass_file!("fsi_dissipation_force", ["fsi_dissipation_force"]),
+    pass_file!("guards", ["guards", "guards_baffle"]),
 ];
 
 /// The probe block (twin of `src/probes.rs`).
@@ -71,5 +76,5 @@ pub fn all_files() -> Vec<ShaderFile> {
     PASS_FILES.iter().copied().chain(std::iter::once(PROBES)).collect()
 }
 
-/// Passes of the CPU schedule without a WGSL twin yet (the baffle coupling, SPEC §3.3–3.4).
-pub const PASSES_WITHOUT_KERNEL: &[&str] = &crate::sph::passes::BAFFLE_PASS_NAMES;
+/// Passes of the CPU schedule without a WGSL twin yet: none since the baffle kernels.
+pub const PASSES_WITHOUT_KERNEL: &[&str] = &[];

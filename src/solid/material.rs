@@ -80,11 +80,19 @@ pub fn green_strain(f: Mat2) -> Mat2 {
 
 /// The rotation R of the polar decomposition `F = R U` (U symmetric positive definite), for
 /// `det F > 0`. In 2D, `R = rot(θ)` with `θ = atan2(F_yx - F_xy, F_xx + F_yy)`: writing
-/// `F = R U`, the antisymmetric part of `RᵀF = U` must vanish, which fixes θ.
+/// `F = R U`, the antisymmetric part of `RᵀF = U` must vanish, which fixes θ. Computed without
+/// trigonometry, `(cos θ, sin θ) = (F_xx + F_yy, F_yx - F_xy)/|·|` (identity where both vanish),
+/// so the WGSL twin (`solid_sub_cycle.wgsl`), whose atan2/sin/cos a device may round its own
+/// way, gives the same bits with only a square root and two divisions.
 #[inline(always)]
 pub fn polar_rotation(f: Mat2) -> Mat2 {
-    let theta = (f.yx - f.xy).atan2(f.xx + f.yy);
-    let (s, c) = theta.sin_cos();
+    let a = f.xx + f.yy;
+    let b = f.yx - f.xy;
+    let norm = (a * a + b * b).sqrt();
+    if norm == 0.0 {
+        return Mat2::IDENTITY;
+    }
+    let (c, s) = (a / norm, b / norm);
     Mat2::new(c, -s, s, c)
 }
 

@@ -1,0 +1,387 @@
+//! `GpuBaffle`: the coupled baffle of every tank of a batch on the device (SPEC §3.3–3.4, §7).
+//!
+//! Every tank has the same baffle (one reference configuration, stored once, like the walls);
+//! its state differs per tank (tank t's particles at `t · n`). The host keeps what the CPU path
+//! keeps in f64 (base displacement, command, control clock) and writes, per submission, the
+//! base's displacement at the middle and end of every solid sub-step, computed exactly as
+//! `TankBaffle::base_motion` computes them.
+
+use crate::case::BaffleMode;
+use crate::gpu::batch::storage_buffer;
+use crate::gpu::layout::GpuSolidNeighbor;
+use crate::gpu::GpuError;
+use crate::math::{Mat2, Vec2};
+use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
+use crate::sph::baffle::TankBaffle;
+use crate::sph::simulation::TankSimulation;
+
+/// Baffle buffers of a batch (empty buffers for a batch without a coupled baffle).
+#[derive(Debug)]
+pub struct GpuBaffle {
+    /// Baffle particles per tank (0: none).
+    pub n: usize,
+    pub n_tanks: usize,
+    pub pos: wgpu::Buffer,
+    pub vel: wgpu::Buffer,
+    pub deformation: wgpu::Buffer,
+    pub deformation_rate: wgpu::Buffer,
+    pub stress: wgpu::Buffer,
+    pub elastic_force: wgpu::Buffer,
+    pub pos_step_start: wgpu::Buffer,
+    pub vel_ave: wgpu::Buffer,
+    pub wall_acc: wgpu::Buffer,
+    pub wall_pos: wgpu::Buffer,
+    pub normal: wgpu::Buffer,
+    pub viscous_force: wgpu::Buffer,
+    pub pressure_force: wgpu::Buffer,
+    pub dissipation_force: wgpu::Buffer,
+    pub pos0: wgpu::Buffer,
+    pub normal0: wgpu::Buffer,
+    pub correction0: wgpu::Buffer,
+    pub constrained: wgpu::Buffer,
+    pub neighbors: wgpu::Buffer,
+    pub neighbor_count: wgpu::Buffer,
+    pub cell_start: wgpu::Buffer,
+    pub cell_count: wgpu::Buffer,
+    pub sorted: wgpu::Buffer,
+    pub cell_of: wgpu::Buffer,
+    pub clock: wgpu::Buffer,
+    pub base_table: wgpu::Buffer,
+    /// Host side, per tank, as `TankBaffle`: base displacement X_b (m), command u_x (m/s) and
+    /// time since control started (s), all f64.
+    pub base_displacement: Vec<f64>,
+    pub command: Vec<f64>,
+    pub control_time: Vec<f64>,
+    /// Solid sub-steps per acoustic step and dt_s (s).
+    pub sub_steps: u32,
+    pub sub_dt: f32,
+}
+
+/// One tank's baffle state as read back from the device.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpuBaffleState {
+    pub pos: Vec<Vec2>,
+    pub vel: Vec<Vec2>,
+    pub deformation: Vec<Mat2>,
+    pub deformation_rate: Vec<Mat2>,
+    pub vel_ave: Vec<Vec2>,
+    /// The acceleration the fluid sees (the CPU's `boundary.acc_ave` of the baffle).
+    pub wall_acc: Vec<Vec2>,
+    pub wall_pos: Vec<Vec2>,
+    pub normal: Vec<Vec2>,
+    pub viscous_force: Vec<Vec2>,
+    pub pressure_force: Vec<Vec2>,
+    pub dissipation_force: Vec<Vec2>,
+}
+
+fn mat4(m: &Mat2) -> [f32; 4] {
+    [m.xx, m.yx, m.xy, m.yy]
+}
+
+fn flat(v: &[Vec2]) -> Vec<[f32; 2]> {
+    v.iter().map(|p| [p.x, p.y]).collect()
+}
+
+impl GpuBaffle {
+    /// Checks that every tank has the same coupled baffle (or none) and allocates the buffers.
+    pub fn new(
+        device: &wgpu::Device,
+        sims: &[TankSimulation],
+        cells_per_tank: usize,
+        max_steps: usize,
+        acoustic_steps: u32,
+    ) -> Result<Self, GpuError> {
+        let first = sims[0].baffle.as_ref();
+        for (t, s) in sims.iter().enumerate() {
+            match (first, s.baffle.as_ref()) {
+                (None, None) => {}
+                (Some(a), Some(b))
+                    if a.mode == b.mode
+                        && a.solid.reference.pos0 == b.solid.reference.pos0
+                        && a.solid.params == b.solid.params
+                        && a.sub_steps == b.sub_steps
+                        && a.boundary_offset == b.boundary_offset => {}
+                _ => {
+                    return Err(GpuError::Batch(format!(
+                        "tank {t} has another baffle than tank 0; the tanks of a batch share \
+                         their baffle's geometry, material and mode"
+                    )))
+                }
+            }
+        }
+        if let Some(b) = first {
+            if b.mode == BaffleMode::ActiveStrain {
+                return Err(GpuError::Batch(
+                    "the GPU path has no active-strain kernel yet (moving_elastic and \
+                     moving_rigid run on the device; use --backend cpu for active_strain)"
+                        .into(),
+                ));
+            }
+            let r = &b.solid.reference;
+            let uniform = r.volume0.iter().all(|&v| v == r.volume0[0])
+                && r.mass.iter().all(|&m| m == r.mass[0]);
+            if !uniform {
+                return Err(GpuError::Batch(
+                    "the baffle's particles differ in volume or mass; the device assumes one"
+                        .into(),
+                ));
+            }
+        }
+        let n = first.map_or(0, |b| b.solid.len());
+        let n_tanks = sims.len();
+        let all = n * n_tanks;
+        let vec2s = |k: usize| (k * 8) as u64;
+        let mat2s = |k: usize| (k * 16) as u64;
+        let u32s = |k: usize| (k * 4) as u64;
+        let per_step = acoustic_steps as usize * first.map_or(0, |b| b.sub_steps as usize);
+        let buf = |label: &str, bytes: u64| storage_buffer(device, label, bytes);
+        Ok(Self {
+            n,
+            n_tanks,
+            pos: buf("baffle_pos", vec2s(all)),
+            vel: buf("baffle_vel", vec2s(all)),
+            deformation: buf("baffle_deformation", mat2s(all)),
+            deformation_rate: buf("baffle_deformation_rate", mat2s(all)),
+            stress: buf("baffle_stress", mat2s(all)),
+            elastic_force: buf("baffle_elastic_force", vec2s(all)),
+            pos_step_start: buf("baffle_pos_step_start", vec2s(all)),
+            vel_ave: buf("baffle_vel_ave", vec2s(all)),
+            wall_acc: buf("baffle_wall_acc", vec2s(all)),
+            wall_pos: buf("baffle_wall_pos", vec2s(all)),
+            normal: buf("baffle_normal", vec2s(all)),
+            viscous_force: buf("baffle_viscous_force", vec2s(all)),
+            pressure_force: buf("baffle_pressure_force", vec2s(all)),
+            dissipation_force: buf("baffle_dissipation_force", vec2s(all)),
+            pos0: buf("baffle_pos0", vec2s(n)),
+            normal0: buf("baffle_normal0", vec2s(n)),
+            correction0: buf("baffle_correction0", mat2s(n)),
+            constrained: buf("baffle_constrained", u32s(n)),
+            neighbors: buf(
+                "baffle_neighbors",
+                (n * SOLID_NEIGHBOR_CAPACITY * std::mem::size_of::<GpuSolidNeighbor>()) as u64,
+            ),
+            neighbor_count: buf("baffle_neighbor_count", u32s(n)),
+            cell_start: buf("baffle_cell_start", u32s(n_tanks * cells_per_tank + 1)),
+            cell_count: buf("baffle_cell_count", u32s(n_tanks * cells_per_tank + 1)),
+            sorted: buf("baffle_sorted", u32s(all)),
+            cell_of: buf("baffle_cell_of", u32s(all)),
+            clock: buf("baffle_clock", u32s(n_tanks)),
+            base_table: buf("base_table", vec2s(max_steps * n_tanks * per_step)),
+            base_displacement: sims
+                .iter()
+                .map(|s| s.baffle.as_ref().map_or(0.0, |b| b.base_displacement))
+                .collect(),
+            command: sims.iter().map(|s| s.baffle.as_ref().map_or(0.0, |b| b.command)).collect(),
+            control_time: sims
+                .iter()
+                .map(|s| s.baffle.as_ref().map_or(0.0, |b| b.control_time))
+                .collect(),
+            sub_steps: first.map_or(0, |b| b.sub_steps),
+            sub_dt: first.map_or(0.0, |b| b.sub_dt),
+        })
+    }
+
+    /// Whether the batch has a coupled baffle.
+    pub fn is_coupled(&self) -> bool {
+        self.n > 0
+    }
+
+    /// Every buffer with its binding index in `shaders/common.wgsl`.
+    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 26] {
+        [
+            (33, &self.pos),
+            (34, &self.vel),
+            (35, &self.deformation),
+            (36, &self.deformation_rate),
+            (37, &self.stress),
+            (38, &self.elastic_force),
+            (39, &self.pos_step_start),
+            (40, &self.vel_ave),
+            (41, &self.wall_acc),
+            (42, &self.wall_pos),
+            (43, &self.normal),
+            (44, &self.viscous_force),
+            (45, &self.pressure_force),
+            (46, &self.dissipation_force),
+            (47, &self.pos0),
+            (48, &self.normal0),
+            (49, &self.correction0),
+            (50, &self.constrained),
+            (51, &self.neighbors),
+            (52, &self.neighbor_count),
+            (53, &self.cell_start),
+            (54, &self.cell_count),
+            (55, &self.sorted),
+            (56, &self.cell_of),
+            (57, &self.clock),
+            (58, &self.base_table),
+        ]
+    }
+
+    /// Uploads the reference configuration (the same for every tank).
+    pub fn write_reference(&self, queue: &wgpu::Queue, baffle: &TankBaffle) {
+        let r = &baffle.solid.reference;
+        queue.write_buffer(&self.pos0, 0, bytemuck::cast_slice(&flat(&r.pos0)));
+        queue.write_buffer(&self.normal0, 0, bytemuck::cast_slice(&flat(&r.normal0)));
+        let b0: Vec<[f32; 4]> = r.correction0.iter().map(mat4).collect();
+        queue.write_buffer(&self.correction0, 0, bytemuck::cast_slice(&b0));
+        let fixed: Vec<u32> = r.constrained.iter().map(|&c| u32::from(c)).collect();
+        queue.write_buffer(&self.constrained, 0, bytemuck::cast_slice(&fixed));
+        let cap = r.neighbors.capacity;
+        assert_eq!(cap, SOLID_NEIGHBOR_CAPACITY, "the solid's lists have the device's stride");
+        let entries: Vec<GpuSolidNeighbor> = r.neighbors.entries.iter().map(Into::into).collect();
+        queue.write_buffer(&self.neighbors, 0, bytemuck::cast_slice(&entries));
+        queue.write_buffer(&self.neighbor_count, 0, bytemuck::cast_slice(&r.neighbors.count));
+    }
+
+    /// Uploads every tank's baffle state (the solid, the view the fluid has of it, the fluid
+    /// forces) and the host-side clocks.
+    pub fn write_state(&mut self, queue: &wgpu::Queue, sims: &[&TankSimulation]) {
+        if !self.is_coupled() {
+            return;
+        }
+        let mut pos = Vec::new();
+        let mut vel = Vec::new();
+        let mut f = Vec::new();
+        let mut df = Vec::new();
+        let mut vel_ave = Vec::new();
+        let mut wall_acc = Vec::new();
+        let mut wall_pos = Vec::new();
+        let mut normal = Vec::new();
+        let mut fv = Vec::new();
+        let mut fp = Vec::new();
+        let mut fd = Vec::new();
+        for (t, s) in sims.iter().enumerate() {
+            let b = s.baffle.as_ref().expect("every tank of a coupled batch has its baffle");
+            let body = &b.solid.body;
+            let range = b.boundary_offset..b.boundary_offset + b.solid.len();
+            pos.extend(flat(&body.pos));
+            vel.extend(flat(&body.vel));
+            f.extend(body.deformation.iter().map(mat4));
+            df.extend(body.deformation_rate.iter().map(mat4));
+            vel_ave.extend(flat(&s.boundary.vel_ave[range.clone()]));
+            wall_acc.extend(flat(&s.boundary.acc_ave[range.clone()]));
+            wall_pos.extend(flat(&s.boundary.pos[range.clone()]));
+            normal.extend(flat(&s.boundary.normal[range]));
+            fv.extend(flat(&b.viscous_force));
+            fp.extend(flat(&b.pressure_force));
+            fd.extend(flat(&b.dissipation_force));
+            self.base_displacement[t] = b.base_displacement;
+            self.command[t] = b.command;
+            self.control_time[t] = b.control_time;
+        }
+        let v2: [(&wgpu::Buffer, &Vec<[f32; 2]>); 9] = [
+            (&self.pos, &pos),
+            (&self.vel, &vel),
+            (&self.vel_ave, &vel_ave),
+            (&self.wall_acc, &wall_acc),
+            (&self.wall_pos, &wall_pos),
+            (&self.normal, &normal),
+            (&self.viscous_force, &fv),
+            (&self.pressure_force, &fp),
+            (&self.dissipation_force, &fd),
+        ];
+        for (buf, data) in v2 {
+            queue.write_buffer(buf, 0, bytemuck::cast_slice(data));
+        }
+        queue.write_buffer(&self.deformation, 0, bytemuck::cast_slice(&f));
+        queue.write_buffer(&self.deformation_rate, 0, bytemuck::cast_slice(&df));
+    }
+
+    /// The base displacement (m) in the middle and at the end of every solid sub-step of one
+    /// advection step of tank t, from the host clock, as `TankBaffle::base_motion` gives them;
+    /// then the clock advances by the step (the base moves on with the command it held).
+    pub fn step_table(
+        &mut self,
+        t: usize,
+        acoustic: (u32, f32),
+        advection_dt: f32,
+    ) -> Vec<[f32; 2]> {
+        let (steps, dt) = acoustic;
+        let sub_dt = self.sub_dt as f64;
+        let (x_b, u) = (self.base_displacement[t], self.command[t]);
+        let mut out = Vec::with_capacity((steps * self.sub_steps) as usize);
+        for k in 0..steps {
+            let offset = k as f64 * dt as f64;
+            for j in 0..self.sub_steps {
+                let start = offset + j as f64 * sub_dt;
+                let mid = (x_b + u * (start + 0.5 * sub_dt)) as f32;
+                let end = (x_b + u * (start + sub_dt)) as f32;
+                out.push([mid, end]);
+            }
+        }
+        self.base_displacement[t] += u * advection_dt as f64;
+        self.control_time[t] += advection_dt as f64;
+        out
+    }
+
+    /// Reads every tank's baffle state back.
+    pub fn read_state(&self, read: &dyn Fn(&wgpu::Buffer) -> Vec<f32>) -> Vec<GpuBaffleState> {
+        let v2 = |b: &wgpu::Buffer| -> Vec<Vec2> {
+            read(b).chunks(2).map(|c| Vec2::new(c[0], c[1])).collect()
+        };
+        let m2 = |b: &wgpu::Buffer| -> Vec<Mat2> {
+            read(b).chunks(4).map(|c| Mat2 { xx: c[0], yx: c[1], xy: c[2], yy: c[3] }).collect()
+        };
+        let all = [
+            v2(&self.pos),
+            v2(&self.vel),
+            v2(&self.vel_ave),
+            v2(&self.wall_acc),
+            v2(&self.wall_pos),
+            v2(&self.normal),
+            v2(&self.viscous_force),
+            v2(&self.pressure_force),
+            v2(&self.dissipation_force),
+        ];
+        let (f, df) = (m2(&self.deformation), m2(&self.deformation_rate));
+        (0..if self.is_coupled() { self.n_tanks } else { 0 })
+            .map(|t| {
+                let r = t * self.n..(t + 1) * self.n;
+                let pick = |k: usize| all[k][r.clone()].to_vec();
+                GpuBaffleState {
+                    pos: pick(0),
+                    vel: pick(1),
+                    vel_ave: pick(2),
+                    wall_acc: pick(3),
+                    wall_pos: pick(4),
+                    normal: pick(5),
+                    viscous_force: pick(6),
+                    pressure_force: pick(7),
+                    dissipation_force: pick(8),
+                    deformation: f[r.clone()].to_vec(),
+                    deformation_rate: df[r].to_vec(),
+                }
+            })
+            .collect()
+    }
+
+    /// Copies tank t's device state into a CPU tank (for the measurements of SPEC §4, which the
+    /// host then takes with the CPU path's code).
+    pub fn store_into(&self, t: usize, state: &GpuBaffleState, sim: &mut TankSimulation) {
+        let Some(b) = sim.baffle.as_mut() else { return };
+        let body = &mut b.solid.body;
+        body.pos.clone_from(&state.pos);
+        body.vel.clone_from(&state.vel);
+        body.deformation.clone_from(&state.deformation);
+        body.deformation_rate.clone_from(&state.deformation_rate);
+        body.vel_ave.clone_from(&state.vel_ave);
+        body.normal.clone_from(&state.normal);
+        b.viscous_force.clone_from(&state.viscous_force);
+        b.pressure_force.clone_from(&state.pressure_force);
+        b.dissipation_force.clone_from(&state.dissipation_force);
+        b.base_displacement = self.base_displacement[t];
+        b.command = self.command[t];
+        b.control_time = self.control_time[t];
+        let range = b.boundary_offset..b.boundary_offset + b.solid.len();
+        sim.boundary.pos[range.clone()].copy_from_slice(&state.wall_pos);
+        sim.boundary.normal[range.clone()].copy_from_slice(&state.normal);
+        sim.boundary.vel_ave[range.clone()].copy_from_slice(&state.vel_ave);
+        sim.boundary.acc_ave[range].copy_from_slice(&state.wall_acc);
+    }
+
+    /// Bytes of the baffle's buffers.
+    pub fn bytes(&self) -> u64 {
+        self.bindings().iter().map(|(_, b)| b.size()).sum()
+    }
+}

@@ -1,0 +1,506 @@
+//! Parity of the GPU path's baffle kernels with their CPU twins (SPEC §3.3–3.4, §7): the FSI
+//! forces, the solid sub-cycle and the fluid passes that see each tank's own baffle, on random
+//! states of uneven size (137, 150 and 91 fluid particles in three tanks, each with its own
+//! baffle state and commanded base velocity); a trajectory of the coarse baffle tank with the base
+//! moving as the expert cosine; and tank independence with a coupled baffle.
+//!
+//! As in `gpu_parity.rs`, the device walks the same cells in the same order as the CPU's lists
+//! (walls, then the tank's baffle, cell by cell) and evaluates the same f32 expressions in the
+//! same order. On lavapipe the FSI forces, the normals and the fluid passes with the baffle agree
+//! bit for bit (measured difference 0); the solid sub-cycle does not. The difference enters in
+//! the velocity update `(f_s + f_fluid) dt_s/m + a dt_s` (with a zero fluid force the sub-cycle
+//! agrees bit for bit), consistent with lavapipe's compiler fusing it into a multiply-add, and
+//! the stiff sub-steps carry that ulp on. The tolerances,
+//! relative to the largest magnitude of the compared field:
+//! - FSI forces: sums of ~10–20 pair terms with cancellation (pressure from both faces), one ulp
+//!   per term on a device that fuses: 1e-4;
+//! - solid sub-cycle (two acoustic steps, ~8 sub-steps): positions 1e-6 (small increments onto
+//!   ~0.1 m; measured 1.9e-7), velocities, F, Ḟ and the averages 1e-3 (measured at most
+//!   2.2e-5, 4.1e-7, 2.5e-5 and 4.1e-4; v̄ = Δr/dt divides a position rounding by dt);
+//! - fluid passes: as in `gpu_parity.rs`.
+//!
+//! Without an adapter the tests print why and pass, unless `CI` is set: then they fail.
+
+use std::sync::{Arc, OnceLock};
+
+use slosh::case::{BaffleMode, Case};
+use slosh::control;
+use slosh::gpu::baffle::GpuBaffleState;
+use slosh::gpu::batch::GpuBatch;
+use slosh::gpu::{DeviceError, GpuError, GpuPass, GpuRuntime};
+use slosh::math::{Mat2, Vec2};
+use slosh::probes::ProbeLayout;
+use slosh::sph::passes::acoustic_first_half::acoustic_first_half;
+use slosh::sph::passes::acoustic_second_half::acoustic_second_half;
+use slosh::sph::passes::cell_binning::{cell_binning, reorder_fluid};
+use slosh::sph::passes::density_summation::density_summation;
+use slosh::sph::passes::fsi_dissipation_force::fsi_dissipation_force;
+use slosh::sph::passes::fsi_pressure_force::fsi_pressure_force;
+use slosh::sph::passes::fsi_viscous_force::fsi_viscous_force;
+use slosh::sph::passes::kernel_correction::kernel_correction;
+use slosh::sph::passes::neighbor_search::{neighbor_search, CellIndexed};
+use slosh::sph::passes::solid_sub_cycle::solid_sub_cycle;
+use slosh::sph::passes::viscous_force::viscous_force;
+use slosh::sph::simulation::TankSimulation;
+use slosh::sph::state::FluidParticles;
+
+const SMALL_TANK: &str = include_str!("cases/gpu_small_tank.toml");
+
+/// The small parity tank at dp = 5 mm (about 1200 fluid particles when filled) with a moving
+/// elastic baffle: 4 × 12 particles, the lowest two rows the base.
+fn small_baffle_case() -> Case {
+    let mut case = Case::from_toml_str(SMALL_TANK).expect("the parity case is valid");
+    case.resolution.dp = 0.005;
+    case.baffle.as_mut().expect("the small tank has a baffle").mode = BaffleMode::MovingElastic;
+    case
+}
+
+fn coarse_case() -> Case {
+    let text = include_str!("../assets/cases/baseline_coarse.toml");
+    Case::from_toml_str(text).expect("the coarse baseline is valid")
+}
+
+fn runtime() -> Option<Arc<GpuRuntime>> {
+    static RUNTIME: OnceLock<Option<Arc<GpuRuntime>>> = OnceLock::new();
+    RUNTIME
+        .get_or_init(|| match GpuRuntime::new(None) {
+            Ok(r) => {
+                eprintln!("GPU parity on {} ({})", r.ctx.adapter.name, r.ctx.adapter.backend);
+                Some(r)
+            }
+            Err(GpuError::Device(e @ DeviceError::NoAdapter { .. })) => {
+                assert!(std::env::var_os("CI").is_none(), "CI is set and there is no adapter: {e}");
+                eprintln!("skipping the GPU baffle parity tests: {e}");
+                None
+            }
+            Err(e) => panic!("the GPU path does not start: {e}"),
+        })
+        .clone()
+}
+
+/// xorshift32 in [0, 1).
+struct Rng(u32);
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 17;
+        self.0 ^= self.0 << 5;
+        (self.0 >> 8) as f32 / (1u32 << 24) as f32
+    }
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.next()
+    }
+    fn vec(&mut self, s: f32) -> Vec2 {
+        Vec2::new(self.range(-s, s), self.range(-s, s))
+    }
+    fn mat(&mut self, s: f32) -> Mat2 {
+        Mat2::new(self.range(-s, s), self.range(-s, s), self.range(-s, s), self.range(-s, s))
+    }
+}
+
+/// Particles per tank of the random batch: uneven, and none a multiple of a workgroup.
+const RANDOM_SIZES: [usize; 3] = [137, 150, 91];
+/// Commanded base velocity of each tank (m/s): different per tank.
+const COMMANDS: [f64; 3] = [0.05, -0.12, 0.0];
+/// Advection steps on each tank's clock (so the excitation is not zero).
+const CLOCK: u64 = 37;
+
+/// A tank with random fluid (with a band of particles along each face of the baffle) and a
+/// random baffle state: displaced, moving, deformed, loaded, with its own command.
+fn random_tank(case: &Case, n: usize, seed: u32, command: f64) -> TankSimulation {
+    let mut sim = TankSimulation::new(case);
+    sim.restore_steps(CLOCK);
+    let mut rng = Rng(seed);
+    let p = sim.params;
+    let b = sim.baffle.as_ref().expect("a coupled baffle");
+    let (xc, half) = (b.x_center, 0.5 * 0.02);
+    let mut pos: Vec<Vec2> = Vec::with_capacity(n);
+    for k in 0..n {
+        // Half near the baffle's faces (within 2h), half anywhere in the water.
+        let x = if k % 2 == 0 {
+            let side = if k % 4 == 0 { -1.0 } else { 1.0 };
+            xc + side * (half + rng.range(0.2, 2.4) * p.dp)
+        } else {
+            rng.range(0.0, 0.3)
+        };
+        pos.push(Vec2::new(x, rng.range(0.0, 0.08)));
+    }
+    let mut fluid = FluidParticles::at_rest(pos, p.rho0, p.volume0);
+    for i in 0..fluid.len() {
+        fluid.vel[i] = rng.vec(0.5);
+        fluid.rho[i] = p.rho0 * rng.range(0.99, 1.02);
+        fluid.p[i] = p.pressure(fluid.rho[i]);
+        fluid.drho_dt[i] = rng.range(-50.0, 50.0);
+        fluid.force[i] = rng.vec(1e-3);
+        fluid.force_prior[i] = rng.vec(1e-3) + Vec2::new(0.0, -9.81 * p.mass);
+        fluid.correction[i] = Mat2::IDENTITY + rng.mat(0.2);
+        fluid.volume[i] = p.mass / fluid.rho[i];
+    }
+    sim.fluid = fluid;
+    let b = sim.baffle.as_mut().unwrap();
+    b.command = command;
+    b.base_displacement = rng.range(-0.002, 0.002) as f64;
+    let body = &mut b.solid.body;
+    for i in 0..body.len() {
+        body.pos[i] = b.solid.reference.pos0[i] + rng.vec(0.05 * p.dp);
+        body.vel[i] = rng.vec(0.05);
+        body.deformation[i] = Mat2::IDENTITY + rng.mat(0.01);
+        body.deformation_rate[i] = rng.mat(0.5);
+        body.vel_ave[i] = rng.vec(0.05);
+        b.viscous_force[i] = rng.vec(1e-4);
+        b.pressure_force[i] = rng.vec(0.05);
+        b.dissipation_force[i] = rng.vec(0.01);
+    }
+    b.solid.update_normals();
+    let range = b.boundary_offset..b.boundary_offset + b.solid.len();
+    sim.boundary.pos[range.clone()].copy_from_slice(&b.solid.body.pos);
+    sim.boundary.normal[range.clone()].copy_from_slice(&b.solid.body.normal);
+    sim.boundary.vel_ave[range.clone()].copy_from_slice(&b.solid.body.vel_ave);
+    let fixed = b.solid.reference.constrained.clone();
+    for (k, acc) in sim.boundary.acc_ave[range].iter_mut().enumerate() {
+        *acc = if fixed[k] { rng.vec(2.0) } else { Vec2::ZERO };
+    }
+    sim
+}
+
+/// Steps 1–2 of the CPU schedule with a coupled baffle: cells, reorder, fluid–fluid,
+/// fluid–boundary and baffle–fluid lists.
+fn cpu_bin_and_search(sim: &mut TankSimulation) {
+    let kernel = sim.params.kernel();
+    let TankSimulation { grid, fluid, boundary, baffle, scratch, .. } = sim;
+    cell_binning(grid, &fluid.pos, &mut scratch.fluid_cells);
+    reorder_fluid(fluid, &mut scratch.spare, &scratch.fluid_cells.sorted);
+    for (k, s) in scratch.fluid_cells.sorted.iter_mut().enumerate() {
+        *s = k as u32;
+    }
+    cell_binning(grid, &boundary.pos, &mut scratch.boundary_cells);
+    let fc = CellIndexed { pos: &fluid.pos, cells: &scratch.fluid_cells, same_set: true };
+    assert_eq!(neighbor_search(grid, &kernel, &fluid.pos, &fc, &mut scratch.inner), None);
+    let bc = CellIndexed { pos: &boundary.pos, cells: &scratch.boundary_cells, same_set: false };
+    assert_eq!(neighbor_search(grid, &kernel, &fluid.pos, &bc, &mut scratch.contact), None);
+    let b = baffle.as_mut().unwrap();
+    let from_baffle = CellIndexed { same_set: false, ..fc };
+    let range = b.boundary_offset..b.boundary_offset + b.solid.len();
+    let lists = &mut b.fluid_neighbors;
+    assert_eq!(neighbor_search(grid, &kernel, &boundary.pos[range], &from_baffle, lists), None);
+}
+
+fn rel_err(gpu: &[f32], cpu: &[f32]) -> f32 {
+    assert_eq!(gpu.len(), cpu.len());
+    let scale = cpu.iter().fold(0.0f32, |m, x| m.max(x.abs())).max(f32::MIN_POSITIVE);
+    gpu.iter().zip(cpu).fold(0.0f32, |m, (g, c)| m.max((g - c).abs())) / scale
+}
+
+fn flat2(v: &[Vec2]) -> Vec<f32> {
+    v.iter().flat_map(|x| [x.x, x.y]).collect()
+}
+
+fn flat4(v: &[Mat2]) -> Vec<f32> {
+    v.iter().flat_map(|m| [m.xx, m.xy, m.yx, m.yy]).collect()
+}
+
+fn fluid_field(f: &FluidParticles, name: &str) -> Vec<f32> {
+    match name {
+        "pos" => flat2(&f.pos),
+        "vel" => flat2(&f.vel),
+        "rho" => f.rho.clone(),
+        "p" => f.p.clone(),
+        "drho_dt" => f.drho_dt.clone(),
+        "force" => flat2(&f.force),
+        "force_prior" => flat2(&f.force_prior),
+        "correction" => flat4(&f.correction),
+        "volume" => f.volume.clone(),
+        other => panic!("no fluid field {other}"),
+    }
+}
+
+/// A baffle field of the device state and the same field of a CPU tank.
+fn baffle_field(g: &GpuBaffleState, c: &TankSimulation, name: &str) -> (Vec<f32>, Vec<f32>) {
+    let b = c.baffle.as_ref().unwrap();
+    let body = &b.solid.body;
+    let range = b.boundary_offset..b.boundary_offset + b.solid.len();
+    match name {
+        "pos" => (flat2(&g.pos), flat2(&body.pos)),
+        "vel" => (flat2(&g.vel), flat2(&body.vel)),
+        "deformation" => (flat4(&g.deformation), flat4(&body.deformation)),
+        "deformation_rate" => (flat4(&g.deformation_rate), flat4(&body.deformation_rate)),
+        "vel_ave" => (flat2(&g.vel_ave), flat2(&c.boundary.vel_ave[range.clone()])),
+        "wall_acc" => (flat2(&g.wall_acc), flat2(&c.boundary.acc_ave[range])),
+        "normal" => (flat2(&g.normal), flat2(&body.normal)),
+        "viscous_force" => (flat2(&g.viscous_force), flat2(&b.viscous_force)),
+        "pressure_force" => (flat2(&g.pressure_force), flat2(&b.pressure_force)),
+        "dissipation_force" => (flat2(&g.dissipation_force), flat2(&b.dissipation_force)),
+        other => panic!("no baffle field {other}"),
+    }
+}
+
+/// Three random tanks with their baffles on both paths, binned and searched; the batch holds
+/// the CPU's reordered state and the step table of the tanks' next advection step.
+fn random_batch(rt: Arc<GpuRuntime>, seed: u32) -> (Vec<TankSimulation>, GpuBatch) {
+    let case = small_baffle_case();
+    let mut cpu: Vec<TankSimulation> = RANDOM_SIZES
+        .iter()
+        .zip(COMMANDS)
+        .enumerate()
+        .map(|(t, (&n, u))| random_tank(&case, n, seed + 7 * t as u32, u))
+        .collect();
+    let mut gpu = GpuBatch::new(rt, &cpu, &ProbeLayout::from_case(&case), 8).unwrap();
+    assert_eq!(gpu.steps(), CLOCK);
+    gpu.write_step_tables(1, None);
+    gpu.run_pass(GpuPass::CellBinning);
+    for s in &mut cpu {
+        cpu_bin_and_search(s);
+    }
+    let states: Vec<&FluidParticles> = cpu.iter().map(|s| &s.fluid).collect();
+    gpu.write_fluid(&states);
+    (cpu, gpu)
+}
+
+/// Runs `pass` on both paths from the same state and compares fluid and baffle fields.
+fn check_pass(
+    pass: GpuPass,
+    repeat: usize,
+    run_cpu: impl Fn(&mut TankSimulation, usize),
+    fluid_fields: &[(&str, f32)],
+    baffle_fields: &[(&str, f32)],
+) {
+    let Some(rt) = runtime() else { return };
+    let (mut cpu, gpu) = random_batch(rt, 0x2468_ace0 ^ pass.name().len() as u32);
+    for k in 0..repeat {
+        gpu.run_pass(pass);
+        for s in &mut cpu {
+            run_cpu(s, k);
+        }
+    }
+    let fluid = gpu.read_fluid();
+    let baffle = gpu.read_baffle();
+    for (t, c) in cpu.iter().enumerate() {
+        for &(name, tol) in fluid_fields {
+            let e = rel_err(&fluid_field(&fluid[t], name), &fluid_field(&c.fluid, name));
+            eprintln!(
+                "{}: tank {t} {name}: relative difference {e:.2e} (tol {tol:.0e})",
+                pass.name()
+            );
+            assert!(e <= tol, "{}: tank {t} {name} differs by {e:.3e} > {tol:.0e}", pass.name());
+        }
+        for &(name, tol) in baffle_fields {
+            let (g, cc) = baffle_field(&baffle[t], c, name);
+            assert!(cc.iter().any(|&x| x != 0.0), "{name} of tank {t} is not all zero");
+            let e = rel_err(&g, &cc);
+            eprintln!(
+                "{}: tank {t} baffle {name}: relative difference {e:.2e} (tol {tol:.0e})",
+                pass.name()
+            );
+            assert!(
+                e <= tol,
+                "{}: tank {t} baffle {name} differs by {e:.3e} > {tol:.0e}",
+                pass.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn fsi_viscous_force_matches_cpu() {
+    check_pass(
+        GpuPass::FsiViscousForce,
+        1,
+        |s, _| fsi_viscous_force(&s.params, &s.fluid, &s.boundary, s.baffle.as_mut().unwrap()),
+        &[],
+        &[("viscous_force", 1e-4)],
+    );
+}
+
+#[test]
+fn fsi_pressure_force_matches_cpu() {
+    check_pass(
+        GpuPass::FsiPressureForce,
+        1,
+        |s, _| fsi_pressure_force(&s.params, &s.fluid, &s.boundary, s.baffle.as_mut().unwrap()),
+        &[],
+        &[("pressure_force", 1e-4)],
+    );
+}
+
+#[test]
+fn fsi_dissipation_force_matches_cpu() {
+    check_pass(
+        GpuPass::FsiDissipationForce,
+        1,
+        |s, _| fsi_dissipation_force(&s.params, &s.fluid, &s.boundary, s.baffle.as_mut().unwrap()),
+        &[],
+        &[("dissipation_force", 1e-4)],
+    );
+}
+
+#[test]
+fn solid_sub_cycle_of_two_acoustic_steps_matches_cpu() {
+    // Twice: the device's acoustic clock and the base table of the second acoustic step.
+    check_pass(
+        GpuPass::SolidSubCycle,
+        2,
+        |s, k| {
+            let dt = s.params.acoustic_dt;
+            let a = s.params.body_acceleration(s.time());
+            let offset = k as f64 * dt as f64;
+            solid_sub_cycle(s.baffle.as_mut().unwrap(), &mut s.boundary, dt, offset, a);
+        },
+        &[],
+        &[
+            ("pos", 1e-6),
+            ("vel", 1e-3),
+            ("deformation", 1e-3),
+            ("deformation_rate", 1e-3),
+            ("vel_ave", 1e-3),
+            ("wall_acc", 1e-3),
+        ],
+    );
+}
+
+#[test]
+fn solid_normal_matches_cpu() {
+    check_pass(
+        GpuPass::SolidNormal,
+        1,
+        |s, _| s.baffle.as_mut().unwrap().solid.update_normals(),
+        &[],
+        &[("normal", 1e-6)],
+    );
+}
+
+#[test]
+fn fluid_passes_see_their_own_tanks_baffle_like_the_cpu() {
+    check_pass(
+        GpuPass::DensitySummation,
+        1,
+        |s, _| {
+            let (inner, contact) = (&s.scratch.inner, &s.scratch.contact);
+            density_summation(&s.params, &mut s.fluid, &s.boundary, inner, contact);
+        },
+        &[("rho", 1e-6), ("volume", 1e-6)],
+        &[],
+    );
+    check_pass(
+        GpuPass::KernelCorrection,
+        1,
+        |s, _| kernel_correction(&mut s.fluid, &s.boundary, &s.scratch.inner, &s.scratch.contact),
+        &[("correction", 1e-4)],
+        &[],
+    );
+    check_pass(
+        GpuPass::ViscousForce,
+        1,
+        |s, _| {
+            let a = s.params.body_acceleration(s.time());
+            let (inner, contact) = (&s.scratch.inner, &s.scratch.contact);
+            viscous_force(&s.params, a, &mut s.fluid, &s.boundary, inner, contact);
+        },
+        &[("force_prior", 1e-5)],
+        &[],
+    );
+    check_pass(
+        GpuPass::AcousticFirstHalf,
+        1,
+        |s, _| {
+            let dt = s.params.acoustic_dt;
+            let (inner, contact) = (&s.scratch.inner, &s.scratch.contact);
+            acoustic_first_half(&s.params, dt, &mut s.fluid, &s.boundary, inner, contact);
+        },
+        &[("p", 1e-4), ("pos", 1e-6), ("force", 1e-4), ("drho_dt", 1e-4), ("vel", 1e-5)],
+        &[],
+    );
+    check_pass(
+        GpuPass::AcousticSecondHalf,
+        1,
+        |s, _| {
+            let dt = s.params.acoustic_dt;
+            let (inner, contact) = (&s.scratch.inner, &s.scratch.contact);
+            acoustic_second_half(&s.params, dt, &mut s.fluid, &s.boundary, inner, contact);
+        },
+        &[("pos", 1e-6), ("drho_dt", 1e-4), ("force", 1e-4), ("rho", 1e-6)],
+        &[],
+    );
+}
+
+/// Largest |gpu - cpu| of the baffle tip (the highest particle row's mean x) and the gauges.
+fn tip_x(pos: &[Vec2], pos0: &[Vec2]) -> f32 {
+    let top = pos0.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    let (sum, n) = pos
+        .iter()
+        .zip(pos0)
+        .filter(|(_, p0)| (p0.y - top).abs() < 1e-6)
+        .fold((0.0f32, 0u32), |(s, n), (p, p0)| (s + (p.x - p0.x), n + 1));
+    sum / n as f32
+}
+
+#[test]
+fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
+    let Some(rt) = runtime() else { return };
+    let case = coarse_case();
+    let mut cpu = TankSimulation::new(&case);
+    let steps = 200u64.div_ceil(cpu.params.acoustic_steps as u64);
+    let layout = ProbeLayout::from_case(&case);
+    let mut gpu = GpuBatch::new(rt, std::slice::from_ref(&cpu), &layout, 64).unwrap();
+    let mut expert = control::by_name("expert", &case).unwrap();
+    for _ in 0..steps {
+        let t = cpu.time();
+        cpu.set_command(expert.command(t));
+        cpu.step(None).unwrap();
+    }
+    let mut expert = control::by_name("expert", &case).unwrap();
+    gpu.advance_commanded(steps, &mut |_, t| expert.command(t)).unwrap();
+    assert_eq!(gpu.steps(), cpu.steps());
+    let g = &gpu.read_fluid()[0];
+    let gb = &gpu.read_baffle()[0];
+    let b = cpu.baffle.as_ref().unwrap();
+    let pos0 = &b.solid.reference.pos0;
+    let (tip_gpu, tip_cpu) = (tip_x(&gb.pos, pos0), tip_x(&b.solid.body.pos, pos0));
+    let dx = g.pos.iter().zip(&cpu.fluid.pos).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
+    let db =
+        gb.pos.iter().zip(&b.solid.body.pos).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
+    let base = b.base_displacement;
+    eprintln!(
+        "{} acoustic steps: base X_b = {base:.3e} m, tip displacement gpu {tip_gpu:.6e} cpu \
+         {tip_cpu:.6e} m, max |Δr| fluid {dx:.2e} m, baffle {db:.2e} m",
+        steps * cpu.params.acoustic_steps as u64
+    );
+    assert!(base.abs() > 1e-4, "the base moved");
+    // Not bitwise, even on lavapipe: the solid's velocity update differs by an ulp (see the
+    // header), and the stiff solid carries it through its elastic waves into the fluid. Measured after 209 acoustic steps: 7e-7 m in the fluid,
+    // 1.1e-6 m in the baffle, 5e-4 of the tip displacement. Bounds: 1e-3 dp for positions and
+    // gauges, 1 % of the tip displacement (plus 1e-3 dp), far below anything physical.
+    let tol = 1e-3 * cpu.params.dp;
+    let tip_tol = 1e-2 * tip_cpu.abs() + tol;
+    assert!((tip_gpu - tip_cpu).abs() <= tip_tol, "tip {tip_gpu} vs {tip_cpu}");
+    assert!(dx <= tol && db <= tol, "positions differ: fluid {dx:.3e}, baffle {db:.3e} m");
+    let block = &gpu.probe().unwrap()[0];
+    let s = layout.sample(&cpu);
+    let gauge = block.eta.iter().zip(&s.eta).map(|(g, c)| (g - c).abs()).fold(0.0, f32::max);
+    eprintln!("gauges: max |Δη| = {gauge:.2e} m");
+    assert!(gauge <= tol, "free-surface heights differ by {gauge:.3e} m");
+}
+
+#[test]
+fn a_tank_with_a_baffle_does_not_see_the_other_tanks_of_its_batch() {
+    let Some(rt) = runtime() else { return };
+    let case = small_baffle_case();
+    let mut other = small_baffle_case();
+    other.excitation.frequency = 0.9;
+    let layout = ProbeLayout::from_case(&case);
+    let mut a = GpuBatch::new(rt.clone(), &[TankSimulation::new(&case)], &layout, 8).unwrap();
+    let together = [TankSimulation::new(&other), TankSimulation::new(&case)];
+    let mut b = GpuBatch::new(rt, &together, &layout, 8).unwrap();
+    // Tank 1 of the pair gets the lone tank's command; tank 0 another one.
+    a.advance_commanded(20, &mut |_, t| 0.1 * (5.0 * t).cos()).unwrap();
+    b.advance_commanded(20, &mut |k, t| if k == 1 { 0.1 * (5.0 * t).cos() } else { -0.15 })
+        .unwrap();
+    let (fa, fb) = (&a.read_fluid()[0], b.read_fluid());
+    let (ba, bb) = (&a.read_baffle()[0], b.read_baffle());
+    assert_eq!(fa.pos, fb[1].pos, "tank 1 of two moves exactly as the tank alone");
+    assert_eq!(fa.vel, fb[1].vel);
+    assert_eq!(ba.pos, bb[1].pos, "its baffle too");
+    assert_eq!(ba.vel, bb[1].vel);
+    assert_eq!(ba.deformation, bb[1].deformation);
+    assert_ne!(bb[0].pos, bb[1].pos, "the other tank's baffle moved differently");
+    assert_ne!(fb[0].pos, fb[1].pos);
+}
