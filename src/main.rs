@@ -314,8 +314,8 @@ fn main() -> Result<()> {
                 );
                 anyhow::ensure!(
                     policy == "none",
-                    "--policy {policy} needs a moving baffle, which the GPU path does not have yet \
-                     (use --backend cpu)"
+                    "--policy {policy} is not available with --backend gpu yet: the GPU path runs \
+                     the baffle with the command of policy none (use --backend cpu)"
                 );
                 let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
                 eprintln!(

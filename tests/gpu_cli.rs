@@ -98,6 +98,69 @@ fn simulate_on_the_gpu_writes_what_the_cpu_path_writes() {
     }
 }
 
+/// The default case: a moving elastic baffle (base held by policy none), coupled to the fluid.
+const BAFFLE_CASE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/cases/baseline_coarse.toml");
+
+/// Largest |gpu - cpu| of every column after the time column, over all rows.
+fn column_gaps(gpu: &[Vec<f64>], cpu: &[Vec<f64>]) -> Vec<f64> {
+    let n = cpu[0].len();
+    (1..n)
+        .map(|k| gpu.iter().zip(cpu).map(|(g, c)| (g[k] - c[k]).abs()).fold(0.0, f64::max))
+        .collect()
+}
+
+#[test]
+fn simulate_with_a_coupled_baffle_on_the_gpu_writes_what_the_cpu_path_writes() {
+    if !have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
+    let args = ["simulate", BAFFLE_CASE, "--duration", "0.02"];
+    run(&args, &cpu);
+    run(&[&args[..], &["--backend", "gpu", "--envs", "2"]].concat(), &gpu);
+    for env in ["env_00", "env_01"] {
+        let d = gpu.join(env);
+        for file in ["probes.csv", "energies.csv", "von_mises.csv"] {
+            let (ch, c) = csv(&cpu.join(file));
+            let (gh, g) = csv(&d.join(file));
+            assert_eq!(gh, ch, "{env}/{file}: columns");
+            assert_eq!(g.len(), c.len(), "{env}/{file}: rows");
+            let gaps = column_gaps(&g, &c);
+            let names: Vec<&str> = ch.split(',').skip(1).collect();
+            let shown: Vec<String> = gaps.iter().map(|g| format!("{g:.1e}")).collect();
+            eprintln!("{env}/{file}: max |gpu - cpu| per column: {}", shown.join(" "));
+            for (k, gap) in gaps.iter().enumerate() {
+                // The two paths drift apart by rounding only: the solid's sub-steps are not
+                // bitwise on lavapipe (tests/gpu_baffle_parity.rs), and the baffle velocity the
+                // fluid sees, v̄ = Δr/dt, turns one ulp of a baffle position at x ≈ 0.5 m into
+                // 1.2e-3 m/s. Bounds after 0.02 s: 1e-5 m for heights, deflections and the
+                // base; 1e-3 m/s for velocities (measured 3.7e-4 next to the baffle); 1 N/m for
+                // the forces (measured 0.41, 0.2 % of one face's hydrostatic load ρ g b²/2 ≈
+                // 196 N/m); 1e-4 for energies (J) and strains.
+                let name = names[k];
+                let tol = if name.starts_with("force") {
+                    1.0
+                } else if name.ends_with("_mps") {
+                    1e-3
+                } else if name.ends_with("_m") && !name.starts_with('y') {
+                    1e-5
+                } else {
+                    1e-4
+                };
+                assert!(*gap <= tol, "{env}/{file}: {name} differs by {gap:.3e} > {tol:.0e}");
+            }
+        }
+        assert!(d.join("summary.json").exists(), "{env}: summary.json");
+    }
+    let (header, _) = csv(&cpu.join("probes.csv"));
+    for col in ["X_b_m", "deflection_y0.195_m", "force_x_N_per_m"] {
+        assert!(header.split(',').any(|h| h == col), "probes.csv has {col}");
+    }
+    let (eh, _) = csv(&cpu.join("energies.csv"));
+    assert!(eh.ends_with("BK_J,BE_J"), "energies.csv has BK and BE: {eh}");
+}
+
 #[test]
 fn gpu_bench_json_has_the_cpu_fields_and_its_own() {
     if !have_adapter() {

@@ -3,7 +3,8 @@
 //! State (`GpuFluid`, the particle fields) is kept apart from the per-step scratch
 //! (`GpuScratch`: cells, reorder targets, step table, guard and probe blocks) and from the
 //! pipelines (`WgPasses`). The tanks of a batch share the geometry (walls stored once, one cell
-//! grid per tank) and the time steps; they may differ by fluid layout and excitation.
+//! grid per tank), the baffle's reference configuration and the time steps; they may differ by
+//! fluid layout, excitation, baffle state and command (`GpuBaffle`, one set per tank).
 
 use std::collections::HashMap;
 use std::sync::Arc;

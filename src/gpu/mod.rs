@@ -1,4 +1,4 @@
-//! The GPU path (SPEC §7): every fluid pass of the schedule as a WGSL compute kernel in
+//! The GPU path (SPEC §7): every pass of the schedule (fluid, FSI, solid) as a WGSL kernel in
 //! `shaders/`, many tanks per dispatch, on wgpu (any Vulkan, Metal or DX12 adapter, or the
 //! lavapipe software adapter).
 //!

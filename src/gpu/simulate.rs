@@ -1,6 +1,8 @@
 //! `slosh simulate --backend gpu --envs N`: N copies of a case advanced together on the device,
-//! each writing what the CPU path writes (probes.csv, energies.csv, summary.json). The host reads
-//! only the probe and guard blocks, once per output interval.
+//! each writing what the CPU path writes (probes.csv, energies.csv, summary.json, and with a
+//! coupled baffle its probe columns, BK/BE and von_mises.csv). The host reads the probe and guard
+//! blocks once per output interval, and with a baffle the baffle's state (a few kB per tank),
+//! from which it takes the baffle's measurements with the CPU path's code.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -40,6 +42,7 @@ struct EnvWriter {
     probes_path: PathBuf,
     energies: CsvWriter,
     energies_path: PathBuf,
+    strain: Option<(CsvWriter, PathBuf)>,
     samples: Vec<ProbeSample>,
 }
 
@@ -54,26 +57,42 @@ pub fn simulate_gpu(
     mut progress: impl FnMut(f64),
 ) -> Result<Vec<Summary>, GpuSimulateError> {
     let start = Instant::now();
-    let sims: Vec<TankSimulation> = (0..envs.max(1)).map(|_| TankSimulation::new(case)).collect();
+    let mut sims: Vec<TankSimulation> =
+        (0..envs.max(1)).map(|_| TankSimulation::new(case)).collect();
     let envs = sims.len();
     let layout = ProbeLayout::from_case(case);
     let mut batch = GpuBatch::new(runtime, &sims, &layout, 1024)?;
+    let coupled = batch.baffle.is_coupled();
     let mut writers = Vec::with_capacity(envs);
     for k in 0..envs {
         let dir = env_dir(out, envs, k);
         std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
         let probes_path = dir.join("probes.csv");
-        let probes =
-            CsvWriter::create(&probes_path, &layout.header()).map_err(io_err(&probes_path))?;
+        let mut header = layout.header();
+        let mut energy_header = vec!["t_s".to_string(), "FK_J".into(), "FP_J".into()];
+        if coupled {
+            header.extend(layout.baffle_header());
+            energy_header.extend(["BK_J".to_string(), "BE_J".into()]);
+        }
+        let probes = CsvWriter::create(&probes_path, &header).map_err(io_err(&probes_path))?;
         let energies_path = dir.join("energies.csv");
-        let header = ["t_s", "FK_J", "FP_J"].map(String::from);
         let energies =
-            CsvWriter::create(&energies_path, &header).map_err(io_err(&energies_path))?;
+            CsvWriter::create(&energies_path, &energy_header).map_err(io_err(&energies_path))?;
+        let strain = match sims[k].baffle.as_ref() {
+            Some(b) => {
+                let path = dir.join("von_mises.csv");
+                let mut h = vec!["t_s".to_string()];
+                h.extend(b.von_mises_by_row().iter().map(|(y, _)| format!("y{y:.4}_m")));
+                Some((CsvWriter::create(&path, &h).map_err(io_err(&path))?, path))
+            }
+            None => None,
+        };
         writers.push(EnvWriter {
             probes,
             probes_path,
             energies,
             energies_path,
+            strain,
             samples: Vec::new(),
         });
     }
@@ -87,11 +106,27 @@ pub fn simulate_gpu(
         if t + 1e-9 >= next_sample {
             let blocks = batch.advance_and_probe(pending)?;
             pending = 0;
-            for (w, b) in writers.iter_mut().zip(&blocks) {
+            let baffles = batch.read_baffle();
+            for (k, (w, b)) in writers.iter_mut().zip(&blocks).enumerate() {
                 let s = batch.sample(b);
-                w.probes.row(&layout.row(&s)).map_err(io_err(&w.probes_path))?;
-                let e = [t, b.kinetic_energy, b.potential_energy];
+                let mut row = layout.row(&s);
+                let mut e = vec![t, b.kinetic_energy, b.potential_energy];
+                if let Some(state) = baffles.get(k) {
+                    batch.baffle.store_into(k, state, &mut sims[k]);
+                    if let Some(bs) = layout.sample_baffle(&sims[k]) {
+                        row.extend(layout.baffle_row(&bs));
+                        e.extend([bs.kinetic_energy, bs.elastic_energy]);
+                    }
+                }
+                w.probes.row(&row).map_err(io_err(&w.probes_path))?;
                 w.energies.row(&e).map_err(io_err(&w.energies_path))?;
+                if let (Some((csv, path)), Some(baffle)) =
+                    (w.strain.as_mut(), sims[k].baffle.as_ref())
+                {
+                    let mut r = vec![t];
+                    r.extend(baffle.von_mises_by_row().iter().map(|&(_, v)| v as f64));
+                    csv.row(&r).map_err(io_err(path))?;
+                }
                 w.samples.push(s);
             }
             next_sample += interval;
@@ -112,6 +147,9 @@ pub fn simulate_gpu(
     for (k, w) in writers.into_iter().enumerate() {
         w.probes.finish().map_err(io_err(&w.probes_path))?;
         w.energies.finish().map_err(io_err(&w.energies_path))?;
+        if let Some((csv, path)) = w.strain {
+            csv.finish().map_err(io_err(&path))?;
+        }
         let summary = summarize(case, &sims[k], steps, &w.samples, wall);
         let path = env_dir(out, envs, k).join("summary.json");
         let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
