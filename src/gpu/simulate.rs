@@ -64,7 +64,7 @@ pub fn simulate_gpu(
     let mut batch = GpuBatch::new(runtime, &sims, &layout, 1024)?;
     let coupled = batch.baffle.is_coupled();
     let mut writers = Vec::with_capacity(envs);
-    for k in 0..envs {
+    for (k, sim) in sims.iter().enumerate() {
         let dir = env_dir(out, envs, k);
         std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
         let probes_path = dir.join("probes.csv");
@@ -78,7 +78,7 @@ pub fn simulate_gpu(
         let energies_path = dir.join("energies.csv");
         let energies =
             CsvWriter::create(&energies_path, &energy_header).map_err(io_err(&energies_path))?;
-        let strain = match sims[k].baffle.as_ref() {
+        let strain = match sim.baffle.as_ref() {
             Some(b) => {
                 let path = dir.join("von_mises.csv");
                 let mut h = vec!["t_s".to_string()];
