@@ -312,11 +312,6 @@ fn main() -> Result<()> {
                     vtp_every.is_none(),
                     "--vtp-every is not available with --backend gpu yet"
                 );
-                anyhow::ensure!(
-                    policy == "none",
-                    "--policy {policy} is not available with --backend gpu yet: the GPU path runs \
-                     the baffle with the command of policy none (use --backend cpu)"
-                );
                 let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
                 eprintln!(
                     "adapter: {} ({})",
@@ -329,6 +324,8 @@ fn main() -> Result<()> {
                     envs,
                     duration,
                     &out,
+                    &policy,
+                    control_start,
                     |t| {
                         bar.set_position((t * 1000.0).round() as u64);
                         bar.set_message(format!("{t:.2} s"));

@@ -98,7 +98,7 @@ fn simulate_on_the_gpu_writes_what_the_cpu_path_writes() {
     }
 }
 
-/// The default case: a moving elastic baffle (base held by policy none), coupled to the fluid.
+/// The default case: a moving elastic baffle coupled to the fluid.
 const BAFFLE_CASE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/cases/baseline_coarse.toml");
 
 /// Largest |gpu - cpu| of every column after the time column, over all rows.
@@ -116,7 +116,8 @@ fn simulate_with_a_coupled_baffle_on_the_gpu_writes_what_the_cpu_path_writes() {
     }
     let dir = tempfile::tempdir().unwrap();
     let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
-    let args = ["simulate", BAFFLE_CASE, "--duration", "0.02"];
+    // The base moves: the expert cosine from t = 0.
+    let args = ["simulate", BAFFLE_CASE, "--duration", "0.02", "--policy", "expert"];
     run(&args, &cpu);
     run(&[&args[..], &["--backend", "gpu", "--envs", "2"]].concat(), &gpu);
     for env in ["env_00", "env_01"] {
@@ -135,8 +136,8 @@ fn simulate_with_a_coupled_baffle_on_the_gpu_writes_what_the_cpu_path_writes() {
                 // bitwise on lavapipe (tests/gpu_baffle_parity.rs), and the baffle velocity the
                 // fluid sees, v̄ = Δr/dt, turns one ulp of a baffle position at x ≈ 0.5 m into
                 // 1.2e-3 m/s. Bounds after 0.02 s: 1e-5 m for heights, deflections and the
-                // base; 1e-3 m/s for velocities (measured 3.7e-4 next to the baffle); 1 N/m for
-                // the forces (measured 0.41, 0.2 % of one face's hydrostatic load ρ g b²/2 ≈
+                // base; 1e-3 m/s for velocities (measured 3.0e-5; 3.7e-4 with the base held); 1 N/m
+                // for the forces (measured 0.30, 0.15 % of one face's hydrostatic load ρ g b²/2 ≈
                 // 196 N/m); 1e-4 for energies (J) and strains.
                 let name = names[k];
                 let tol = if name.starts_with("force") {
@@ -157,6 +158,9 @@ fn simulate_with_a_coupled_baffle_on_the_gpu_writes_what_the_cpu_path_writes() {
     for col in ["X_b_m", "deflection_y0.195_m", "force_x_N_per_m"] {
         assert!(header.split(',').any(|h| h == col), "probes.csv has {col}");
     }
+    let (_, rows) = csv(&cpu.join("probes.csv"));
+    let base = header.split(',').position(|h| h == "X_b_m").unwrap();
+    assert!(rows.last().unwrap()[base] > 1e-3, "the base moved");
     let (eh, _) = csv(&cpu.join("energies.csv"));
     assert!(eh.ends_with("BK_J,BE_J"), "energies.csv has BK and BE: {eh}");
 }

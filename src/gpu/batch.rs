@@ -992,6 +992,17 @@ impl GpuBatch {
         Ok(self.submit_steps(steps, true, None)?.expect("probes were asked for"))
     }
 
+    /// As [`GpuBatch::advance_and_probe`], with the commands of
+    /// [`GpuBatch::advance_commanded`].
+    pub fn advance_and_probe_commanded(
+        &mut self,
+        steps: usize,
+        command: &mut dyn FnMut(usize, f64) -> f64,
+    ) -> Result<Vec<GpuProbeBlock>, GpuError> {
+        assert!(steps <= self.max_steps_per_submission, "one submission per interval");
+        Ok(self.submit_steps(steps, true, Some(command))?.expect("probes were asked for"))
+    }
+
     /// The probe block of every tank now, without stepping.
     pub fn probe(&mut self) -> Result<Vec<GpuProbeBlock>, GpuError> {
         self.advance_and_probe(0)

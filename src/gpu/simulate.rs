@@ -20,6 +20,8 @@ use crate::sph::simulation::TankSimulation;
 pub enum GpuSimulateError {
     #[error(transparent)]
     Gpu(#[from] GpuError),
+    #[error("{0}")]
+    Policy(String),
     #[error("cannot write {path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
 }
@@ -47,15 +49,23 @@ struct EnvWriter {
 }
 
 /// Runs `envs` copies of `case` for `duration` s, sampling every `case.output.interval` as the
-/// CPU path does. Calls `progress(t)` after every sample.
+/// CPU path does, each env's baffle driven by its own `policy` controller from `control_start`
+/// (s) on, as the CPU path's `simulate` drives it. Calls `progress(t)` after every sample.
+#[allow(clippy::too_many_arguments)]
 pub fn simulate_gpu(
     runtime: Arc<GpuRuntime>,
     case: &Case,
     envs: usize,
     duration: f64,
     out: &Path,
+    policy: &str,
+    control_start: f64,
     mut progress: impl FnMut(f64),
 ) -> Result<Vec<Summary>, GpuSimulateError> {
+    let mut controllers = (0..envs.max(1))
+        .map(|_| crate::control::by_name(policy, case))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(GpuSimulateError::Policy)?;
     let start = Instant::now();
     let mut sims: Vec<TankSimulation> =
         (0..envs.max(1)).map(|_| TankSimulation::new(case)).collect();
@@ -63,6 +73,14 @@ pub fn simulate_gpu(
     let layout = ProbeLayout::from_case(case);
     let mut batch = GpuBatch::new(runtime, &sims, &layout, 1024)?;
     let coupled = batch.baffle.is_coupled();
+    // The command of each env before control starts: the baffle's initial one.
+    let mut held: Vec<f64> = batch.baffle.command.clone();
+    let mut command = move |k: usize, t: f64| {
+        if t + 1e-9 >= control_start {
+            held[k] = controllers[k].command(t - control_start);
+        }
+        held[k]
+    };
     let mut writers = Vec::with_capacity(envs);
     for (k, sim) in sims.iter().enumerate() {
         let dir = env_dir(out, envs, k);
@@ -104,7 +122,7 @@ pub fn simulate_gpu(
     loop {
         let t = steps as f64 * dt;
         if t + 1e-9 >= next_sample {
-            let blocks = batch.advance_and_probe(pending)?;
+            let blocks = batch.advance_and_probe_commanded(pending, &mut command)?;
             pending = 0;
             let baffles = batch.read_baffle();
             for (k, (w, b)) in writers.iter_mut().zip(&blocks).enumerate() {
@@ -138,7 +156,7 @@ pub fn simulate_gpu(
         steps += 1;
         pending += 1;
         if pending == batch.max_steps_per_submission {
-            batch.advance(pending as u64)?;
+            batch.advance_commanded(pending as u64, &mut command)?;
             pending = 0;
         }
     }
