@@ -27,7 +27,7 @@ use slosh::case::{BaffleMode, Case};
 use slosh::control;
 use slosh::gpu::baffle::GpuBaffleState;
 use slosh::gpu::batch::GpuBatch;
-use slosh::gpu::{DeviceError, GpuError, GpuPass, GpuRuntime};
+use slosh::gpu::{DeviceError, GpuError, GpuPass, GpuRuntime, GpuTripKind};
 use slosh::math::{Mat2, Vec2};
 use slosh::probes::ProbeLayout;
 use slosh::sph::passes::acoustic_first_half::acoustic_first_half;
@@ -466,8 +466,9 @@ fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
     );
     assert!(base.abs() > 1e-4, "the base moved");
     // Not bitwise, even on lavapipe: the solid's velocity update differs by an ulp (see the
-    // header), and the stiff solid carries it through its elastic waves into the fluid. Measured after 209 acoustic steps: 7e-7 m in the fluid,
-    // 1.1e-6 m in the baffle, 5e-4 of the tip displacement. Bounds: 1e-3 dp for positions and
+    // header), and the stiff solid carries it through its elastic waves into the fluid.
+    // Measured after 209 acoustic steps: 7e-7 m in the fluid, 1.1e-6 m in the baffle, 5e-4 of
+    // the tip displacement. Bounds: 1e-3 dp for positions and
     // gauges, 1 % of the tip displacement (plus 1e-3 dp), far below anything physical.
     let tol = 1e-3 * cpu.params.dp;
     let tip_tol = 1e-2 * tip_cpu.abs() + tol;
@@ -503,4 +504,19 @@ fn a_tank_with_a_baffle_does_not_see_the_other_tanks_of_its_batch() {
     assert_eq!(ba.deformation, bb[1].deformation);
     assert_ne!(bb[0].pos, bb[1].pos, "the other tank's baffle moved differently");
     assert_ne!(fb[0].pos, fb[1].pos);
+}
+
+#[test]
+fn a_non_finite_baffle_raises_its_tanks_guard() {
+    let Some(rt) = runtime() else { return };
+    let (mut cpu, mut gpu) = random_batch(rt, 77);
+    cpu[1].baffle.as_mut().unwrap().solid.body.vel[3] = Vec2::new(f32::NAN, 0.0);
+    let all: Vec<&TankSimulation> = cpu.iter().collect();
+    gpu.write_baffle(&all);
+    gpu.reset_guards();
+    gpu.run_pass(GpuPass::Guards);
+    assert!(!cpu[1].baffle.as_ref().unwrap().solid.is_finite(), "the CPU's guard trips too");
+    let err = gpu.check_guards(0).unwrap_err();
+    assert_eq!((err.tank, err.kind, err.particle), (1, GpuTripKind::BaffleNonFinite, 3), "{err}");
+    assert!(err.to_string().contains("baffle particle 3"), "{err}");
 }

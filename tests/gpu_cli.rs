@@ -136,9 +136,9 @@ fn simulate_with_a_coupled_baffle_on_the_gpu_writes_what_the_cpu_path_writes() {
                 // bitwise on lavapipe (tests/gpu_baffle_parity.rs), and the baffle velocity the
                 // fluid sees, v̄ = Δr/dt, turns one ulp of a baffle position at x ≈ 0.5 m into
                 // 1.2e-3 m/s. Bounds after 0.02 s: 1e-5 m for heights, deflections and the
-                // base; 1e-3 m/s for velocities (measured 3.0e-5; 3.7e-4 with the base held); 1 N/m
-                // for the forces (measured 0.30, 0.15 % of one face's hydrostatic load ρ g b²/2 ≈
-                // 196 N/m); 1e-4 for energies (J) and strains.
+                // base; 1e-3 m/s for velocities (measured 3.0e-5; 3.7e-4 with the base held);
+                // 1 N/m for the forces (measured 0.30, 0.15 % of one face's hydrostatic load
+                // ρ g b²/2 ≈ 196 N/m); 1e-4 for energies (J) and strains.
                 let name = names[k];
                 let tol = if name.starts_with("force") {
                     1.0

@@ -253,7 +253,9 @@ impl GpuBatch {
                     "tank {t} has other walls than tank 0; the tanks of a batch share walls"
                 )));
             }
-            if s.fluid.len() >= 1 << GUARD_PARTICLE_BITS {
+            // Guard words number a tank's fluid particles, then its baffle particles.
+            let baffle = s.baffle.as_ref().map_or(0, |b| b.solid.len());
+            if s.fluid.len() + baffle >= 1 << GUARD_PARTICLE_BITS {
                 return Err(GpuError::Batch(format!(
                     "tank {t} has {} fluid particles, more than the {} a batch holds per tank",
                     s.fluid.len(),

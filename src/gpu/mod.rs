@@ -36,7 +36,11 @@ pub enum GpuTripKind {
 
 /// A guard tripped on the device: what, where (tank, particle in the tank's cell order) and when.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("tank {tank} at t = {time:.4} s (advection step {step}): {} particle {particle} {}", if matches!(.kind, GpuTripKind::BaffleNonFinite | GpuTripKind::BaffleNeighborOverflow) { "baffle" } else { "fluid" }, describe(*.kind, *.limit))]
+#[error(
+    "tank {tank} at t = {time:.4} s (advection step {step}): {} particle {particle} {}",
+    body(*.kind),
+    describe(*.kind, *.limit)
+)]
 pub struct GpuGuardError {
     pub tank: usize,
     pub time: f64,
@@ -45,6 +49,14 @@ pub struct GpuGuardError {
     pub particle: usize,
     /// The speed limit U_ref (m/s).
     pub limit: f32,
+}
+
+/// Which body a tripped particle belongs to.
+fn body(kind: GpuTripKind) -> &'static str {
+    match kind {
+        GpuTripKind::BaffleNonFinite | GpuTripKind::BaffleNeighborOverflow => "baffle",
+        _ => "fluid",
+    }
 }
 
 fn describe(kind: GpuTripKind, limit: f32) -> String {
