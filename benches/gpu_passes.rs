@@ -1,12 +1,12 @@
 //! Criterion benches of the GPU path's heaviest kernels: one dispatch of each pass over a batch of
 //! 4 tanks of the built-in coarse baseline, submitted and waited for, on the first usable adapter
-//! (lavapipe here; `SLOSH_ADAPTER=NAME` picks another). The baffle is held fixed (a wall) until
-//! the GPU path has its baffle kernels. Prints why and does nothing when no adapter exists.
+//! (lavapipe here; `SLOSH_ADAPTER=NAME` picks another), its elastic baffle coupled. Prints why and
+//! does nothing when no adapter exists.
 //! Ids are `gpu/<pass>`, the pass names of `shaders/passes/`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
-use slosh::case::{BaffleMode, Case};
+use slosh::case::Case;
 use slosh::gpu::{GpuBatch, GpuPass, GpuRuntime};
 use slosh::probes::ProbeLayout;
 use slosh::sph::simulation::TankSimulation;
@@ -22,10 +22,7 @@ fn gpu_passes(c: &mut Criterion) {
             return;
         }
     };
-    let mut case = Case::default_case();
-    if let Some(b) = case.baffle.as_mut() {
-        b.mode = BaffleMode::Fixed;
-    }
+    let case = Case::default_case();
     let sims: Vec<TankSimulation> = (0..TANKS).map(|_| TankSimulation::new(&case)).collect();
     let layout = ProbeLayout::from_case(&case);
     let mut batch = GpuBatch::new(runtime, &sims, &layout, 8).expect("the coarse case batches");
@@ -38,6 +35,8 @@ fn gpu_passes(c: &mut Criterion) {
         GpuPass::KernelCorrection,
         GpuPass::ViscousForce,
         GpuPass::AcousticFirstHalf,
+        GpuPass::FsiPressureForce,
+        GpuPass::SolidSubCycle,
         GpuPass::AcousticSecondHalf,
     ] {
         group.bench_function(pass.name(), |b| b.iter(|| batch.run_pass(pass)));

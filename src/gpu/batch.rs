@@ -27,7 +27,7 @@ use crate::sph::state::{BoundaryParticles, FluidParticles};
 /// Threads per workgroup of the per-particle passes (`WORKGROUP_SIZE` in common.wgsl).
 const WORKGROUP_SIZE: u32 = 128;
 /// Guard words per tank (`GUARD_WORDS`).
-const GUARD_WORDS: usize = 4;
+pub(crate) const GUARD_WORDS: usize = 4;
 /// Bits of the particle index in a guard word (`GUARD_PARTICLE_BITS`).
 const GUARD_PARTICLE_BITS: u32 = 20;
 /// Advection steps encoded in one submission at most (the guard word keeps 12 bits of step).
@@ -280,15 +280,7 @@ impl GpuBatch {
             volume: first.boundary.volume[..n_walls].to_vec(),
         };
         let boundary = &walls;
-        let limit = device.limits().max_storage_buffer_binding_size;
-        let largest = (n_fluid * std::mem::size_of::<Mat2>()) as u64;
-        if largest > limit {
-            return Err(GpuError::TooLarge {
-                what: format!("{n_tanks} tanks × their fluid particles' correction matrices"),
-                bytes: largest,
-                limit,
-            });
-        }
+        super::limits::BatchShape::of(sims, probe_layout, max_steps).check(&device.limits())?;
 
         let f32s = |n: usize| (n * 4) as u64;
         let vec2s = |n: usize| (n * 8) as u64;
@@ -535,6 +527,11 @@ impl GpuBatch {
 
     /// Device memory of the batch's buffers divided by its tanks (bytes).
     pub fn device_memory_per_tank(&self) -> u64 {
+        self.device_bytes() / self.tanks.len() as u64
+    }
+
+    /// Device memory of all the batch's buffers (bytes).
+    pub fn device_bytes(&self) -> u64 {
         let f = &self.fluid;
         let b = &self.boundary;
         let s = &self.scratch;
@@ -574,7 +571,7 @@ impl GpuBatch {
             &s.probe,
             &s.probe_points,
         ];
-        (all.iter().map(|b| b.size()).sum::<u64>() + self.baffle.bytes()) / self.tanks.len() as u64
+        all.iter().map(|b| b.size()).sum::<u64>() + self.baffle.bytes()
     }
 
     /// `TankParams` of every tank for the advection step `steps + k`, step slot `k`.

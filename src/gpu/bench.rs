@@ -10,7 +10,6 @@ use serde::Serialize;
 use crate::case::Case;
 use crate::gpu::{GpuBatch, GpuError, GpuPass, GpuRuntime};
 use crate::probes::ProbeLayout;
-use crate::sph::simulation::TankSimulation;
 
 /// The fields of the CPU bench (`crate::bench::BenchReport`, same names and meaning) plus what
 /// only the GPU path has. Its own struct, so that fields the CPU bench gains for the baffle do
@@ -54,9 +53,10 @@ pub fn bench_gpu(
     advection_steps: u64,
     mut progress: impl FnMut(u64),
 ) -> Result<GpuBenchReport, GpuError> {
-    let sims: Vec<TankSimulation> = (0..envs).map(|_| TankSimulation::new(case)).collect();
     let layout = ProbeLayout::from_case(case);
     let steps_per_submission = advection_steps.clamp(1, 64) as usize;
+    let sims =
+        crate::gpu::limits::build_batch_tanks(&runtime, case, envs, &layout, steps_per_submission)?;
     let mut batch = GpuBatch::new(runtime.clone(), &sims, &layout, steps_per_submission)?;
     batch.advance(warmup)?;
     let start = Instant::now();

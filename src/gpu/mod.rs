@@ -14,6 +14,7 @@ pub mod batch;
 pub mod bench;
 pub mod device;
 pub mod layout;
+pub mod limits;
 pub mod pipelines;
 pub mod shaders;
 pub mod simulate;
@@ -92,8 +93,19 @@ pub enum GpuError {
     Shader { file: &'static str, message: String },
     #[error("cannot batch these tanks: {0}")]
     Batch(String),
-    #[error("{what} need {bytes} bytes in one buffer, more than the adapter binds ({limit})")]
-    TooLarge { what: String, bytes: u64, limit: u64 },
+    #[error(
+        "{tanks} tanks do not fit on this adapter: their buffer `{buffer}` needs {bytes} bytes, \
+         more than the {limit} bytes one storage buffer may hold; the largest batch of these \
+         tanks that fits is {largest} (at {steps_per_submission} advection steps per submission)"
+    )]
+    DoesNotFit {
+        tanks: usize,
+        buffer: &'static str,
+        bytes: u64,
+        limit: u64,
+        largest: usize,
+        steps_per_submission: usize,
+    },
     #[error(transparent)]
     Guard(#[from] GpuGuardError),
 }

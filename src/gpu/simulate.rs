@@ -13,7 +13,6 @@ use crate::gpu::{GpuBatch, GpuError, GpuRuntime};
 use crate::output::csv::CsvWriter;
 use crate::probes::{ProbeLayout, ProbeSample};
 use crate::simulate::{summarize, Summary};
-use crate::sph::simulation::TankSimulation;
 
 /// Errors of a GPU simulate run.
 #[derive(Debug, thiserror::Error)]
@@ -67,11 +66,12 @@ pub fn simulate_gpu(
         .collect::<Result<Vec<_>, _>>()
         .map_err(GpuSimulateError::Policy)?;
     let start = Instant::now();
-    let mut sims: Vec<TankSimulation> =
-        (0..envs.max(1)).map(|_| TankSimulation::new(case)).collect();
-    let envs = sims.len();
+    let envs = envs.max(1);
     let layout = ProbeLayout::from_case(case);
-    let mut batch = GpuBatch::new(runtime, &sims, &layout, 1024)?;
+    let steps_per_submission = 1024;
+    let mut sims =
+        crate::gpu::limits::build_batch_tanks(&runtime, case, envs, &layout, steps_per_submission)?;
+    let mut batch = GpuBatch::new(runtime, &sims, &layout, steps_per_submission)?;
     let coupled = batch.baffle.is_coupled();
     // The command of each env before control starts: the baffle's initial one.
     let mut held: Vec<f64> = batch.baffle.command.clone();

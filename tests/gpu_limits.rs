@@ -1,0 +1,90 @@
+//! Device limits (issue 7, item 5) on the adapter CI has (lavapipe: 128 MiB per storage buffer):
+//! the buffer plan of `slosh::gpu::limits` is what a real batch allocates, a batch that does not
+//! fit is refused before anything is allocated with the largest number of tanks that does, and
+//! that number does fit.
+//!
+//! Without an adapter the tests print why and pass, unless `CI` is set: then they fail.
+
+use std::sync::Arc;
+
+use slosh::case::Case;
+use slosh::gpu::limits::{build_batch_tanks, BatchShape};
+use slosh::gpu::{GpuBatch, GpuError, GpuRuntime};
+use slosh::probes::ProbeLayout;
+use slosh::sph::simulation::TankSimulation;
+
+fn runtime() -> Option<Arc<GpuRuntime>> {
+    match GpuRuntime::new(None) {
+        Ok(r) => Some(r),
+        Err(e) => {
+            assert!(std::env::var_os("CI").is_none(), "CI is set and there is no adapter: {e}");
+            eprintln!("no GPU adapter, test skipped: {e}");
+            None
+        }
+    }
+}
+
+/// The built-in default case (coarse tank, elastic baffle) at a coarse spacing, so that a real
+/// batch is quick to build.
+fn case() -> Case {
+    Case::default_case().with_dp(0.012)
+}
+
+#[test]
+fn the_buffer_plan_is_what_a_batch_allocates() {
+    let Some(rt) = runtime() else { return };
+    let case = case();
+    let layout = ProbeLayout::from_case(&case);
+    for (tanks, steps) in [(1, 16), (3, 64)] {
+        let sims: Vec<TankSimulation> = (0..tanks).map(|_| TankSimulation::new(&case)).collect();
+        let batch = GpuBatch::new(rt.clone(), &sims, &layout, steps).unwrap();
+        let shape = BatchShape::of(&sims, &layout, steps);
+        assert_eq!(shape.total_bytes(), batch.device_bytes(), "{tanks} tanks, {steps} steps");
+        assert_eq!(shape.with_tanks(tanks), shape, "copies of one tank scale like the batch");
+    }
+}
+
+#[test]
+fn a_batch_too_large_for_one_storage_buffer_is_refused_with_the_largest_that_fits() {
+    let Some(rt) = runtime() else { return };
+    let limits = rt.ctx.device.limits();
+    let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+    let case = case();
+    let layout = ProbeLayout::from_case(&case);
+    let one = BatchShape::of(&[TankSimulation::new(&case)], &layout, 1024);
+    let largest = one.largest_batch(&limits);
+    assert!(largest >= 1, "one tank fits");
+    let (buffer, bytes) = one.with_tanks(largest).largest_storage_buffer();
+    assert!(bytes <= limit, "{largest} tanks: {buffer} of {bytes} bytes fits {limit}");
+    let (_, over) = one.with_tanks(largest + 1).largest_storage_buffer();
+    assert!(over > limit, "{} tanks would fit too", largest + 1);
+
+    // Asked for more, the batch is refused before the tanks are built or anything allocated.
+    let started = std::time::Instant::now();
+    let err = build_batch_tanks(&rt, &case, largest + 1, &layout, 1024).unwrap_err();
+    let message = err.to_string();
+    eprintln!("{message} (after {:?})", started.elapsed());
+    match err {
+        GpuError::DoesNotFit { tanks, largest: l, limit: lim, bytes, .. } => {
+            assert_eq!((tanks, l, lim), (largest + 1, largest, limit));
+            assert!(bytes > limit);
+        }
+        other => panic!("expected DoesNotFit, got {other}"),
+    }
+    assert!(message.contains(&format!("largest batch of these tanks that fits is {largest}")));
+    // A far larger request is refused as quickly (one tank built, nothing else).
+    let err = build_batch_tanks(&rt, &case, 1_000_000, &layout, 1024).unwrap_err();
+    assert!(err.to_string().contains(&format!("fits is {largest}")), "{err}");
+}
+
+#[test]
+fn a_batch_within_the_limits_is_planned_and_built() {
+    let Some(rt) = runtime() else { return };
+    let limits = rt.ctx.device.limits();
+    let case = case();
+    let layout = ProbeLayout::from_case(&case);
+    let sims = build_batch_tanks(&rt, &case, 2, &layout, 8).unwrap();
+    let planned = BatchShape::of(&sims, &layout, 8).check(&limits).unwrap();
+    let batch = GpuBatch::new(rt, &sims, &layout, 8).unwrap();
+    assert_eq!(planned, batch.device_bytes());
+}
