@@ -147,6 +147,9 @@ enum Command {
         dp: Option<f64>,
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,
+        /// Use the GPU adapter whose name contains NAME (see `slosh info`).
+        #[arg(long, value_name = "NAME")]
+        adapter: Option<String>,
     },
     /// Train a TD3 controller on N tanks of a case (SPEC §6), then evaluate the best policy
     /// against no control and the expert. Writes DIR/progress.csv, DIR/learning_curve.png,
@@ -160,6 +163,9 @@ enum Command {
         envs: usize,
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,
+        /// Use the GPU adapter whose name contains NAME (see `slosh info`).
+        #[arg(long, value_name = "NAME")]
+        adapter: Option<String>,
         /// Training episodes in all, over every tank (default: train.episodes, 10).
         #[arg(long)]
         episodes: Option<u64>,
@@ -450,9 +456,23 @@ fn main() -> Result<()> {
             out,
             cache,
             dp,
-            backend: _,
+            backend,
+            adapter,
         } => {
             let case = load_case(case.as_ref(), dp)?;
+            let gpu = match backend {
+                Backend::Cpu => None,
+                Backend::Gpu => Some(slosh::gpu::GpuRuntime::new(adapter.as_deref())?),
+            };
+            if let Some(r) = &gpu {
+                anyhow::bail!(
+                    "slosh eval --backend gpu found {} ({}), but the evaluation records the \
+                     η_l, energy and baffle traces every output interval, which the GPU \
+                     environment does not read back yet (use --backend cpu)",
+                    r.ctx.adapter.name,
+                    r.ctx.adapter.backend
+                );
+            }
             let cases =
                 if sweep { slosh::env::eval::sweep_variants(&case)? } else { vec![case.clone()] };
             let mut reports = Vec::new();
@@ -513,7 +533,8 @@ fn main() -> Result<()> {
         Command::Train {
             case,
             envs,
-            backend: _,
+            backend,
+            adapter,
             episodes,
             seed,
             out,
@@ -539,6 +560,8 @@ fn main() -> Result<()> {
                 eval_actions,
                 episode_actions,
                 cache,
+                gpu: backend == Backend::Gpu,
+                adapter,
             };
             train_cli::run(&case, &args)?;
         }
@@ -565,20 +588,34 @@ fn main() -> Result<()> {
                 );
             }
         }
-        Command::Bench { case, json, env: true, envs, env_steps, cache, .. } => {
+        Command::Bench {
+            case, backend, json, env: true, envs, env_steps, cache, adapter, ..
+        } => {
             let case = match case {
                 Some(p) => Case::load(&p)?,
                 None => Case::default_case(),
             };
+            let gpu = match backend {
+                Backend::Cpu => None,
+                Backend::Gpu => {
+                    let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
+                    eprintln!(
+                        "adapter: {} ({})",
+                        runtime.ctx.adapter.name, runtime.ctx.adapter.backend
+                    );
+                    Some(runtime)
+                }
+            };
             let opts = slosh::env::EnvOptions { cache_dir: cache, ..Default::default() };
             for n in envs.unwrap_or_else(|| vec![1, 8]) {
-                let r = slosh::env::bench::bench_env(&case, n, env_steps, &opts)?;
+                let r = slosh::env::bench::bench_env(&case, n, env_steps, &opts, gpu.clone())?;
                 if json {
                     println!("{}", serde_json::to_string(&r)?);
                 } else {
                     println!(
-                        "{} tanks of {} ({} fluid particles each), {} steps in {:.2} s: {:.3} \
-                         env-steps/s ({:.3} simulated s per wall s, {} threads)",
+                        "{} backend, {} tanks of {} ({} fluid particles each), {} steps in {:.2} s: \
+                         {:.3} env-steps/s ({:.3} simulated s per wall s, {} threads)",
+                        r.backend,
                         r.tanks,
                         r.case,
                         r.fluid_particles_per_tank,

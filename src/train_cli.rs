@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use slosh::case::Case;
 use slosh::env::tank::ACTION_INTERVAL;
-use slosh::env::{EnvOptions, TankVecEnv};
+use slosh::env::{EnvOptions, GpuVecEnv, TankVecEnv, VecEnv};
 use slosh::rl::config::TrainConfig;
 use slosh::rl::train::{self, EnvTiming, TrainEvent, TrainOptions};
 
@@ -24,6 +24,10 @@ pub struct TrainArgs {
     pub eval_actions: usize,
     pub episode_actions: usize,
     pub cache: PathBuf,
+    /// Run the tanks on the GPU backend (default: the CPU backend).
+    pub gpu: bool,
+    /// GPU adapter whose name contains this (default: the first one).
+    pub adapter: Option<String>,
 }
 
 /// The `[train]` config from `--config` and `--set KEY=VALUE` overrides (unknown keys refused).
@@ -85,7 +89,15 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
         episode_actions: args.episode_actions,
         ..EnvOptions::default()
     };
-    let mut env = TankVecEnv::new(case, env_opts)?;
+    let mut env: Box<dyn VecEnv> = if !args.gpu {
+        Box::new(TankVecEnv::new(case, env_opts)?)
+    } else {
+        {
+            let runtime = slosh::gpu::GpuRuntime::new(args.adapter.as_deref())?;
+            eprintln!("tanks on {} ({})", runtime.ctx.adapter.name, runtime.ctx.adapter.backend);
+            Box::new(GpuVecEnv::new(runtime, case, env_opts)?)
+        }
+    };
     let opts = TrainOptions {
         out: out.clone(),
         resume,

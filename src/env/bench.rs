@@ -1,11 +1,14 @@
 //! `slosh bench --env`: environment throughput, env-steps per second (one env-step = one action
-//! interval of 0.05 s simulated for one tank), for N tanks on the CPU backend.
+//! interval of 0.05 s simulated for one tank), for N tanks on the CPU or the GPU backend.
 
 use serde::Serialize;
 
-use crate::case::Case;
+use std::sync::Arc;
 
-use super::{EnvOptions, TankVecEnv, VecEnv};
+use crate::case::Case;
+use crate::gpu::GpuRuntime;
+
+use super::{EnvOptions, GpuVecEnv, TankVecEnv, VecEnv};
 
 /// One measured batch size.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -21,21 +24,40 @@ pub struct EnvBench {
     pub env_steps_per_s: f64,
     /// Simulated seconds per wall second, all tanks together.
     pub simulated_per_wall: f64,
-    /// Rayon worker threads.
+    /// Rayon worker threads (the CPU backend's; the GPU backend's host uses one).
     pub threads: usize,
+    /// The GPU adapter (GPU backend only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adapter: Option<String>,
 }
 
 /// Times `steps` vector steps of `tanks` tanks of `case` from the warm start (actions 0, after
-/// one untimed step), the warm start read from or computed into `options.cache_dir`.
+/// one untimed step), the warm start read from or computed into `options.cache_dir`, on the CPU
+/// backend or, with `gpu`, on its device.
 pub fn bench_env(
     case: &Case,
     tanks: usize,
     steps: usize,
     options: &EnvOptions,
+    gpu: Option<Arc<GpuRuntime>>,
 ) -> anyhow::Result<EnvBench> {
     anyhow::ensure!(steps >= 1, "--steps must be at least 1");
     let options = EnvOptions { num_envs: tanks, ..options.clone() };
-    let mut env = TankVecEnv::new(case, options)?;
+    let (mut env, particles, backend, adapter): (Box<dyn VecEnv>, usize, &str, Option<String>) =
+        match gpu {
+            None => {
+                let env = TankVecEnv::new(case, options)?;
+                let n = env.tanks()[0].sim.fluid.len();
+                (Box::new(env), n, "cpu", None)
+            }
+            Some(runtime) => {
+                let name =
+                    format!("{} ({})", runtime.ctx.adapter.name, runtime.ctx.adapter.backend);
+                let env = GpuVecEnv::new(runtime, case, options)?;
+                let n = env.batch().fluid_count(0);
+                (Box::new(env), n, "gpu", Some(name))
+            }
+        };
     env.reset(0)?;
     let actions = vec![vec![0.0f32]; tanks];
     env.step(&actions)?;
@@ -47,13 +69,14 @@ pub fn bench_env(
     let env_steps = (tanks * steps) as f64;
     Ok(EnvBench {
         case: case.name.clone(),
-        backend: "cpu".into(),
+        backend: backend.into(),
         tanks,
         steps,
-        fluid_particles_per_tank: env.tanks()[0].sim.fluid.len(),
+        fluid_particles_per_tank: particles,
         wall_time_s: wall,
         env_steps_per_s: env_steps / wall,
         simulated_per_wall: env_steps * super::tank::ACTION_INTERVAL / wall,
-        threads: rayon::current_num_threads(),
+        threads: if adapter.is_some() { 1 } else { rayon::current_num_threads() },
+        adapter,
     })
 }

@@ -50,12 +50,33 @@ pub trait VecEnv {
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>>;
 }
 
+/// A boxed environment of either backend (chosen at run time by `--backend`).
+impl<E: VecEnv + ?Sized> VecEnv for Box<E> {
+    fn num_envs(&self) -> usize {
+        (**self).num_envs()
+    }
+    fn observation_len(&self) -> usize {
+        (**self).observation_len()
+    }
+    fn action_len(&self) -> usize {
+        (**self).action_len()
+    }
+    fn reset(&mut self, seed: u64) -> anyhow::Result<Vec<Vec<f32>>> {
+        (**self).reset(seed)
+    }
+    fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
+        (**self).step(actions)
+    }
+}
+
 pub mod bench;
 pub mod eval;
+pub mod gpu_vec_env;
 pub mod policy;
 pub mod tank;
 pub mod vec_env;
 pub mod warmup;
 
+pub use gpu_vec_env::GpuVecEnv;
 pub use tank::TankEnv;
 pub use vec_env::{EnvOptions, TankVecEnv, Variation};

@@ -77,6 +77,54 @@ impl Actuator {
         matches!(self.mode, BaffleMode::MovingElastic | BaffleMode::MovingRigid)
     }
 
+    /// The command an interval ramps to after `previous` for `action` (clipped to `[-1, 1]`, a
+    /// non-finite action counting as 0), setting `info`'s action and command clipping flags.
+    pub fn target(&self, previous: f64, action: f32, info: &mut StepInfo) -> f64 {
+        let a = if action.is_finite() { action.clamp(-1.0, 1.0) } else { 0.0 };
+        info.action_clipped = a != action;
+        let wanted = previous + self.step * a as f64;
+        let target = wanted.clamp(self.min, self.max);
+        info.command_clipped = target != wanted;
+        target
+    }
+
+    /// The command held over advection step `j` of the `n` of an interval ramping from
+    /// `previous` to `target`: the ramp's value at the step's midpoint, stopped at the base
+    /// bound for a base now at `base_displacement` (`Some` for a driven baffle), which sets
+    /// `info.base_clipped`. `dt` is the advection step (s).
+    pub fn applied(
+        &self,
+        (previous, target): (f64, f64),
+        (j, n): (u64, u64),
+        base_displacement: Option<f64>,
+        dt: f64,
+        info: &mut StepInfo,
+    ) -> f64 {
+        let s = (j as f64 + 0.5) / n.max(1) as f64;
+        let mut applied = previous + (target - previous) * s;
+        if let (true, Some(x)) = (self.moves_base(), base_displacement) {
+            let (lo, hi) = ((-BASE_BOUND - x) / dt, (BASE_BOUND - x) / dt);
+            if applied > hi || applied < lo {
+                applied = applied.clamp(lo, hi);
+                info.base_clipped = true;
+            }
+        }
+        applied
+    }
+
+    /// The command at the end of an interval that ramped to `target`, the base now at
+    /// `base_displacement`: a base at the bound whose command still points outward is stopped
+    /// (command 0, `info.base_clipped`).
+    pub fn end_of_interval(&self, target: f64, base_displacement: f64, info: &mut StepInfo) -> f64 {
+        let at_bound = base_displacement.abs() >= BASE_BOUND * (1.0 - 1e-9);
+        if self.moves_base() && at_bound && target * base_displacement > 0.0 {
+            info.base_clipped = true;
+            0.0
+        } else {
+            target
+        }
+    }
+
     /// The command with no control (base at rest, or the straight baffle).
     pub fn neutral(&self) -> f64 {
         if self.mode == BaffleMode::ActiveStrain {
@@ -124,6 +172,30 @@ impl ObservationLayout {
         self.len() == 0
     }
 
+    /// The observation in the documented order from its measured parts: the velocity at
+    /// `self.velocity`, η at `self.gauges`, the command, the base displacement and the
+    /// deflections at `self.deflection`.
+    pub fn assemble(
+        &self,
+        velocity: &[Vec2],
+        eta: &[f32],
+        actuator: &Actuator,
+        command: f64,
+        base_displacement: f64,
+        deflection: &[f32],
+    ) -> Vec<f32> {
+        let mut obs = Vec::with_capacity(self.len());
+        for v in velocity {
+            obs.extend([v.x, v.y]);
+        }
+        obs.extend_from_slice(eta);
+        let x = if actuator.moves_base() { base_displacement as f32 } else { 0.0 };
+        obs.extend([command as f32, x]);
+        obs.extend_from_slice(deflection);
+        debug_assert_eq!(obs.len(), self.len());
+        obs
+    }
+
     /// Names of the observation's values, in order (for CSV headers and documentation).
     pub fn names(&self) -> Vec<String> {
         let mut n = Vec::with_capacity(self.len());
@@ -137,6 +209,15 @@ impl ObservationLayout {
         n.extend(self.deflection.iter().map(|y| format!("deflection_y{y:.3}")));
         n
     }
+}
+
+/// Advection steps `[first, last)` of action `k` of an episode that started at step `start`,
+/// `dt` the advection step (s): the whole steps that cover `[k t_a, (k + 1) t_a)`.
+pub fn interval_steps(start: u64, k: usize, dt: f64) -> (u64, u64) {
+    let k = k as f64;
+    let first = start + (k * ACTION_INTERVAL / dt).round() as u64;
+    let last = start + ((k + 1.0) * ACTION_INTERVAL / dt).round() as u64;
+    (first, last)
 }
 
 /// The reward of SPEC §5: `r = η_b - max(|η_l - d|, |η_r - d|)` (m).
@@ -287,35 +368,18 @@ impl TankEnv {
     /// it was when it tripped (the caller resets it).
     pub fn step(&mut self, action: f32) -> Result<TankStep, GuardError> {
         let mut info = StepInfo::default();
-        let a = if action.is_finite() { action.clamp(-1.0, 1.0) } else { 0.0 };
-        info.action_clipped = a != action;
         let act = self.actuator;
         let previous = self.command;
-        let wanted = previous + act.step * a as f64;
-        let mut target = wanted.clamp(act.min, act.max);
-        info.command_clipped = target != wanted;
+        let target = act.target(previous, action, &mut info);
 
         let dt = self.sim.params.advection_dt as f64;
-        let k = self.actions as f64;
         let start = self.prototype.sim.steps();
-        let first = start + (k * ACTION_INTERVAL / dt).round() as u64;
-        let last = start + ((k + 1.0) * ACTION_INTERVAL / dt).round() as u64;
+        let (first, last) = interval_steps(start, self.actions, dt);
         let sample_every = ((self.case().output.interval / dt).round() as u64).max(1);
-        let n = (last - first).max(1) as f64;
         for step in first..last {
-            // The ramp's value at the middle of this advection step.
-            let s = ((step - first) as f64 + 0.5) / n;
-            let mut applied = previous + (target - previous) * s;
-            if act.moves_base() {
-                if let Some(b) = self.sim.baffle.as_ref() {
-                    let x = b.base_displacement;
-                    let (lo, hi) = ((-BASE_BOUND - x) / dt, (BASE_BOUND - x) / dt);
-                    if applied > hi || applied < lo {
-                        applied = applied.clamp(lo, hi);
-                        info.base_clipped = true;
-                    }
-                }
-            }
+            let x = self.sim.baffle.as_ref().map(|b| b.base_displacement);
+            let ramp = (step - first, last - first);
+            let applied = act.applied((previous, target), ramp, x, dt, &mut info);
             self.sim.set_command(applied);
             self.sim.step(None)?;
             if self.trace.is_some() && (step + 1 - start).is_multiple_of(sample_every) {
@@ -325,14 +389,7 @@ impl TankEnv {
                 }
             }
         }
-        if act.moves_base() {
-            let x = self.base_displacement();
-            let at_bound = x.abs() >= BASE_BOUND * (1.0 - 1e-9);
-            if at_bound && target * x > 0.0 {
-                target = 0.0;
-                info.base_clipped = true;
-            }
-        }
+        let target = act.end_of_interval(target, self.base_displacement(), &mut info);
         self.command = target;
         self.actions += 1;
 
@@ -370,21 +427,24 @@ impl TankEnv {
         let sim = &self.sim;
         let (h, dp) = (sim.params.h, sim.params.dp);
         let kernel = sim.params.kernel();
-        let mut obs = Vec::with_capacity(self.layout.len());
-        for &p in &self.layout.velocity {
-            let v = velocity_probe(&sim.fluid, &kernel, p);
-            obs.extend([v.x, v.y]);
-        }
-        obs.extend(self.layout.gauges.iter().map(|&x| free_surface_height(&sim.fluid, x, h, dp)));
-        if self.actuator.moves_base() {
-            obs.extend([self.command as f32, self.base_displacement() as f32]);
-        } else {
-            obs.extend([self.command as f32, 0.0]);
-        }
-        for &y in &self.layout.deflection {
-            obs.push(sim.baffle.as_ref().map_or(0.0, |b| b.deflection_at(y)));
-        }
-        obs
+        let velocity: Vec<Vec2> =
+            self.layout.velocity.iter().map(|&p| velocity_probe(&sim.fluid, &kernel, p)).collect();
+        let eta: Vec<f32> =
+            self.layout.gauges.iter().map(|&x| free_surface_height(&sim.fluid, x, h, dp)).collect();
+        let deflection: Vec<f32> = self
+            .layout
+            .deflection
+            .iter()
+            .map(|&y| sim.baffle.as_ref().map_or(0.0, |b| b.deflection_at(y)))
+            .collect();
+        self.layout.assemble(
+            &velocity,
+            &eta,
+            &self.actuator,
+            self.command,
+            self.base_displacement(),
+            &deflection,
+        )
     }
 
     fn trace_sample(&self, applied: f64) -> TraceSample {

@@ -138,6 +138,34 @@ pub fn prototype(
     Ok(TankPrototype::new(case, &warm))
 }
 
+/// The warm-start prototypes of `case` and its variants (`options.variation`), in order, read
+/// from or computed into `options.cache_dir`; they must agree on the observation length.
+pub fn prototypes(case: &Case, options: &EnvOptions) -> anyhow::Result<Vec<Arc<TankPrototype>>> {
+    let cases = variant_cases(case, &options.variation)?;
+    let mut out = Vec::with_capacity(cases.len());
+    for c in &cases {
+        out.push(Arc::new(prototype(c, &options.cache_dir, options.show_progress)?));
+    }
+    let lens: Vec<usize> =
+        out.iter().map(|p| super::tank::ObservationLayout::for_case(&p.case).len()).collect();
+    anyhow::ensure!(lens.iter().all(|&l| l == lens[0]), "variants differ in observation length");
+    Ok(out)
+}
+
+/// Tank k's generator after `reset(seed)` (both backends).
+pub fn tank_rng(seed: u64, k: usize) -> SplitMix64 {
+    let mut seeder = SplitMix64(seed ^ (k as u64).wrapping_mul(0xa076_1d64_78bd_642f));
+    SplitMix64(seeder.next_u64())
+}
+
+/// The prototype of a tank's next episode, drawn with its generator (both backends).
+pub fn draw_prototype(
+    rng: &mut SplitMix64,
+    prototypes: &[Arc<TankPrototype>],
+) -> Arc<TankPrototype> {
+    prototypes[rng.below(prototypes.len())].clone()
+}
+
 /// A small seeded generator (SplitMix64) for the per-tank draws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SplitMix64(pub u64);
@@ -173,19 +201,7 @@ impl TankVecEnv {
     pub fn new(case: &Case, options: EnvOptions) -> anyhow::Result<Self> {
         anyhow::ensure!(options.num_envs >= 1, "the number of tanks (--envs) must be at least 1");
         anyhow::ensure!(options.episode_actions >= 1, "episodes must have at least 1 action");
-        let cases = variant_cases(case, &options.variation)?;
-        let mut prototypes = Vec::with_capacity(cases.len());
-        for c in &cases {
-            prototypes.push(Arc::new(prototype(c, &options.cache_dir, options.show_progress)?));
-        }
-        let lens: Vec<usize> = prototypes
-            .iter()
-            .map(|p| super::tank::ObservationLayout::for_case(&p.case).len())
-            .collect();
-        anyhow::ensure!(
-            lens.iter().all(|&l| l == lens[0]),
-            "variants differ in observation length"
-        );
+        let prototypes = prototypes(case, &options)?;
         let tanks = (0..options.num_envs)
             .map(|k| {
                 let mut t = TankEnv::new(prototypes[0].clone());
@@ -220,6 +236,15 @@ impl TankVecEnv {
     }
 }
 
+/// Checks that there is one action of one value per tank (both backends).
+pub fn check_actions(actions: &[Vec<f32>], tanks: usize) -> anyhow::Result<()> {
+    anyhow::ensure!(actions.len() == tanks, "got {} actions for {tanks} tanks", actions.len());
+    for (k, a) in actions.iter().enumerate() {
+        anyhow::ensure!(a.len() == 1, "action {k} has {} values, expected 1", a.len());
+    }
+    Ok(())
+}
+
 /// Resets tank `k` to a variant drawn with its generator.
 fn reset_tank(
     k: usize,
@@ -227,8 +252,7 @@ fn reset_tank(
     rng: &mut SplitMix64,
     prototypes: &[Arc<TankPrototype>],
 ) -> Vec<f32> {
-    let p = prototypes[rng.below(prototypes.len())].clone();
-    let obs = tank.reset(Some(p));
+    let obs = tank.reset(Some(draw_prototype(rng, prototypes)));
     tank.sim.tank = k;
     obs
 }
@@ -254,8 +278,7 @@ impl VecEnv for TankVecEnv {
             .zip(self.rngs.par_iter_mut())
             .enumerate()
             .map(|(k, (tank, rng))| {
-                let mut seeder = SplitMix64(seed ^ (k as u64).wrapping_mul(0xa076_1d64_78bd_642f));
-                *rng = SplitMix64(seeder.next_u64());
+                *rng = tank_rng(seed, k);
                 reset_tank(k, tank, rng, protos)
             })
             .collect();
@@ -263,15 +286,7 @@ impl VecEnv for TankVecEnv {
     }
 
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
-        anyhow::ensure!(
-            actions.len() == self.tanks.len(),
-            "got {} actions for {} tanks",
-            actions.len(),
-            self.tanks.len()
-        );
-        for (k, a) in actions.iter().enumerate() {
-            anyhow::ensure!(a.len() == 1, "action {k} has {} values, expected 1", a.len());
-        }
+        check_actions(actions, self.tanks.len())?;
         let protos = &self.prototypes;
         let steps: Vec<Step> = self
             .tanks

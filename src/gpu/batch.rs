@@ -24,6 +24,8 @@ use crate::sph::passes::cell_binning::cell_binning;
 use crate::sph::simulation::{TankSimulation, BOUNDARY_NEIGHBOR_CAPACITY, FLUID_NEIGHBOR_CAPACITY};
 use crate::sph::state::{BoundaryParticles, FluidParticles};
 
+pub mod tank_state;
+
 /// Threads per workgroup of the per-particle passes (`WORKGROUP_SIZE` in common.wgsl).
 const WORKGROUP_SIZE: u32 = 128;
 /// Guard words per tank (`GUARD_WORDS`).
@@ -217,6 +219,9 @@ pub struct GpuBatch {
     potential_rest: Vec<f64>,
     probe_layout: ProbeLayout,
     steps: u64,
+    /// Each tank's clock relative to `steps` (advection steps; 0 unless a tank was reset to
+    /// another time, as an environment's tank is at the end of its episode).
+    step_offset: Vec<i64>,
     /// Steps each submission holds at most (the size of the step table).
     pub max_steps_per_submission: usize,
 }
@@ -417,6 +422,7 @@ impl GpuBatch {
             potential_rest: sims.iter().map(|s| s.potential_rest).collect(),
             probe_layout: probe_layout.clone(),
             steps: first.steps(),
+            step_offset: sims.iter().map(|s| s.steps() as i64 - first.steps() as i64).collect(),
             max_steps_per_submission: max_steps,
         };
         batch.reset_guards();
@@ -577,13 +583,12 @@ impl GpuBatch {
 
     /// `TankParams` of every tank for the advection step `steps + k`, step slot `k`.
     fn tank_step_params(&self, k: usize) -> Vec<GpuTankParams> {
-        let t_step = (self.steps + k as u64) as f64 * self.tank_params[0].advection_dt as f64;
         self.tanks
             .iter()
             .zip(&self.tank_params)
             .enumerate()
             .map(|(t, (tank, params))| {
-                let a = params.body_acceleration(t_step);
+                let a = params.body_acceleration(self.tank_step_time(t, k));
                 let base_velocity = self.baffle.command.get(t).map_or(0.0, |&u| u as f32);
                 GpuTankParams {
                     body_acceleration: [a.x, a.y],
@@ -641,8 +646,8 @@ impl GpuBatch {
         let p = self.tank_params[0];
         for k in 0..n {
             if let Some(c) = command.as_mut() {
-                let t_step = (self.steps + k as u64) as f64 * p.advection_dt as f64;
                 for t in 0..self.tanks.len() {
+                    let t_step = self.tank_step_time(t, k);
                     self.set_command(t, c(t, t_step));
                 }
             }

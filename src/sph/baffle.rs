@@ -150,6 +150,12 @@ impl TankBaffle {
     /// Horizontal displacement of the centre line relative to the base at height `y` (m): the
     /// mean x displacement of the particle row nearest to `y`, minus the base displacement.
     pub fn deflection_at(&self, y: f32) -> f32 {
+        let row = self.deflection_row(y);
+        self.deflection_of(&row, |i| self.solid.body.pos[i], self.base_displacement)
+    }
+
+    /// The particles (indices, ascending) of the row whose reference height is nearest `y`.
+    pub fn deflection_row(&self, y: f32) -> Vec<usize> {
         let r = &self.solid.reference;
         let row_y = r
             .pos0
@@ -157,14 +163,24 @@ impl TankBaffle {
             .map(|p| p.y)
             .min_by(|a, b| (a - y).abs().total_cmp(&(b - y).abs()))
             .unwrap_or(0.0);
-        let (mut sum, mut n) = (0.0f32, 0u32);
-        for (p, p0) in self.solid.body.pos.iter().zip(&r.pos0) {
-            if (p0.y - row_y).abs() < 1e-6 {
-                sum += p.x - p0.x;
-                n += 1;
-            }
+        (0..r.pos0.len()).filter(|&i| (r.pos0[i].y - row_y).abs() < 1e-6).collect()
+    }
+
+    /// The mean horizontal displacement of the particles `row` relative to the base (m), with
+    /// particle i at `pos(i)` (the body's, or positions read back from a device) and the base
+    /// at `base_displacement` (m).
+    pub fn deflection_of(
+        &self,
+        row: &[usize],
+        pos: impl Fn(usize) -> Vec2,
+        base_displacement: f64,
+    ) -> f32 {
+        let r = &self.solid.reference;
+        let mut sum = 0.0f32;
+        for &i in row {
+            sum += pos(i).x - r.pos0[i].x;
         }
-        sum / n.max(1) as f32 - self.base_displacement as f32
+        sum / (row.len() as u32).max(1) as f32 - base_displacement as f32
     }
 
     /// Rows of the baffle (reference height, m) and the largest von Mises strain in each.

@@ -1,0 +1,242 @@
+//! One tank of a batch at a time, for the GPU vector environment: each tank's clock, one tank's
+//! state uploaded from a CPU tank (a reset to the warm start), and an action interval advanced
+//! with per-step commands in one submission whose only read-back is the guard words, the probe
+//! block and a few baffle positions per tank (SPEC §7).
+
+use super::{map_read, shared_part, GpuBatch, GpuPass, GpuProbeBlock, GUARD_WORDS};
+use crate::gpu::{GpuError, GpuGuardError};
+use crate::math::Vec2;
+use crate::sph::simulation::TankSimulation;
+
+/// What one interval of [`GpuBatch::advance_interval`] read back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntervalReadBack {
+    /// The first guard trip of each tank in the interval (its probes are then meaningless).
+    pub trips: Vec<Option<GpuGuardError>>,
+    /// Each tank's probe block at the end of the interval.
+    pub probes: Vec<GpuProbeBlock>,
+    /// Each tank's baffle positions (m) at the requested particles, in the requested order.
+    pub baffle_pos: Vec<Vec<Vec2>>,
+}
+
+/// Runs of consecutive indices `(first, length)` of `indices`, in their order.
+fn runs(indices: &[usize]) -> Vec<(usize, usize)> {
+    let mut out: Vec<(usize, usize)> = Vec::new();
+    for &i in indices {
+        match out.last_mut() {
+            Some((first, len)) if *first + *len == i => *len += 1,
+            _ => out.push((i, 1)),
+        }
+    }
+    out
+}
+
+impl GpuBatch {
+    /// Advection steps tank t has taken (its own clock: the batch's unless the tank was reset).
+    pub fn tank_steps(&self, t: usize) -> u64 {
+        (self.steps as i64 + self.step_offset[t]) as u64
+    }
+
+    /// Simulated time of tank t at the start of step slot `k` of the next submission (s).
+    pub(super) fn tank_step_time(&self, t: usize, k: usize) -> f64 {
+        (self.tank_steps(t) + k as u64) as f64 * self.tank_params[0].advection_dt as f64
+    }
+
+    /// Replaces tank t's whole state by the CPU tank `sim`'s (fluid, baffle, the host's baffle
+    /// clocks, its excitation and its clock), as at a reset from a warm start. The other tanks
+    /// are untouched. `sim` must fit the batch: the same particle count, resolution and time
+    /// steps (its excitation may differ).
+    pub fn write_tank(&mut self, t: usize, sim: &TankSimulation) -> Result<(), GpuError> {
+        if t >= self.tanks.len() {
+            return Err(GpuError::Batch(format!("no tank {t} in a batch of {}", self.tanks.len())));
+        }
+        if shared_part(&sim.params) != shared_part(&self.tank_params[0]) {
+            return Err(GpuError::Batch(format!(
+                "the state for tank {t} differs from the batch in more than the excitation"
+            )));
+        }
+        if sim.fluid.len() != self.fluid_count(t) {
+            return Err(GpuError::Batch(format!(
+                "the state for tank {t} has {} fluid particles, the batch holds {}",
+                sim.fluid.len(),
+                self.fluid_count(t)
+            )));
+        }
+        let coupled = self.baffle.is_coupled();
+        if coupled != sim.baffle.is_some()
+            || sim.baffle.as_ref().is_some_and(|b| b.solid.len() != self.baffle.n)
+        {
+            return Err(GpuError::Batch(format!(
+                "the state for tank {t} has another baffle than the batch"
+            )));
+        }
+        let q = &self.runtime.ctx.queue;
+        let f = &sim.fluid;
+        let first = self.tanks[t].fluid_offset as u64;
+        let v2 = |v: &[Vec2]| -> Vec<[f32; 2]> { v.iter().map(|p| [p.x, p.y]).collect() };
+        let fluid = &self.fluid;
+        for (buf, data) in [
+            (&fluid.pos, v2(&f.pos)),
+            (&fluid.pos_frozen, v2(&f.pos)),
+            (&fluid.vel, v2(&f.vel)),
+            (&fluid.force, v2(&f.force)),
+            (&fluid.force_prior, v2(&f.force_prior)),
+        ] {
+            if !data.is_empty() {
+                q.write_buffer(buf, first * 8, bytemuck::cast_slice(&data));
+            }
+        }
+        for (buf, data) in [
+            (&fluid.rho, &f.rho),
+            (&fluid.p, &f.p),
+            (&fluid.drho_dt, &f.drho_dt),
+            (&fluid.volume, &f.volume),
+        ] {
+            if !data.is_empty() {
+                q.write_buffer(buf, first * 4, bytemuck::cast_slice(data));
+            }
+        }
+        let correction: Vec<[f32; 4]> =
+            f.correction.iter().map(|m| [m.xx, m.yx, m.xy, m.yy]).collect();
+        if !correction.is_empty() {
+            q.write_buffer(&fluid.correction, first * 16, bytemuck::cast_slice(&correction));
+        }
+        if let Some(b) = sim.baffle.as_ref() {
+            let g = &self.baffle;
+            let at = (t * g.n) as u64;
+            let range = b.boundary_offset..b.boundary_offset + b.solid.len();
+            let body = &b.solid.body;
+            for (buf, data) in [
+                (&g.pos, v2(&body.pos)),
+                (&g.vel, v2(&body.vel)),
+                (&g.vel_ave, v2(&sim.boundary.vel_ave[range.clone()])),
+                (&g.wall_acc, v2(&sim.boundary.acc_ave[range.clone()])),
+                (&g.wall_pos, v2(&sim.boundary.pos[range.clone()])),
+                (&g.normal, v2(&sim.boundary.normal[range])),
+                (&g.viscous_force, v2(&b.viscous_force)),
+                (&g.pressure_force, v2(&b.pressure_force)),
+                (&g.dissipation_force, v2(&b.dissipation_force)),
+            ] {
+                q.write_buffer(buf, at * 8, bytemuck::cast_slice(&data));
+            }
+            let m4 = |m: &[crate::math::Mat2]| -> Vec<[f32; 4]> {
+                m.iter().map(|m| [m.xx, m.yx, m.xy, m.yy]).collect()
+            };
+            q.write_buffer(&g.deformation, at * 16, bytemuck::cast_slice(&m4(&body.deformation)));
+            q.write_buffer(
+                &g.deformation_rate,
+                at * 16,
+                bytemuck::cast_slice(&m4(&body.deformation_rate)),
+            );
+            self.baffle.base_displacement[t] = b.base_displacement;
+            self.baffle.command[t] = b.command;
+            self.baffle.control_time[t] = b.control_time;
+        }
+        self.tank_params[t] = sim.params;
+        self.step_offset[t] = sim.steps() as i64 - self.steps as i64;
+        Ok(())
+    }
+
+    /// Advances every tank by `steps` advection steps (one submission, at most
+    /// `max_steps_per_submission`), tank t's command for the step starting at its time s being
+    /// `command(t, s)` (called in step order), then reads back in one copy each tank's guard
+    /// words, its probe block and the positions of its baffle particles `baffle_points`
+    /// (indices within a tank's baffle). A trip in one tank is reported for that tank; the
+    /// others' results stand (no pass reads another tank's particles).
+    pub fn advance_interval(
+        &mut self,
+        steps: usize,
+        command: &mut dyn FnMut(usize, f64) -> f64,
+        baffle_points: &[usize],
+    ) -> Result<IntervalReadBack, GpuError> {
+        assert!(steps <= self.max_steps_per_submission, "one submission per interval");
+        let n_tanks = self.tanks.len();
+        if baffle_points.iter().any(|&i| i >= self.baffle.n) {
+            return Err(GpuError::Batch(format!(
+                "a baffle probe particle is past the baffle's {} particles",
+                self.baffle.n
+            )));
+        }
+        self.write_step_tables(steps, Some(command));
+        self.reset_guards();
+        let ctx = &self.runtime.ctx;
+        let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("action interval"),
+        });
+        for k in 0..steps {
+            self.encode_advection_step(&mut encoder, k);
+        }
+        self.encode_pass(&mut encoder, GpuPass::Probes);
+        let guard_bytes = self.scratch.guard.size();
+        let probe_bytes = self.scratch.probe.size();
+        let point_bytes = (n_tanks * baffle_points.len() * 8) as u64;
+        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("interval read-back"),
+            size: guard_bytes + probe_bytes + point_bytes.max(4),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        encoder.copy_buffer_to_buffer(&self.scratch.guard, 0, &staging, 0, guard_bytes);
+        encoder.copy_buffer_to_buffer(&self.scratch.probe, 0, &staging, guard_bytes, probe_bytes);
+        let point_runs = runs(baffle_points);
+        let mut at = guard_bytes + probe_bytes;
+        for t in 0..n_tanks {
+            for &(first, len) in &point_runs {
+                let from = ((t * self.baffle.n + first) * 8) as u64;
+                encoder.copy_buffer_to_buffer(&self.baffle.pos, from, &staging, at, len as u64 * 8);
+                at += len as u64 * 8;
+            }
+        }
+        ctx.queue.submit([encoder.finish()]);
+        let words: Vec<u32> = map_read(ctx, &staging);
+        let guard_words = guard_bytes as usize / 4;
+        let trips = (0..n_tanks)
+            .map(|t| {
+                let mut mine = vec![u32::MAX; guard_words];
+                let r = t * GUARD_WORDS..(t + 1) * GUARD_WORDS;
+                mine[r.clone()].copy_from_slice(&words[r]);
+                self.trip_from_words(&mine, self.tank_steps(t)).err()
+            })
+            .collect();
+        self.steps += steps as u64;
+        let values: &[f32] = bytemuck::cast_slice(&words[guard_words..]);
+        let n_gauges = self.probe_layout.gauges.len();
+        let n_velocity = self.probe_layout.velocity.len();
+        let stride = n_gauges + 2 * n_velocity + 2;
+        let probes = (0..n_tanks)
+            .map(|t| {
+                let b = &values[t * stride..(t + 1) * stride];
+                let vel = &b[n_gauges..n_gauges + 2 * n_velocity];
+                GpuProbeBlock {
+                    eta: b[..n_gauges].to_vec(),
+                    velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
+                    kinetic_energy: b[stride - 2] as f64,
+                    potential_energy: b[stride - 1] as f64 + self.rest_offset(t)
+                        - self.potential_rest[t],
+                }
+            })
+            .collect();
+        let points = &values[probe_bytes as usize / 4..];
+        let m = baffle_points.len();
+        let baffle_pos = (0..n_tanks)
+            .map(|t| {
+                points[2 * t * m..2 * (t + 1) * m]
+                    .chunks(2)
+                    .map(|c| Vec2::new(c[0], c[1]))
+                    .collect()
+            })
+            .collect();
+        Ok(IntervalReadBack { trips, probes, baffle_pos })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::runs;
+
+    #[test]
+    fn runs_group_consecutive_indices() {
+        assert_eq!(runs(&[3, 4, 5, 9, 10, 2]), vec![(3, 3), (9, 2), (2, 1)]);
+        assert!(runs(&[]).is_empty());
+    }
+}

@@ -1,0 +1,244 @@
+//! The GPU vector environment (`GpuVecEnv`) against the CPU one (`TankVecEnv`), tank for tank:
+//! observations, rewards and infos on the same seed and actions, truncation and automatic
+//! reset, and a tank's independence from the others in its batch.
+//!
+//! Tolerance: the device evaluates the CPU path's f32 expressions in the same order, so the two
+//! differ only where a device fuses a multiply and an add or rounds division differently (see
+//! `tests/gpu_parity.rs`; on lavapipe every pass agrees bit for bit). A few action intervals
+//! (~36 advection steps of the tiny tank, ~86 of the coarse one, each) let such one-ulp
+//! differences grow by the flow's sensitivity, not to visible size: we allow 1e-5 of each
+//! quantity's scale (η in m relative to the depth, velocities relative to the largest probe
+//! speed, with a floor of 1e-3 m/s, deflections relative to 1 mm), far below the sloshing
+//! signal (η varies by ~1e-2 of d, velocities by ~10 %), so a wrong probe, order, ramp or
+//! clock fails. Flags and the episode bookkeeping must agree exactly.
+//!
+//! Without an adapter the tests print why and pass, unless `CI` is set: then they fail.
+
+use std::path::Path;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use slosh::case::Case;
+use slosh::env::tank::{OBS_LEN_ELASTIC, OBS_LEN_RIGID};
+use slosh::env::{EnvOptions, GpuVecEnv, Step, TankVecEnv, VecEnv};
+use slosh::gpu::{DeviceError, GpuError, GpuRuntime};
+
+/// Relative tolerance of GPU vs CPU values (see the module doc).
+const TOLERANCE: f32 = 1e-5;
+
+fn runtime() -> Option<Arc<GpuRuntime>> {
+    static RUNTIME: OnceLock<Option<Arc<GpuRuntime>>> = OnceLock::new();
+    RUNTIME
+        .get_or_init(|| match GpuRuntime::new(None) {
+            Ok(r) => {
+                eprintln!("GPU env on {} ({})", r.ctx.adapter.name, r.ctx.adapter.backend);
+                Some(r)
+            }
+            Err(GpuError::Device(e @ DeviceError::NoAdapter { .. })) => {
+                assert!(std::env::var_os("CI").is_none(), "CI is set and there is no adapter: {e}");
+                eprintln!("skipping the GPU env tests: {e}");
+                None
+            }
+            Err(e) => panic!("the GPU path does not start: {e}"),
+        })
+        .clone()
+}
+
+/// The tiny tank (moving rigid baffle) with a 2 s warm-up.
+fn tiny() -> Case {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cases/test_tiny.toml");
+    let mut c = Case::load(&path).unwrap();
+    c.name = "gpu_env_tiny".into();
+    c.control.warmup_time = 2.0;
+    c
+}
+
+/// The default case (moving elastic baffle, dp = 5 mm) with a 0.3 s warm-up: a few actions
+/// exercise the coupled baffle and the deformation probes without a long warm-up.
+fn elastic() -> Case {
+    let mut c = Case::default_case();
+    c.name = "gpu_env_elastic".into();
+    c.control.warmup_time = 0.3;
+    c
+}
+
+fn cache_dir() -> &'static Path {
+    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
+    DIR.get_or_init(|| tempfile::tempdir().unwrap()).path()
+}
+
+fn options(num_envs: usize, episode_actions: usize) -> EnvOptions {
+    EnvOptions {
+        num_envs,
+        episode_actions,
+        cache_dir: cache_dir().into(),
+        show_progress: false,
+        ..EnvOptions::default()
+    }
+}
+
+/// Both envs on the shared cache, built one at a time so each warm start is computed once.
+fn cpu_env(case: &Case, o: EnvOptions) -> TankVecEnv {
+    static BUILDING: Mutex<()> = Mutex::new(());
+    let _one = BUILDING.lock().unwrap_or_else(|e| e.into_inner());
+    TankVecEnv::new(case, o).unwrap()
+}
+
+fn gpu_env(runtime: &Arc<GpuRuntime>, case: &Case, o: EnvOptions) -> GpuVecEnv {
+    // The CPU env of the same case computes the warm start first (under its lock).
+    drop(cpu_env(case, EnvOptions { num_envs: 1, ..o.clone() }));
+    GpuVecEnv::new(runtime.clone(), case, o).unwrap()
+}
+
+/// Per-tank actions of step `s`: different per tank, both signs, one outside [-1, 1].
+fn actions(s: usize, n: usize) -> Vec<Vec<f32>> {
+    (0..n)
+        .map(|k| {
+            let a = ((s * 7 + k * 3) as f32 * 0.9).sin() * 0.9;
+            vec![if s == 1 && k == 0 { 1.7 } else { a }]
+        })
+        .collect()
+}
+
+/// The largest difference of `gpu` from `cpu` relative to the scale of each part of the
+/// observation of `depth` (see the module doc).
+fn obs_difference(cpu: &[f32], gpu: &[f32], depth: f32) -> f32 {
+    assert_eq!(cpu.len(), gpu.len(), "observation lengths differ");
+    let speed = cpu[..48].iter().fold(1e-3f32, |m, v| m.max(v.abs()));
+    let mut worst = 0.0f32;
+    for (i, (a, b)) in cpu.iter().zip(gpu).enumerate() {
+        let scale = match i {
+            0..48 => speed,
+            48..59 => depth,
+            59..61 => 0.2,
+            _ => 1e-3,
+        };
+        worst = worst.max((a - b).abs() / scale);
+    }
+    worst
+}
+
+/// Steps, rewards, flags and bookkeeping of one tank: the largest relative difference.
+fn step_difference(cpu: &Step, gpu: &Step, depth: f32) -> f32 {
+    let (a, b) = (&cpu.info, &gpu.info);
+    assert_eq!(
+        (a.action_clipped, a.command_clipped, a.base_clipped, &a.blow_up),
+        (b.action_clipped, b.command_clipped, b.base_clipped, &b.blow_up),
+        "flags differ"
+    );
+    assert_eq!((cpu.terminated, cpu.truncated), (gpu.terminated, gpu.truncated));
+    assert_eq!(cpu.final_obs.is_some(), gpu.final_obs.is_some());
+    let mut worst = obs_difference(&cpu.obs, &gpu.obs, depth);
+    if let (Some(x), Some(y)) = (&cpu.final_obs, &gpu.final_obs) {
+        worst = worst.max(obs_difference(x, y, depth));
+    }
+    let scalars = [
+        ((cpu.reward - gpu.reward).abs(), depth),
+        ((a.eta_l - b.eta_l).abs() as f32, depth),
+        ((a.eta_r - b.eta_r).abs() as f32, depth),
+        ((a.command - b.command).abs() as f32, 0.2),
+        ((a.base_displacement - b.base_displacement).abs() as f32, 0.2),
+    ];
+    scalars.iter().fold(worst, |w, &(d, s)| w.max(d / s))
+}
+
+/// Runs both envs `steps` steps from `reset(seed)` and returns the largest relative difference.
+fn compare(cpu: &mut TankVecEnv, gpu: &mut GpuVecEnv, steps: usize, depth: f32) -> f32 {
+    let n = cpu.num_envs();
+    assert_eq!(gpu.num_envs(), n);
+    assert_eq!(gpu.observation_len(), cpu.observation_len());
+    let (c0, g0) = (cpu.reset(5).unwrap(), gpu.reset(5).unwrap());
+    let mut worst = 0.0f32;
+    for (a, b) in c0.iter().zip(&g0) {
+        worst = worst.max(obs_difference(a, b, depth));
+    }
+    for s in 0..steps {
+        let act = actions(s, n);
+        let (cs, gs) = (cpu.step(&act).unwrap(), gpu.step(&act).unwrap());
+        for k in 0..n {
+            let d = step_difference(&cs[k], &gs[k], depth);
+            eprintln!("step {s} tank {k}: relative difference {d:.3e}");
+            worst = worst.max(d);
+        }
+    }
+    worst
+}
+
+#[test]
+fn gpu_env_matches_cpu_env_on_the_tiny_rigid_baffle_tank() {
+    let Some(rt) = runtime() else { return };
+    let case = tiny();
+    let mut cpu = cpu_env(&case, options(3, 200));
+    let mut gpu = gpu_env(&rt, &case, options(3, 200));
+    assert_eq!(gpu.observation_len(), OBS_LEN_RIGID);
+    let worst = compare(&mut cpu, &mut gpu, 5, case.fluid.depth as f32);
+    eprintln!("tiny tank, 3 tanks × 5 steps: largest relative difference {worst:.3e}");
+    assert!(worst <= TOLERANCE, "GPU env differs from the CPU env by {worst:.3e}");
+}
+
+#[test]
+fn gpu_env_matches_cpu_env_on_the_elastic_default_case() {
+    let Some(rt) = runtime() else { return };
+    let case = elastic();
+    let mut cpu = cpu_env(&case, options(2, 200));
+    let mut gpu = gpu_env(&rt, &case, options(2, 200));
+    assert_eq!(gpu.observation_len(), OBS_LEN_ELASTIC);
+    let worst = compare(&mut cpu, &mut gpu, 3, case.fluid.depth as f32);
+    eprintln!("elastic default case, 2 tanks × 3 steps: largest relative difference {worst:.3e}");
+    assert!(worst <= TOLERANCE, "GPU env differs from the CPU env by {worst:.3e}");
+}
+
+#[test]
+fn gpu_env_truncates_and_resets_finished_tanks_like_the_cpu_env() {
+    let Some(rt) = runtime() else { return };
+    let case = tiny();
+    let mut cpu = cpu_env(&case, options(2, 3));
+    let mut gpu = gpu_env(&rt, &case, options(2, 3));
+    let first = gpu.reset(1).unwrap();
+    cpu.reset(1).unwrap();
+    let mut episode: Vec<Vec<Step>> = Vec::new();
+    for s in 0..6 {
+        let act = actions(s % 3, 2);
+        let (cs, gs) = (cpu.step(&act).unwrap(), gpu.step(&act).unwrap());
+        for k in 0..2 {
+            let d = step_difference(&cs[k], &gs[k], 0.2);
+            assert!(d <= TOLERANCE, "step {s} tank {k}: GPU differs from CPU by {d:.3e}");
+            let done = s % 3 == 2;
+            assert_eq!(gs[k].truncated, done, "step {s}: truncated only at the episode's end");
+            assert_eq!(gs[k].final_obs.is_some(), done);
+            assert!(!gs[k].terminated);
+            if done {
+                // The next episode starts from the warm start: the first observation again.
+                assert_eq!(gs[k].obs, first[k], "tank {k} restarts from its warm start");
+                assert_eq!(gpu.tank_actions(k), 0);
+            }
+        }
+        episode.push(gs);
+    }
+    // The second episode repeats the first (same warm start, actions and excitation phase).
+    for s in 0..3 {
+        for k in 0..2 {
+            let (a, b) = (&episode[s][k], &episode[s + 3][k]);
+            assert_eq!(a.reward, b.reward, "step {s} tank {k}: the second episode differs");
+            assert_eq!(a.info, b.info);
+        }
+    }
+}
+
+#[test]
+fn a_tank_does_not_feel_the_other_tanks_of_its_batch() {
+    let Some(rt) = runtime() else { return };
+    let case = tiny();
+    let mut alone = gpu_env(&rt, &case, options(1, 200));
+    let mut crowd = gpu_env(&rt, &case, options(3, 200));
+    // Tank 0 of the crowd gets the lone tank's actions; the others something else.
+    let (a0, c0) = (alone.reset(9).unwrap(), crowd.reset(9).unwrap());
+    assert_eq!(a0[0], c0[0]);
+    for s in 0..4 {
+        let mine = actions(s, 1);
+        let mut theirs = actions(s + 11, 3);
+        theirs[0] = mine[0].clone();
+        let (x, y) = (alone.step(&mine).unwrap(), crowd.step(&theirs).unwrap());
+        assert_eq!(x[0], y[0], "step {s}: tank 0 changed with the other tanks in the batch");
+        assert_ne!(y[1].obs, y[0].obs, "the other tanks run their own trajectories");
+    }
+}
