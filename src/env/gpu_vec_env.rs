@@ -135,6 +135,11 @@ impl GpuVecEnv {
         &self.batch
     }
 
+    /// The batch, to plant states in tests.
+    pub fn batch_mut(&mut self) -> &mut GpuBatch {
+        &mut self.batch
+    }
+
     /// The warm-start prototypes, one per variant.
     pub fn prototypes(&self) -> &[Arc<TankPrototype>] {
         &self.prototypes
