@@ -130,3 +130,53 @@ fn eval_refuses_unknown_policies_and_too_few_actions() {
     assert!(!ok);
     assert!(stderr.contains("fewer than the 10 periods"), "{stderr}");
 }
+
+#[test]
+fn env_commands_on_the_gpu_name_a_missing_adapter() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let cache = dir.path().join("cache");
+    for args in [
+        vec!["bench", "--env", "--envs", "1"],
+        vec!["train", "--envs", "1", "--episodes", "1", "--no-eval"],
+        vec!["eval", "--policy", "none"],
+    ] {
+        let mut c = slosh();
+        c.args(&args).arg(&case).args(["--backend", "gpu", "--adapter", "no-such-adapter"]);
+        c.arg("--cache").arg(&cache).env("RUST_BACKTRACE", "0");
+        if args[0] == "train" {
+            c.arg("--out").arg(dir.path().join("train"));
+        }
+        let (ok, _, err) = run(&mut c);
+        assert!(!ok, "{args:?} ran without the adapter");
+        assert!(
+            err.contains("no GPU adapter found whose name contains \"no-such-adapter\""),
+            "{args:?}: {err}"
+        );
+    }
+}
+
+#[test]
+fn bench_env_runs_on_the_gpu_backend() {
+    if slosh::gpu::device::info_report().default_adapter.is_none() {
+        assert!(std::env::var_os("CI").is_none(), "CI is set and there is no GPU adapter");
+        eprintln!("skipping: no GPU adapter (apt-get install mesa-vulkan-drivers for lavapipe)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let mut c = slosh();
+    c.args(["bench", "--env", "--backend", "gpu", "--envs", "1,2", "--env-steps", "1", "--json"]);
+    c.arg(&case).arg("--cache").arg(dir.path().join("cache"));
+    let (ok, out, err) = run(&mut c);
+    assert!(ok, "{err}");
+    let rows: Vec<serde_json::Value> =
+        out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    for (row, tanks) in rows.iter().zip([1, 2]) {
+        assert_eq!(row["backend"], "gpu");
+        assert_eq!(row["tanks"], tanks);
+        assert!(row["env_steps_per_s"].as_f64().unwrap() > 0.0, "{row}");
+        assert!(row["adapter"].is_string(), "{row}");
+    }
+}

@@ -250,9 +250,8 @@ fn gpu_env_truncates_and_resets_finished_tanks_like_the_cpu_env() {
         episode.push(gs);
     }
     // The second episode repeats the first (same warm start, actions and excitation phase).
-    for s in 0..3 {
-        for k in 0..2 {
-            let (a, b) = (&episode[s][k], &episode[s + 3][k]);
+    for (s, (one, two)) in episode[..3].iter().zip(&episode[3..]).enumerate() {
+        for (k, (a, b)) in one.iter().zip(two).enumerate() {
             assert_eq!(a.reward, b.reward, "step {s} tank {k}: the second episode differs");
             assert_eq!(a.info, b.info);
         }
