@@ -180,3 +180,25 @@ fn bench_env_runs_on_the_gpu_backend() {
         assert!(row["adapter"].is_string(), "{row}");
     }
 }
+
+#[test]
+fn train_runs_on_the_gpu_backend() {
+    if slosh::gpu::device::info_report().default_adapter.is_none() {
+        assert!(std::env::var_os("CI").is_none(), "CI is set and there is no GPU adapter");
+        eprintln!("skipping: no GPU adapter (apt-get install mesa-vulkan-drivers for lavapipe)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let out = dir.path().join("train");
+    let mut c = slosh();
+    c.arg("train").arg(&case).args(["--backend", "gpu", "--envs", "2", "--episodes", "2"]);
+    c.args(["--episode-actions", "3", "--no-eval", "--set", "hidden=[16,16]"]);
+    c.args(["--set", "batch_size=4", "--set", "warmup_transitions=4", "--set", "torch_threads=1"]);
+    c.arg("--out").arg(&out).arg("--cache").arg(dir.path().join("cache"));
+    let (ok, _, err) = run(&mut c);
+    assert!(ok, "{err}");
+    assert!(err.contains("tanks on"), "{err}");
+    let progress = std::fs::read_to_string(out.join("progress.csv")).unwrap();
+    assert!(progress.lines().count() >= 2, "{progress}");
+}
