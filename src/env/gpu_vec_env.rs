@@ -218,7 +218,8 @@ impl VecEnv for GpuVecEnv {
             let (_, last) = interval_steps(tank.prototype.sim.steps(), tank.actions, dt);
             wanted.push(last.saturating_sub(self.batch.tank_steps(k)));
         }
-        let n = most_common(&wanted);
+        // One submission holds at most `max_steps_per_submission` steps (a whole interval).
+        let n = most_common(&wanted).min(self.batch.max_steps_per_submission as u64);
         // The ramp and the base bound of every tank, step by step, with the host's f64 base
         // displacement advanced as the device's host clock advances it.
         let mut x: Vec<f64> = self.batch.baffle.base_displacement.clone();
