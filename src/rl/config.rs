@@ -69,11 +69,10 @@ pub struct TrainConfig {
     // --- loop ---
     /// The run stops after this many finished training episodes, counted over all tanks
     /// (default: 10). Sized for about an hour on a 2-core machine without a GPU on the default
-    /// case: a coarse tank step (0.05 s simulated) with the rigid baffle cost about 1.15
-    /// CPU-seconds (measured); the elastic default runs 11 acoustic steps per advection step
-    /// instead of 5 (the added-mass bound), so about 2.5 CPU-seconds (estimated from that ratio,
-    /// not measured), and 10 episodes of 200 actions on 2 tanks take ~40 min. On a GPU, name the
-    /// paper case, many tanks and more episodes.
+    /// case: `slosh bench --env --envs 1,2` on the idle machine measured 0.53 env-steps/s for one
+    /// elastic coarse tank and 0.99 for two (one per core), so 10 episodes of 200 actions on 2
+    /// tanks take ~34 min, one evaluation round ~7 min and the final evaluation (3 runs of 400
+    /// actions) ~20 min. On a GPU, name the paper case, many tanks and more episodes.
     pub episodes: u64,
     /// A deterministic evaluation round (every tank, no noise, no learning) after every this
     /// many training rounds; 0 disables it (default: 4).
