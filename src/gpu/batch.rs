@@ -123,6 +123,50 @@ impl GpuPass {
     }
 }
 
+/// The fluid, wall and scratch buffers in the binding order of `shaders/common.wgsl`
+/// (bindings 0..33; the baffle's follow, see `GpuBaffle::bindings`).
+fn bound_buffers<'a>(
+    f: &'a GpuFluid,
+    b: &'a GpuBoundary,
+    s: &'a GpuScratch,
+) -> [&'a wgpu::Buffer; 33] {
+    [
+        &s.params,
+        &s.tanks,
+        &f.particle_tank,
+        &f.pos,
+        &f.vel,
+        &f.rho,
+        &f.p,
+        &f.drho_dt,
+        &f.force,
+        &f.force_prior,
+        &f.correction,
+        &f.volume,
+        &f.pos_frozen,
+        &s.cell_of,
+        &s.cell_start,
+        &s.cell_count,
+        &s.sorted,
+        &s.spare_pos,
+        &s.spare_vel,
+        &s.spare_rho,
+        &s.spare_p,
+        &s.spare_drho_dt,
+        &s.spare_force,
+        &b.pos,
+        &b.normal,
+        &b.vel_ave,
+        &b.acc_ave,
+        &b.volume,
+        &b.cell_start,
+        &b.sorted,
+        &s.guard,
+        &s.probe,
+        &s.probe_points,
+    ]
+}
+
 pub(crate) fn storage_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
@@ -436,42 +480,7 @@ impl GpuBatch {
         baffle: &GpuBaffle,
         s: &GpuScratch,
     ) -> HashMap<&'static str, wgpu::BindGroup> {
-        // Binding numbers of shaders/common.wgsl.
-        let fluid: [&wgpu::Buffer; 33] = [
-            &s.params,
-            &s.tanks,
-            &f.particle_tank,
-            &f.pos,
-            &f.vel,
-            &f.rho,
-            &f.p,
-            &f.drho_dt,
-            &f.force,
-            &f.force_prior,
-            &f.correction,
-            &f.volume,
-            &f.pos_frozen,
-            &s.cell_of,
-            &s.cell_start,
-            &s.cell_count,
-            &s.sorted,
-            &s.spare_pos,
-            &s.spare_vel,
-            &s.spare_rho,
-            &s.spare_p,
-            &s.spare_drho_dt,
-            &s.spare_force,
-            &b.pos,
-            &b.normal,
-            &b.vel_ave,
-            &b.acc_ave,
-            &b.volume,
-            &b.cell_start,
-            &b.sorted,
-            &s.guard,
-            &s.probe,
-            &s.probe_points,
-        ];
+        let fluid = bound_buffers(f, b, s);
         let mut table: Vec<Option<&wgpu::Buffer>> = vec![None; LAST_BINDING as usize + 1];
         for (k, buf) in fluid.into_iter().enumerate() {
             table[k] = Some(buf);
@@ -538,46 +547,9 @@ impl GpuBatch {
 
     /// Device memory of all the batch's buffers (bytes).
     pub fn device_bytes(&self) -> u64 {
-        let f = &self.fluid;
-        let b = &self.boundary;
-        let s = &self.scratch;
-        let all = [
-            &f.particle_tank,
-            &f.pos,
-            &f.vel,
-            &f.rho,
-            &f.p,
-            &f.drho_dt,
-            &f.force,
-            &f.force_prior,
-            &f.correction,
-            &f.volume,
-            &f.pos_frozen,
-            &b.pos,
-            &b.normal,
-            &b.vel_ave,
-            &b.acc_ave,
-            &b.volume,
-            &b.cell_start,
-            &b.sorted,
-            &s.params,
-            &s.tanks,
-            &s.tank_table,
-            &s.cell_of,
-            &s.cell_start,
-            &s.cell_count,
-            &s.sorted,
-            &s.spare_pos,
-            &s.spare_vel,
-            &s.spare_rho,
-            &s.spare_p,
-            &s.spare_drho_dt,
-            &s.spare_force,
-            &s.guard,
-            &s.probe,
-            &s.probe_points,
-        ];
-        all.iter().map(|b| b.size()).sum::<u64>() + self.baffle.bytes()
+        let bound = bound_buffers(&self.fluid, &self.boundary, &self.scratch);
+        let bound: u64 = bound.iter().map(|b| b.size()).sum();
+        bound + self.scratch.tank_table.size() + self.baffle.bytes()
     }
 
     /// `TankParams` of every tank for the advection step `steps + k`, step slot `k`.
