@@ -21,13 +21,13 @@
 //!
 //! Without an adapter the tests print why and pass, unless `CI` is set: then they fail.
 
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
 use slosh::case::{BaffleMode, Case};
 use slosh::control;
 use slosh::gpu::baffle::GpuBaffleState;
 use slosh::gpu::batch::GpuBatch;
-use slosh::gpu::{DeviceError, GpuError, GpuPass, GpuRuntime, GpuTripKind};
+use slosh::gpu::{GpuPass, GpuRuntime, GpuTripKind};
 use slosh::math::{Mat2, Vec2};
 use slosh::probes::ProbeLayout;
 use slosh::sph::passes::acoustic_first_half::acoustic_first_half;
@@ -44,6 +44,9 @@ use slosh::sph::passes::viscous_force::viscous_force;
 use slosh::sph::simulation::TankSimulation;
 use slosh::sph::state::FluidParticles;
 
+mod common;
+use common::{runtime, Rng};
+
 const SMALL_TANK: &str = include_str!("cases/gpu_small_tank.toml");
 
 /// The small parity tank at dp = 5 mm (about 1200 fluid particles when filled) with a moving
@@ -58,44 +61,6 @@ fn small_baffle_case() -> Case {
 fn coarse_case() -> Case {
     let text = include_str!("../assets/cases/baseline_coarse.toml");
     Case::from_toml_str(text).expect("the coarse baseline is valid")
-}
-
-fn runtime() -> Option<Arc<GpuRuntime>> {
-    static RUNTIME: OnceLock<Option<Arc<GpuRuntime>>> = OnceLock::new();
-    RUNTIME
-        .get_or_init(|| match GpuRuntime::new(None) {
-            Ok(r) => {
-                eprintln!("GPU parity on {} ({})", r.ctx.adapter.name, r.ctx.adapter.backend);
-                Some(r)
-            }
-            Err(GpuError::Device(e @ DeviceError::NoAdapter { .. })) => {
-                assert!(std::env::var_os("CI").is_none(), "CI is set and there is no adapter: {e}");
-                eprintln!("skipping the GPU baffle parity tests: {e}");
-                None
-            }
-            Err(e) => panic!("the GPU path does not start: {e}"),
-        })
-        .clone()
-}
-
-/// xorshift32 in [0, 1).
-struct Rng(u32);
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 17;
-        self.0 ^= self.0 << 5;
-        (self.0 >> 8) as f32 / (1u32 << 24) as f32
-    }
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.next()
-    }
-    fn vec(&mut self, s: f32) -> Vec2 {
-        Vec2::new(self.range(-s, s), self.range(-s, s))
-    }
-    fn mat(&mut self, s: f32) -> Mat2 {
-        Mat2::new(self.range(-s, s), self.range(-s, s), self.range(-s, s), self.range(-s, s))
-    }
 }
 
 /// Particles per tank of the random batch: uneven, and none a multiple of a workgroup.
@@ -264,7 +229,7 @@ fn check_pass(
     fluid_fields: &[(&str, f32)],
     baffle_fields: &[(&str, f32)],
 ) {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU baffle parity") else { return };
     let (mut cpu, gpu) = random_batch(rt, 0x2468_ace0 ^ pass.name().len() as u32);
     for k in 0..repeat {
         gpu.run_pass(pass);
@@ -435,7 +400,7 @@ fn tip_x(pos: &[Vec2], pos0: &[Vec2]) -> f32 {
 
 #[test]
 fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU baffle parity") else { return };
     let case = coarse_case();
     let mut cpu = TankSimulation::new(&case);
     let steps = 200u64.div_ceil(cpu.params.acoustic_steps as u64);
@@ -483,7 +448,7 @@ fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
 
 #[test]
 fn a_tank_with_a_baffle_does_not_see_the_other_tanks_of_its_batch() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU baffle parity") else { return };
     let case = small_baffle_case();
     let mut other = small_baffle_case();
     other.excitation.frequency = 0.9;
@@ -508,7 +473,7 @@ fn a_tank_with_a_baffle_does_not_see_the_other_tanks_of_its_batch() {
 
 #[test]
 fn a_non_finite_baffle_raises_its_tanks_guard() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU baffle parity") else { return };
     let (mut cpu, mut gpu) = random_batch(rt, 77);
     cpu[1].baffle.as_mut().unwrap().solid.body.vel[3] = Vec2::new(f32::NAN, 0.0);
     let all: Vec<&TankSimulation> = cpu.iter().collect();

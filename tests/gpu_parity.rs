@@ -13,12 +13,12 @@
 //!
 //! Without an adapter the tests print why and pass, unless `CI` is set: then they fail.
 
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
 use slosh::case::Case;
 use slosh::gpu::batch::GpuBatch;
 use slosh::gpu::layout::GpuTankParams;
-use slosh::gpu::{DeviceError, GpuError, GpuPass, GpuRuntime, GpuTripKind};
+use slosh::gpu::{GpuPass, GpuRuntime, GpuTripKind};
 use slosh::math::{Mat2, Vec2};
 use slosh::probes::ProbeLayout;
 use slosh::sph::passes::acoustic_first_half::acoustic_first_half;
@@ -32,46 +32,14 @@ use slosh::sph::passes::viscous_force::viscous_force;
 use slosh::sph::simulation::TankSimulation;
 use slosh::sph::state::FluidParticles;
 
+mod common;
+use common::{runtime, Rng};
+
 /// A small tank (0.3 m × 0.2 m, water 0.1 m deep, dp = 1 cm) with a fixed baffle, a static wall.
 const SMALL_TANK: &str = include_str!("cases/gpu_small_tank.toml");
 
 fn small_case() -> Case {
     Case::from_toml_str(SMALL_TANK).expect("the parity case is valid")
-}
-
-fn runtime() -> Option<Arc<GpuRuntime>> {
-    static RUNTIME: OnceLock<Option<Arc<GpuRuntime>>> = OnceLock::new();
-    RUNTIME
-        .get_or_init(|| match GpuRuntime::new(None) {
-            Ok(r) => {
-                eprintln!("GPU parity on {} ({})", r.ctx.adapter.name, r.ctx.adapter.backend);
-                Some(r)
-            }
-            Err(GpuError::Device(e @ DeviceError::NoAdapter { .. })) => {
-                assert!(std::env::var_os("CI").is_none(), "CI is set and there is no adapter: {e}");
-                eprintln!("skipping the GPU parity tests: {e}");
-                None
-            }
-            Err(e) => panic!("the GPU path does not start: {e}"),
-        })
-        .clone()
-}
-
-/// xorshift32 in [0, 1).
-struct Rng(u32);
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 17;
-        self.0 ^= self.0 << 5;
-        (self.0 >> 8) as f32 / (1u32 << 24) as f32
-    }
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.next()
-    }
-    fn vec(&mut self, s: f32) -> Vec2 {
-        Vec2::new(self.range(-s, s), self.range(-s, s))
-    }
 }
 
 /// Particles per tank of the random batch: uneven, and none a multiple of a workgroup.
@@ -215,7 +183,7 @@ fn base_tank_params(batch: &GpuBatch, t: usize) -> GpuTankParams {
 
 /// Runs one pass on both paths from the same (CPU) state and compares `fields`.
 fn check_pass(pass: GpuPass, run_cpu: impl Fn(&mut TankSimulation), fields: &[(&str, f32)]) {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU parity") else { return };
     let mut b = random_batch(rt, 0x1234_5678 ^ pass.name().len() as u32);
     let states: Vec<&FluidParticles> = b.cpu.iter().map(|s| &s.fluid).collect();
     b.gpu.write_fluid(&states);
@@ -238,7 +206,7 @@ fn check_pass(pass: GpuPass, run_cpu: impl Fn(&mut TankSimulation), fields: &[(&
 
 #[test]
 fn cell_binning_sorts_and_reorders_like_the_cpu_stable_counting_sort() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU parity") else { return };
     let b = random_batch(rt, 99);
     let (cell_start, sorted) = b.gpu.read_cells();
     let cells = b.gpu.grid.cells();
@@ -334,7 +302,7 @@ fn acoustic_second_half_matches_cpu() {
 
 #[test]
 fn guards_flag_the_same_particles_as_the_cpu() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU parity") else { return };
     let mut b = random_batch(rt, 4242);
     // Tank 0 clean, tank 1 a NaN density at particle 5, tank 2 a fast particle at 9 and 40.
     b.cpu[1].fluid.rho[5] = f32::NAN;
@@ -359,7 +327,7 @@ fn guards_flag_the_same_particles_as_the_cpu() {
 
 #[test]
 fn neighbor_overflow_and_leaving_the_grid_raise_guards() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU parity") else { return };
     let case = small_case();
     let mut a = random_tank(&case, 137, 1);
     let mut b = random_tank(&case, 91, 2);
@@ -390,7 +358,7 @@ fn trajectory_gap(a: &FluidParticles, b: &FluidParticles) -> (f32, f32) {
 
 #[test]
 fn trajectory_of_a_small_tank_matches_cpu() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU parity") else { return };
     let case = small_case();
     let mut cpu = TankSimulation::new(&case);
     let steps = 200u64.div_ceil(cpu.params.acoustic_steps as u64);
@@ -432,7 +400,7 @@ fn trajectory_of_a_small_tank_matches_cpu() {
 
 #[test]
 fn a_tank_does_not_see_the_other_tanks_of_its_batch() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = runtime("GPU parity") else { return };
     let case = small_case();
     let mut other = small_case();
     other.excitation.frequency = 0.9;

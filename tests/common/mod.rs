@@ -1,0 +1,47 @@
+//! Set-up shared by the GPU test files: the adapter, and a small deterministic random source.
+#![allow(dead_code)] // each test file uses its own part
+
+use std::sync::{Arc, OnceLock};
+
+use slosh::gpu::{DeviceError, GpuError, GpuRuntime};
+use slosh::math::{Mat2, Vec2};
+
+/// The first usable adapter, opened once per test binary. Without one the tests print why and
+/// pass (`None`), unless `CI` is set: then they fail. `what` names the tests in that message.
+pub fn runtime(what: &str) -> Option<Arc<GpuRuntime>> {
+    static RUNTIME: OnceLock<Option<Arc<GpuRuntime>>> = OnceLock::new();
+    RUNTIME
+        .get_or_init(|| match GpuRuntime::new(None) {
+            Ok(r) => {
+                eprintln!("{what} on {} ({})", r.ctx.adapter.name, r.ctx.adapter.backend);
+                Some(r)
+            }
+            Err(GpuError::Device(e @ DeviceError::NoAdapter { .. })) => {
+                assert!(std::env::var_os("CI").is_none(), "CI is set and there is no adapter: {e}");
+                eprintln!("skipping the {what} tests: {e}");
+                None
+            }
+            Err(e) => panic!("the GPU path does not start: {e}"),
+        })
+        .clone()
+}
+
+/// xorshift32 in [0, 1).
+pub struct Rng(pub u32);
+impl Rng {
+    pub fn next(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 17;
+        self.0 ^= self.0 << 5;
+        (self.0 >> 8) as f32 / (1u32 << 24) as f32
+    }
+    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.next()
+    }
+    pub fn vec(&mut self, s: f32) -> Vec2 {
+        Vec2::new(self.range(-s, s), self.range(-s, s))
+    }
+    pub fn mat(&mut self, s: f32) -> Mat2 {
+        Mat2::new(self.range(-s, s), self.range(-s, s), self.range(-s, s), self.range(-s, s))
+    }
+}
