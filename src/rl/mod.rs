@@ -16,6 +16,7 @@ pub mod curve;
 pub mod normalizer;
 pub mod point_mass;
 pub mod policy;
+pub mod progress;
 pub mod replay;
 pub mod rng;
 pub mod td3;

@@ -35,15 +35,14 @@ use super::replay::{Batch, ReplayBuffer};
 use super::rng::Rng;
 use super::td3::{to_vec, BatchTensors, Td3};
 
+use super::progress::truncate_progress;
+pub use super::progress::{
+    read_progress, write_learning_curve, EpisodeRecord, CURVE_FILE, PROGRESS_FILE, PROGRESS_HEADER,
+};
+
 /// Archive kind of a training checkpoint.
 pub const CHECKPOINT_KIND: &str = "slosh-train-checkpoint";
 pub const CHECKPOINT_FILE: &str = "checkpoint.ckpt";
-pub const PROGRESS_FILE: &str = "progress.csv";
-pub const CURVE_FILE: &str = "learning_curve.png";
-
-/// Columns of `progress.csv`.
-pub const PROGRESS_HEADER: &str = "episode,round,env,env_steps,wall_time_s,return,length,\
-critic_loss,actor_loss,blow_ups,eval_return,eval_eta_mean_m";
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -124,44 +123,6 @@ struct CheckpointMeta {
     /// [`TrainOptions::environment`] of the run that wrote it.
     #[serde(default)]
     environment: Option<String>,
-}
-
-/// One finished training episode (a row of `progress.csv`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct EpisodeRecord {
-    pub episode: u64,
-    pub round: u64,
-    pub env: usize,
-    pub env_steps: u64,
-    pub wall_time_s: f64,
-    pub episode_return: f64,
-    pub length: u64,
-    pub critic_loss: Option<f64>,
-    pub actor_loss: Option<f64>,
-    pub blow_ups: u64,
-    pub eval_return: Option<f64>,
-    pub eval_eta_mean: Option<f64>,
-}
-
-impl EpisodeRecord {
-    fn csv_row(&self) -> String {
-        let opt = |v: Option<f64>| v.map(|x| format!("{x}")).unwrap_or_default();
-        format!(
-            "{},{},{},{},{:.3},{},{},{},{},{},{},{}",
-            self.episode,
-            self.round,
-            self.env,
-            self.env_steps,
-            self.wall_time_s,
-            self.episode_return,
-            self.length,
-            opt(self.critic_loss),
-            opt(self.actor_loss),
-            self.blow_ups,
-            opt(self.eval_return),
-            opt(self.eval_eta_mean)
-        )
-    }
 }
 
 /// What the loop reports as it goes.
@@ -484,54 +445,6 @@ fn evaluate<E: VecEnv>(
     Ok((mean_return, eta_mean, steps))
 }
 
-/// Keeps the first `rows` data rows of `progress.csv` (the header stays).
-fn truncate_progress(path: &Path, rows: u64) -> Result<()> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut lines = text.lines();
-    let header = lines.next().unwrap_or_default();
-    ensure!(header == PROGRESS_HEADER, "{}: unexpected header {header:?}", path.display());
-    let kept: Vec<&str> = lines.take(rows as usize).collect();
-    ensure!(
-        kept.len() as u64 == rows,
-        "{}: has {} rows, the checkpoint counted {rows}",
-        path.display(),
-        kept.len()
-    );
-    let mut out = String::with_capacity(text.len());
-    out.push_str(PROGRESS_HEADER);
-    out.push('\n');
-    for l in kept {
-        out.push_str(l);
-        out.push('\n');
-    }
-    checkpoint::write_atomic(path, out.as_bytes())
-        .with_context(|| format!("writing {}", path.display()))
-}
-
-/// Reads `progress.csv` back as (episode, return) and evaluation points, for the curve.
-pub fn read_progress(path: &Path) -> Result<Vec<(u64, f64, Option<f64>)>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate().skip(1) {
-        let cols: Vec<&str> = line.split(',').collect();
-        ensure!(
-            cols.len() == 12,
-            "{}:{}: {} columns, expected 12",
-            path.display(),
-            i + 1,
-            cols.len()
-        );
-        let episode: u64 =
-            cols[0].parse().with_context(|| format!("{}:{}", path.display(), i + 1))?;
-        let ret: f64 = cols[5].parse().with_context(|| format!("{}:{}", path.display(), i + 1))?;
-        let eval = if cols[10].is_empty() { None } else { cols[10].parse().ok() };
-        out.push((episode, ret, eval));
-    }
-    Ok(out)
-}
-
 /// Trains on `env` as configured; see the module documentation.
 pub fn train<E: VecEnv>(
     env: &mut E,
@@ -776,13 +689,4 @@ pub fn train<E: VecEnv>(
 #[derive(Serialize)]
 struct TrainSection {
     train: TrainConfig,
-}
-
-/// `DIR/learning_curve.png` from `DIR/progress.csv`: episode returns, their running mean, and
-/// evaluation returns.
-pub fn write_learning_curve(dir: &Path) -> Result<PathBuf> {
-    let rows = read_progress(&dir.join(PROGRESS_FILE))?;
-    let path = dir.join(CURVE_FILE);
-    super::curve::plot(&path, &rows)?;
-    Ok(path)
 }
