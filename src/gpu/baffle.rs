@@ -316,26 +316,32 @@ impl GpuBaffle {
     }
 
     /// Reads every tank's baffle state back.
-    pub fn read_state(&self, read: &dyn Fn(&wgpu::Buffer) -> Vec<f32>) -> Vec<GpuBaffleState> {
-        let v2 = |b: &wgpu::Buffer| -> Vec<Vec2> {
-            read(b).chunks(2).map(|c| Vec2::new(c[0], c[1])).collect()
+    pub fn read_state<E>(
+        &self,
+        read: &dyn Fn(&wgpu::Buffer) -> Result<Vec<f32>, E>,
+    ) -> Result<Vec<GpuBaffleState>, E> {
+        let v2 = |b: &wgpu::Buffer| -> Result<Vec<Vec2>, E> {
+            Ok(read(b)?.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect())
         };
-        let m2 = |b: &wgpu::Buffer| -> Vec<Mat2> {
-            read(b).chunks(4).map(|c| Mat2 { xx: c[0], yx: c[1], xy: c[2], yy: c[3] }).collect()
+        let m2 = |b: &wgpu::Buffer| -> Result<Vec<Mat2>, E> {
+            Ok(read(b)?
+                .chunks(4)
+                .map(|c| Mat2 { xx: c[0], yx: c[1], xy: c[2], yy: c[3] })
+                .collect())
         };
         let all = [
-            v2(&self.pos),
-            v2(&self.vel),
-            v2(&self.vel_ave),
-            v2(&self.wall_acc),
-            v2(&self.wall_pos),
-            v2(&self.normal),
-            v2(&self.viscous_force),
-            v2(&self.pressure_force),
-            v2(&self.dissipation_force),
+            v2(&self.pos)?,
+            v2(&self.vel)?,
+            v2(&self.vel_ave)?,
+            v2(&self.wall_acc)?,
+            v2(&self.wall_pos)?,
+            v2(&self.normal)?,
+            v2(&self.viscous_force)?,
+            v2(&self.pressure_force)?,
+            v2(&self.dissipation_force)?,
         ];
-        let (f, df) = (m2(&self.deformation), m2(&self.deformation_rate));
-        (0..if self.is_coupled() { self.n_tanks } else { 0 })
+        let (f, df) = (m2(&self.deformation)?, m2(&self.deformation_rate)?);
+        Ok((0..if self.is_coupled() { self.n_tanks } else { 0 })
             .map(|t| {
                 let r = t * self.n..(t + 1) * self.n;
                 let pick = |k: usize| all[k][r.clone()].to_vec();
@@ -353,7 +359,7 @@ impl GpuBaffle {
                     deformation_rate: df[r].to_vec(),
                 }
             })
-            .collect()
+            .collect())
     }
 
     /// Copies tank t's device state into a CPU tank (for the measurements of SPEC §4, which the

@@ -9,14 +9,12 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use bytemuck::Pod;
-
 use crate::gpu::baffle::{GpuBaffle, GpuBaffleState};
-use crate::gpu::device::GpuContext;
+use crate::gpu::device::{DeviceError, GpuContext};
 use crate::gpu::layout::{GpuParams, GpuTankParams};
 use crate::gpu::pipelines::{WgPasses, LAST_BINDING};
 use crate::gpu::{GpuError, GpuGuardError, GpuTripKind};
-use crate::math::{Mat2, Vec2};
+use crate::math::Vec2;
 use crate::probes::{ProbeLayout, ProbeSample};
 use crate::sph::neighbors::{CellGrid, CellList};
 use crate::sph::params::SimParams;
@@ -24,7 +22,11 @@ use crate::sph::passes::cell_binning::cell_binning;
 use crate::sph::simulation::{TankSimulation, BOUNDARY_NEIGHBOR_CAPACITY, FLUID_NEIGHBOR_CAPACITY};
 use crate::sph::state::{BoundaryParticles, FluidParticles};
 
+mod encode;
 pub mod tank_state;
+mod transfer;
+
+use transfer::{map_read, write_vec2};
 
 /// Threads per workgroup of the per-particle passes (`WORKGROUP_SIZE` in common.wgsl).
 const WORKGROUP_SIZE: u32 = 128;
@@ -585,9 +587,15 @@ impl GpuBatch {
         self.baffle.write_state(&self.runtime.ctx.queue, sims);
     }
 
-    /// Reads every tank's baffle state back (empty without a coupled baffle).
+    /// Reads every tank's baffle state back (empty without a coupled baffle); panics if the
+    /// device fails (tests and tools), see [`GpuBatch::try_read_baffle`].
     pub fn read_baffle(&self) -> Vec<GpuBaffleState> {
-        self.baffle.read_state(&|b| self.read::<f32>(b))
+        self.try_read_baffle().unwrap_or_else(|e| panic!("reading the baffle back: {e}"))
+    }
+
+    /// As [`GpuBatch::read_baffle`], with a lost device returned as an error.
+    pub fn try_read_baffle(&self) -> Result<Vec<GpuBaffleState>, DeviceError> {
+        self.baffle.read_state(&|b| self.try_read::<f32>(b))
     }
 
     /// Copies the device's fluid and baffle state of every tank into CPU tanks (for
@@ -601,282 +609,6 @@ impl GpuBatch {
                 self.baffle.store_into(t, state, sim);
             }
         }
-    }
-
-    /// Writes the step table (`TankParams` of every tank for the next `n` advection steps) and
-    /// the base table of a coupled baffle, advancing the host's baffle clocks by `n` steps;
-    /// `command(t, s)`, if given, sets tank t's command for the step starting at time s. The
-    /// `tanks` buffer gets the first step's parameters (for running single passes).
-    pub fn write_step_tables(
-        &mut self,
-        n: usize,
-        mut command: Option<&mut dyn FnMut(usize, f64) -> f64>,
-    ) {
-        let mut table: Vec<GpuTankParams> = Vec::with_capacity(n * self.tanks.len());
-        let mut base: Vec<[f32; 2]> = Vec::new();
-        let p = self.tank_params[0];
-        for k in 0..n {
-            if let Some(c) = command.as_mut() {
-                for t in 0..self.tanks.len() {
-                    let t_step = self.tank_step_time(t, k);
-                    self.set_command(t, c(t, t_step));
-                }
-            }
-            table.extend(self.tank_step_params(k));
-            if self.baffle.is_coupled() {
-                for t in 0..self.tanks.len() {
-                    let acoustic = (p.acoustic_steps, p.acoustic_dt);
-                    base.extend(self.baffle.step_table(t, acoustic, p.advection_dt));
-                }
-            }
-        }
-        let queue = &self.runtime.ctx.queue;
-        if !table.is_empty() {
-            queue.write_buffer(&self.scratch.tank_table, 0, bytemuck::cast_slice(&table));
-            self.write_tank_params(&table[..self.tanks.len()]);
-        }
-        if !base.is_empty() {
-            queue.write_buffer(&self.baffle.base_table, 0, bytemuck::cast_slice(&base));
-        }
-    }
-
-    /// Writes the `tanks` buffer directly (for running single passes).
-    pub fn write_tank_params(&self, tanks: &[GpuTankParams]) {
-        self.runtime.ctx.queue.write_buffer(&self.scratch.tanks, 0, bytemuck::cast_slice(tanks));
-    }
-
-    /// Uploads the velocity and acceleration of the boundary particles (zero for walls).
-    pub fn write_boundary_motion(&self, boundary: &BoundaryParticles) {
-        let q = &self.runtime.ctx.queue;
-        write_vec2(q, &self.boundary.vel_ave, &boundary.vel_ave);
-        write_vec2(q, &self.boundary.acc_ave, &boundary.acc_ave);
-    }
-
-    /// Uploads every field of every tank's fluid; the frozen positions become the positions.
-    pub fn write_fluid(&self, tanks: &[&FluidParticles]) {
-        assert_eq!(tanks.len(), self.tanks.len(), "one state per tank");
-        let q = &self.runtime.ctx.queue;
-        let cat_vec2 = |f: &dyn Fn(&FluidParticles) -> &Vec<Vec2>| -> Vec<Vec2> {
-            tanks.iter().flat_map(|s| f(s).iter().copied()).collect()
-        };
-        let cat_f32 = |f: &dyn Fn(&FluidParticles) -> &Vec<f32>| -> Vec<f32> {
-            tanks.iter().flat_map(|s| f(s).iter().copied()).collect()
-        };
-        for (t, s) in tanks.iter().enumerate() {
-            assert_eq!(s.len(), self.fluid_count(t), "tank {t} keeps its particle count");
-        }
-        let pos = cat_vec2(&|s| &s.pos);
-        write_vec2(q, &self.fluid.pos, &pos);
-        write_vec2(q, &self.fluid.pos_frozen, &pos);
-        write_vec2(q, &self.fluid.vel, &cat_vec2(&|s| &s.vel));
-        write_vec2(q, &self.fluid.force, &cat_vec2(&|s| &s.force));
-        write_vec2(q, &self.fluid.force_prior, &cat_vec2(&|s| &s.force_prior));
-        let f32_fields: [(&wgpu::Buffer, Vec<f32>); 4] = [
-            (&self.fluid.rho, cat_f32(&|s| &s.rho)),
-            (&self.fluid.p, cat_f32(&|s| &s.p)),
-            (&self.fluid.drho_dt, cat_f32(&|s| &s.drho_dt)),
-            (&self.fluid.volume, cat_f32(&|s| &s.volume)),
-        ];
-        for (buf, data) in f32_fields {
-            q.write_buffer(buf, 0, bytemuck::cast_slice(&data));
-        }
-        let correction: Vec<[f32; 4]> = tanks
-            .iter()
-            .flat_map(|s| s.correction.iter().map(|m| [m.xx, m.yx, m.xy, m.yy]))
-            .collect();
-        q.write_buffer(&self.fluid.correction, 0, bytemuck::cast_slice(&correction));
-    }
-
-    /// Reads every tank's fluid back (for tests, snapshots and the end of a run).
-    pub fn read_fluid(&self) -> Vec<FluidParticles> {
-        let pos: Vec<[f32; 2]> = self.read(&self.fluid.pos);
-        let vel: Vec<[f32; 2]> = self.read(&self.fluid.vel);
-        let rho: Vec<f32> = self.read(&self.fluid.rho);
-        let p: Vec<f32> = self.read(&self.fluid.p);
-        let drho_dt: Vec<f32> = self.read(&self.fluid.drho_dt);
-        let force: Vec<[f32; 2]> = self.read(&self.fluid.force);
-        let force_prior: Vec<[f32; 2]> = self.read(&self.fluid.force_prior);
-        let correction: Vec<[f32; 4]> = self.read(&self.fluid.correction);
-        let volume: Vec<f32> = self.read(&self.fluid.volume);
-        let v2 = |a: &[[f32; 2]]| a.iter().map(|v| Vec2::new(v[0], v[1])).collect::<Vec<_>>();
-        self.tanks
-            .iter()
-            .map(|t| {
-                let r = t.fluid_offset as usize..(t.fluid_offset + t.fluid_count) as usize;
-                FluidParticles {
-                    pos: v2(&pos[r.clone()]),
-                    vel: v2(&vel[r.clone()]),
-                    rho: rho[r.clone()].to_vec(),
-                    p: p[r.clone()].to_vec(),
-                    drho_dt: drho_dt[r.clone()].to_vec(),
-                    force: v2(&force[r.clone()]),
-                    force_prior: v2(&force_prior[r.clone()]),
-                    correction: correction[r.clone()]
-                        .iter()
-                        .map(|m| Mat2 { xx: m[0], yx: m[1], xy: m[2], yy: m[3] })
-                        .collect(),
-                    volume: volume[r].to_vec(),
-                }
-            })
-            .collect()
-    }
-
-    /// The fluid cell list after `cell_binning`: `cell_start` of every cell of every tank
-    /// (global particle indices) and the sort order (global indices before the reorder).
-    pub fn read_cells(&self) -> (Vec<u32>, Vec<u32>) {
-        let n = self.tanks.len() * self.grid.cells() + 1;
-        let mut start: Vec<u32> = self.read(&self.scratch.cell_start);
-        start.truncate(n);
-        let mut sorted: Vec<u32> = self.read(&self.scratch.sorted);
-        sorted.truncate(self.gpu_params.n_fluid as usize);
-        (start, sorted)
-    }
-
-    /// Copies a whole buffer back to the host.
-    pub fn read<T: Pod>(&self, buffer: &wgpu::Buffer) -> Vec<T> {
-        read_buffer(&self.runtime.ctx, buffer, buffer.size())
-    }
-
-    fn dispatch(&self, pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32)) {
-        pass.set_pipeline(&self.runtime.passes.entry(entry).pipeline);
-        let group = self.bind_groups.get(entry).expect("every entry point has its bind group");
-        pass.set_bind_group(0, group, &[]);
-        pass.dispatch_workgroups(groups.0, groups.1, 1);
-    }
-
-    /// Encodes one pass over all tanks.
-    pub fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, which: GpuPass) {
-        self.encode_pass_timed(encoder, which, None);
-    }
-
-    /// [`Self::encode_pass`] with timestamps written at the beginning and end of its compute
-    /// pass (the clears and copies of `cell_binning` around it are not inside).
-    pub fn encode_pass_timed(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        which: GpuPass,
-        timestamp_writes: Option<wgpu::ComputePassTimestampWrites<'_>>,
-    ) {
-        let per_particle = (self.gpu_params.n_fluid.div_ceil(WORKGROUP_SIZE), 1);
-        let n_tanks = self.tanks.len() as u32;
-        let coupled = self.baffle.is_coupled();
-        if which.is_baffle_pass() && !coupled {
-            return;
-        }
-        let per_baffle_particle = ((self.baffle.n as u32 * n_tanks).div_ceil(WORKGROUP_SIZE), 1);
-        let s = &self.scratch;
-        if which == GpuPass::CellBinning {
-            encoder.clear_buffer(&s.cell_count, 0, None);
-        }
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(which.name()),
-                timestamp_writes,
-            });
-            match which {
-                GpuPass::CellBinning => {
-                    let cells = (n_tanks * self.gpu_params.cells_per_tank).div_ceil(WORKGROUP_SIZE);
-                    self.dispatch(&mut pass, "cell_binning_count", per_particle);
-                    self.dispatch(&mut pass, "cell_binning_scan", (n_tanks, 1));
-                    self.dispatch(&mut pass, "cell_binning_scatter", per_particle);
-                    self.dispatch(&mut pass, "cell_binning_sort", (cells, 1));
-                    self.dispatch(&mut pass, "cell_binning", per_particle);
-                    if coupled {
-                        self.dispatch(&mut pass, "cell_binning_baffle", (n_tanks, 1));
-                    }
-                }
-                GpuPass::NeighborSearch => {
-                    self.dispatch(&mut pass, "neighbor_search", per_particle);
-                    if coupled {
-                        self.dispatch(&mut pass, "neighbor_search_baffle", per_baffle_particle);
-                    }
-                }
-                GpuPass::Guards => {
-                    self.dispatch(&mut pass, "guards", per_particle);
-                    if coupled {
-                        self.dispatch(&mut pass, "guards_baffle", per_baffle_particle);
-                    }
-                }
-                GpuPass::SolidSubCycle => {
-                    self.dispatch(&mut pass, "solid_sub_cycle", (n_tanks, 1));
-                }
-                GpuPass::SolidNormal
-                | GpuPass::FsiViscousForce
-                | GpuPass::FsiPressureForce
-                | GpuPass::FsiDissipationForce => {
-                    self.dispatch(&mut pass, which.name(), per_baffle_particle);
-                }
-                GpuPass::AcousticFirstHalf => {
-                    self.dispatch(&mut pass, "acoustic_first_half_initialization", per_particle);
-                    self.dispatch(&mut pass, "acoustic_first_half", per_particle);
-                }
-                GpuPass::Probes => {
-                    let items =
-                        self.probe_layout.gauges.len() + self.probe_layout.velocity.len() + 1;
-                    self.dispatch(&mut pass, "probes", (items as u32, n_tanks));
-                }
-                other => self.dispatch(&mut pass, other.name(), per_particle),
-            }
-        }
-        if which == GpuPass::CellBinning {
-            let f = &self.fluid;
-            for (from, to) in [
-                (&s.spare_pos, &f.pos),
-                (&s.spare_vel, &f.vel),
-                (&s.spare_rho, &f.rho),
-                (&s.spare_p, &f.p),
-                (&s.spare_drho_dt, &f.drho_dt),
-                (&s.spare_force, &f.force),
-            ] {
-                encoder.copy_buffer_to_buffer(from, 0, to, 0, None);
-            }
-        }
-    }
-
-    /// Encodes advection step slot `k` of a submission: the schedule of SPEC §3.2 in the order
-    /// of `sph::schedule::advection_step`.
-    pub fn encode_advection_step(&self, encoder: &mut wgpu::CommandEncoder, k: usize) {
-        let size = (self.tanks.len() * std::mem::size_of::<GpuTankParams>()) as u64;
-        encoder.copy_buffer_to_buffer(
-            &self.scratch.tank_table,
-            k as u64 * size,
-            &self.scratch.tanks,
-            0,
-            size,
-        );
-        // The baffle passes encode nothing without a coupled baffle.
-        for pass in [
-            GpuPass::SolidNormal,
-            GpuPass::CellBinning,
-            GpuPass::NeighborSearch,
-            GpuPass::DensitySummation,
-            GpuPass::KernelCorrection,
-            GpuPass::ViscousForce,
-            GpuPass::FsiViscousForce,
-        ] {
-            self.encode_pass(encoder, pass);
-        }
-        for _ in 0..self.tank_params[0].acoustic_steps {
-            for pass in [
-                GpuPass::AcousticFirstHalf,
-                GpuPass::FsiPressureForce,
-                GpuPass::SolidSubCycle,
-                GpuPass::AcousticSecondHalf,
-                GpuPass::FsiDissipationForce,
-            ] {
-                self.encode_pass(encoder, pass);
-            }
-        }
-        self.encode_pass(encoder, GpuPass::Guards);
-    }
-
-    /// Runs one pass over all tanks and waits for it.
-    pub fn run_pass(&self, which: GpuPass) {
-        let ctx = &self.runtime.ctx;
-        let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        self.encode_pass(&mut encoder, which);
-        ctx.queue.submit([encoder.finish()]);
-        ctx.wait();
     }
 
     /// Clears the guard block (before a submission).
@@ -1033,7 +765,7 @@ impl GpuBatch {
             );
         }
         ctx.queue.submit([encoder.finish()]);
-        let words: Vec<u32> = map_read(ctx, &staging);
+        let words: Vec<u32> = map_read(ctx, &staging)?;
         let first_step = self.steps;
         self.steps += n as u64;
         self.trip_from_words(&words[..guard_bytes as usize / 4], first_step)?;
@@ -1073,43 +805,4 @@ impl GpuBatch {
     pub fn sample(&self, block: &GpuProbeBlock) -> ProbeSample {
         ProbeSample { t: self.time(), eta: block.eta.clone(), velocity: block.velocity.clone() }
     }
-}
-
-fn write_vec2(queue: &wgpu::Queue, buffer: &wgpu::Buffer, data: &[Vec2]) {
-    let flat: Vec<[f32; 2]> = data.iter().map(|v| [v.x, v.y]).collect();
-    if !flat.is_empty() {
-        queue.write_buffer(buffer, 0, bytemuck::cast_slice(&flat));
-    }
-}
-
-fn read_buffer<T: Pod>(ctx: &GpuContext, buffer: &wgpu::Buffer, bytes: u64) -> Vec<T> {
-    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("read-back"),
-        size: bytes,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, bytes);
-    ctx.queue.submit([encoder.finish()]);
-    map_read(ctx, &staging)
-}
-
-/// Maps a `MAP_READ` buffer after the queue is done with it and copies it out.
-fn map_read<T: Pod>(ctx: &GpuContext, staging: &wgpu::Buffer) -> Vec<T> {
-    let slice = staging.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    ctx.wait();
-    rx.recv()
-        .expect("the map callback runs during the wait")
-        .expect("a read-back buffer maps once the device is idle");
-    let out = {
-        let view = slice.get_mapped_range().expect("the buffer was just mapped");
-        bytemuck::cast_slice::<u8, T>(&view).to_vec()
-    };
-    staging.unmap();
-    out
 }

@@ -74,12 +74,12 @@ pub fn bench_gpu(
 
     let reps = 10u32;
     let (passes, pass_timing) = if runtime.ctx.timestamps {
-        (pass_seconds_by_timestamps(&batch, reps), format!(
+        (pass_seconds_by_timestamps(&batch, reps)?, format!(
             "timestamp queries around each of {reps} dispatches of the pass (compute pass only), all tanks"
         ))
     } else {
         (
-            pass_seconds_by_waiting(&batch, reps),
+            pass_seconds_by_waiting(&batch, reps)?,
             format!("submit-and-wait around {reps} dispatches of the pass, all tanks"),
         )
     };
@@ -103,7 +103,7 @@ pub fn bench_gpu(
 
 /// Mean seconds per call of every pass: `reps` dispatches of one pass in one submission, waited
 /// for (includes the submission's overhead).
-fn pass_seconds_by_waiting(batch: &GpuBatch, reps: u32) -> BTreeMap<String, f64> {
+fn pass_seconds_by_waiting(batch: &GpuBatch, reps: u32) -> Result<BTreeMap<String, f64>, GpuError> {
     let ctx = &batch.runtime().ctx;
     let mut passes = BTreeMap::new();
     for pass in GpuPass::ALL {
@@ -113,15 +113,18 @@ fn pass_seconds_by_waiting(batch: &GpuBatch, reps: u32) -> BTreeMap<String, f64>
         }
         let t0 = Instant::now();
         ctx.queue.submit([encoder.finish()]);
-        ctx.wait();
+        ctx.wait()?;
         passes.insert(pass.name().to_string(), t0.elapsed().as_secs_f64() / reps as f64);
     }
-    passes
+    Ok(passes)
 }
 
 /// Mean seconds per call of every pass from device timestamps written at the beginning and end of
 /// each of `reps` compute passes (one submission for all).
-fn pass_seconds_by_timestamps(batch: &GpuBatch, reps: u32) -> BTreeMap<String, f64> {
+fn pass_seconds_by_timestamps(
+    batch: &GpuBatch,
+    reps: u32,
+) -> Result<BTreeMap<String, f64>, GpuError> {
     let ctx = &batch.runtime().ctx;
     let count = 2 * reps * GpuPass::ALL.len() as u32;
     let queries = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
@@ -150,8 +153,8 @@ fn pass_seconds_by_timestamps(batch: &GpuBatch, reps: u32) -> BTreeMap<String, f
     }
     encoder.resolve_query_set(&queries, 0..count, &resolved, 0);
     ctx.queue.submit([encoder.finish()]);
-    ctx.wait();
-    let ticks: Vec<u64> = batch.read(&resolved);
+    ctx.wait()?;
+    let ticks: Vec<u64> = batch.try_read(&resolved)?;
     let seconds_per_tick = ctx.queue.get_timestamp_period() as f64 * 1e-9;
     let mut passes = BTreeMap::new();
     for (k, pass) in GpuPass::ALL.iter().enumerate() {
@@ -162,5 +165,5 @@ fn pass_seconds_by_timestamps(batch: &GpuBatch, reps: u32) -> BTreeMap<String, f
         let total: u64 = (0..reps as usize).map(span).sum();
         passes.insert(pass.name().to_string(), total as f64 * seconds_per_tick / reps as f64);
     }
-    passes
+    Ok(passes)
 }

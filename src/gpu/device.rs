@@ -1,6 +1,9 @@
 //! Headless device setup: which adapters exist, which one a run uses (`--adapter NAME`), and the
 //! `slosh info` report. No window, no surface: compute only.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
 use serde::Serialize;
 
 /// Storage buffers one pass binds (SPEC §7: one buffer per particle field).
@@ -22,7 +25,17 @@ pub enum DeviceError {
     TooFewStorageBuffers { name: String, have: u32, need: u32 },
     #[error("adapter {name} refused a device: {source}")]
     RequestDevice { name: String, source: wgpu::RequestDeviceError },
+    /// The device went away under a run (driver reset, GPU removed or taken by another process).
+    #[error("the GPU device ({name}) was lost: {reason}")]
+    Lost { name: String, reason: String },
+    /// The device reported an error on work slosh gave it (a bug in slosh, or out of memory).
+    #[error("the GPU device ({name}) reported an error: {message}")]
+    Reported { name: String, message: String },
 }
+
+/// Makes [`GpuContext::wait`] destroy the device on its K-th call (`SLOSH_FAILPOINT_LOSE_DEVICE=K`),
+/// so tests can lose a real device at a chosen moment.
+pub const LOSE_DEVICE_FAILPOINT: &str = "SLOSH_FAILPOINT_LOSE_DEVICE";
 
 /// One adapter as `slosh info` reports it.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -173,6 +186,17 @@ pub struct GpuContext {
     pub adapter: AdapterReport,
     /// Whether the device was created with timestamp queries.
     pub timestamps: bool,
+    /// The first loss or error the device reported, recorded by its callbacks instead of wgpu's
+    /// default panic, and returned by the next [`GpuContext::wait`].
+    fault: Arc<Mutex<Option<Fault>>>,
+    waits: AtomicU64,
+    lose_at_wait: Option<u64>,
+}
+
+#[derive(Debug, Clone)]
+enum Fault {
+    Lost(String),
+    Reported(String),
 }
 
 impl GpuContext {
@@ -219,12 +243,63 @@ impl GpuContext {
             pollster::block_on(adapter.request_device(&desc)).map_err(|source| {
                 DeviceError::RequestDevice { name: adapter_report.name.clone(), source }
             })?;
-        Ok(Self { device, queue, adapter: adapter_report, timestamps })
+        let fault = Arc::new(Mutex::new(None));
+        let record = |fault: &Arc<Mutex<Option<Fault>>>, f: Fault| {
+            let mut slot = fault.lock().unwrap_or_else(|e| e.into_inner());
+            // A loss outranks the errors it causes; otherwise the first report stands.
+            if slot.is_none()
+                || matches!(f, Fault::Lost(_)) && !matches!(*slot, Some(Fault::Lost(_)))
+            {
+                *slot = Some(f);
+            }
+        };
+        {
+            let fault = fault.clone();
+            device.set_device_lost_callback(move |reason, message| {
+                record(&fault, Fault::Lost(format!("{reason:?}: {message}")));
+            });
+        }
+        {
+            let fault = fault.clone();
+            device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+                record(&fault, Fault::Reported(e.to_string()));
+            }));
+        }
+        let lose_at_wait = std::env::var(LOSE_DEVICE_FAILPOINT).ok().and_then(|v| v.parse().ok());
+        Ok(Self {
+            device,
+            queue,
+            adapter: adapter_report,
+            timestamps,
+            fault,
+            waits: AtomicU64::new(0),
+            lose_at_wait,
+        })
     }
 
-    /// Waits until the device has finished all submitted work.
-    pub fn wait(&self) {
-        // A lost device surfaces at the next map or submit as a wgpu error.
-        let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+    /// Waits until the device has finished all submitted work; a lost device, or an error it
+    /// reported on earlier work, is returned here.
+    pub fn wait(&self) -> Result<(), DeviceError> {
+        let call = self.waits.fetch_add(1, Ordering::Relaxed) + 1;
+        if self.lose_at_wait == Some(call) {
+            tracing::warn!("{LOSE_DEVICE_FAILPOINT}={call}: destroying the device");
+            self.device.destroy();
+        }
+        let polled = self.device.poll(wgpu::PollType::wait_indefinitely());
+        self.check()?;
+        polled.map(|_| ()).map_err(|e| DeviceError::Reported {
+            name: self.adapter.name.clone(),
+            message: format!("waiting for the queue: {e}"),
+        })
+    }
+
+    /// The loss or error the device has reported, if any.
+    pub fn check(&self) -> Result<(), DeviceError> {
+        let name = self.adapter.name.clone();
+        match self.fault.lock().unwrap_or_else(|e| e.into_inner()).clone() {
+            None => Ok(()),
+            Some(Fault::Lost(reason)) => Err(DeviceError::Lost { name, reason }),
+            Some(Fault::Reported(message)) => Err(DeviceError::Reported { name, message }),
+        }
     }
 }

@@ -124,7 +124,7 @@ pub fn simulate_gpu(
         if t + 1e-9 >= next_sample {
             let blocks = batch.advance_and_probe_commanded(pending, &mut command)?;
             pending = 0;
-            let baffles = batch.read_baffle();
+            let baffles = batch.try_read_baffle().map_err(GpuError::from)?;
             for (k, (w, b)) in writers.iter_mut().zip(&blocks).enumerate() {
                 let s = batch.sample(b);
                 let mut row = layout.row(&s);

@@ -520,10 +520,13 @@ pub fn train<E: VecEnv>(
     let wall_before = learner.counters.wall_time_s;
     let mut rounds_this_call = 0u64;
     let mut stopped_early = false;
+    // The last checkpoint on disk (rounds, episodes), for the message of a failed environment.
+    let mut saved = opts.resume.then_some((learner.counters.rounds, learner.counters.episodes));
+    let failed = |saved: Option<(u64, u64)>| failure_note(&opts.out, &ckpt_path, saved);
 
     while learner.counters.episodes < learner.config.episodes {
         let round = learner.counters.rounds;
-        let mut obs = env.reset(round_seed(learner.seed, round))?;
+        let mut obs = env.reset(round_seed(learner.seed, round)).with_context(|| failed(saved))?;
         ensure!(
             obs.len() == n && obs.iter().all(|o| o.len() == obs_len),
             "reset returned malformed observations"
@@ -539,7 +542,7 @@ pub fn train<E: VecEnv>(
         while finished.iter().any(|f| f.is_none()) {
             let actions = learner.explore_actions(&obs);
             let t_env = Instant::now();
-            let steps = env.step(&actions)?;
+            let steps = env.step(&actions).with_context(|| failed(saved))?;
             learner.counters.env_time_s += t_env.elapsed().as_secs_f64();
             ensure!(
                 steps.len() == n,
@@ -608,7 +611,8 @@ pub fn train<E: VecEnv>(
         let last_round = learner.counters.episodes + n as u64 >= learner.config.episodes;
         let mut eval_now = None;
         if every > 0 && (learner.counters.rounds.is_multiple_of(every) || last_round) {
-            let (ret, eta, steps) = evaluate(env, &learner, &opts.timing)?;
+            let (ret, eta, steps) =
+                evaluate(env, &learner, &opts.timing).with_context(|| failed(saved))?;
             learner.counters.eval_rounds += 1;
             learner.counters.last_eval_return = Some(ret);
             learner.counters.last_eval_eta_mean = eta;
@@ -663,6 +667,7 @@ pub fn train<E: VecEnv>(
             let bytes = learner.checkpoint_bytes(n);
             checkpoint::write_atomic(&ckpt_path, &bytes)
                 .with_context(|| format!("writing {}", ckpt_path.display()))?;
+            saved = Some((learner.counters.rounds, learner.counters.episodes));
             on_event(TrainEvent::Checkpoint { path: ckpt_path.clone(), round });
         }
         if stop && !done {
@@ -684,6 +689,23 @@ pub fn train<E: VecEnv>(
         best_policy: best_dir,
         out: opts.out.clone(),
     })
+}
+
+/// The context of an environment failure in [`train`] (a lost GPU device, an I/O error): what
+/// is safe on disk and how to go on. Nothing is written after the failure, so the last
+/// checkpoint, and the `progress.csv` rows it covers, stand.
+fn failure_note(out: &Path, ckpt_path: &Path, saved: Option<(u64, u64)>) -> String {
+    match saved {
+        Some((rounds, episodes)) => format!(
+            "training stopped: the environment failed. The last checkpoint, {} (after {rounds} \
+             rounds, {episodes} episodes), is intact; `slosh train --resume {}` continues from it",
+            ckpt_path.display(),
+            out.display()
+        ),
+        None => "training stopped: the environment failed before the first checkpoint was \
+                 written, so there is nothing to resume; start the run again"
+            .to_string(),
+    }
 }
 
 #[derive(Serialize)]

@@ -188,7 +188,7 @@ impl GpuBatch {
             }
         }
         ctx.queue.submit([encoder.finish()]);
-        let words: Vec<u32> = map_read(ctx, &staging);
+        let words: Vec<u32> = map_read(ctx, &staging)?;
         let guard_words = guard_bytes as usize / 4;
         let trips = (0..n_tanks)
             .map(|t| {

@@ -1,0 +1,151 @@
+//! Command encoding of a [`GpuBatch`]: one pass over all tanks, one advection step in schedule
+//! order (SPEC §7), and single passes run for the parity tests.
+
+use super::{GpuBatch, GpuPass, WORKGROUP_SIZE};
+use crate::gpu::layout::GpuTankParams;
+
+impl GpuBatch {
+    fn dispatch(&self, pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32)) {
+        pass.set_pipeline(&self.runtime.passes.entry(entry).pipeline);
+        let group = self.bind_groups.get(entry).expect("every entry point has its bind group");
+        pass.set_bind_group(0, group, &[]);
+        pass.dispatch_workgroups(groups.0, groups.1, 1);
+    }
+
+    /// Encodes one pass over all tanks.
+    pub fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, which: GpuPass) {
+        self.encode_pass_timed(encoder, which, None);
+    }
+
+    /// [`Self::encode_pass`] with timestamps written at the beginning and end of its compute
+    /// pass (the clears and copies of `cell_binning` around it are not inside).
+    pub fn encode_pass_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        which: GpuPass,
+        timestamp_writes: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) {
+        let per_particle = (self.gpu_params.n_fluid.div_ceil(WORKGROUP_SIZE), 1);
+        let n_tanks = self.tanks.len() as u32;
+        let coupled = self.baffle.is_coupled();
+        if which.is_baffle_pass() && !coupled {
+            return;
+        }
+        let per_baffle_particle = ((self.baffle.n as u32 * n_tanks).div_ceil(WORKGROUP_SIZE), 1);
+        let s = &self.scratch;
+        if which == GpuPass::CellBinning {
+            encoder.clear_buffer(&s.cell_count, 0, None);
+        }
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(which.name()),
+                timestamp_writes,
+            });
+            match which {
+                GpuPass::CellBinning => {
+                    let cells = (n_tanks * self.gpu_params.cells_per_tank).div_ceil(WORKGROUP_SIZE);
+                    self.dispatch(&mut pass, "cell_binning_count", per_particle);
+                    self.dispatch(&mut pass, "cell_binning_scan", (n_tanks, 1));
+                    self.dispatch(&mut pass, "cell_binning_scatter", per_particle);
+                    self.dispatch(&mut pass, "cell_binning_sort", (cells, 1));
+                    self.dispatch(&mut pass, "cell_binning", per_particle);
+                    if coupled {
+                        self.dispatch(&mut pass, "cell_binning_baffle", (n_tanks, 1));
+                    }
+                }
+                GpuPass::NeighborSearch => {
+                    self.dispatch(&mut pass, "neighbor_search", per_particle);
+                    if coupled {
+                        self.dispatch(&mut pass, "neighbor_search_baffle", per_baffle_particle);
+                    }
+                }
+                GpuPass::Guards => {
+                    self.dispatch(&mut pass, "guards", per_particle);
+                    if coupled {
+                        self.dispatch(&mut pass, "guards_baffle", per_baffle_particle);
+                    }
+                }
+                GpuPass::SolidSubCycle => {
+                    self.dispatch(&mut pass, "solid_sub_cycle", (n_tanks, 1));
+                }
+                GpuPass::SolidNormal
+                | GpuPass::FsiViscousForce
+                | GpuPass::FsiPressureForce
+                | GpuPass::FsiDissipationForce => {
+                    self.dispatch(&mut pass, which.name(), per_baffle_particle);
+                }
+                GpuPass::AcousticFirstHalf => {
+                    self.dispatch(&mut pass, "acoustic_first_half_initialization", per_particle);
+                    self.dispatch(&mut pass, "acoustic_first_half", per_particle);
+                }
+                GpuPass::Probes => {
+                    let items =
+                        self.probe_layout.gauges.len() + self.probe_layout.velocity.len() + 1;
+                    self.dispatch(&mut pass, "probes", (items as u32, n_tanks));
+                }
+                other => self.dispatch(&mut pass, other.name(), per_particle),
+            }
+        }
+        if which == GpuPass::CellBinning {
+            let f = &self.fluid;
+            for (from, to) in [
+                (&s.spare_pos, &f.pos),
+                (&s.spare_vel, &f.vel),
+                (&s.spare_rho, &f.rho),
+                (&s.spare_p, &f.p),
+                (&s.spare_drho_dt, &f.drho_dt),
+                (&s.spare_force, &f.force),
+            ] {
+                encoder.copy_buffer_to_buffer(from, 0, to, 0, None);
+            }
+        }
+    }
+
+    /// Encodes advection step slot `k` of a submission: the schedule of SPEC §3.2 in the order
+    /// of `sph::schedule::advection_step`.
+    pub fn encode_advection_step(&self, encoder: &mut wgpu::CommandEncoder, k: usize) {
+        let size = (self.tanks.len() * std::mem::size_of::<GpuTankParams>()) as u64;
+        encoder.copy_buffer_to_buffer(
+            &self.scratch.tank_table,
+            k as u64 * size,
+            &self.scratch.tanks,
+            0,
+            size,
+        );
+        // The baffle passes encode nothing without a coupled baffle.
+        for pass in [
+            GpuPass::SolidNormal,
+            GpuPass::CellBinning,
+            GpuPass::NeighborSearch,
+            GpuPass::DensitySummation,
+            GpuPass::KernelCorrection,
+            GpuPass::ViscousForce,
+            GpuPass::FsiViscousForce,
+        ] {
+            self.encode_pass(encoder, pass);
+        }
+        for _ in 0..self.tank_params[0].acoustic_steps {
+            for pass in [
+                GpuPass::AcousticFirstHalf,
+                GpuPass::FsiPressureForce,
+                GpuPass::SolidSubCycle,
+                GpuPass::AcousticSecondHalf,
+                GpuPass::FsiDissipationForce,
+            ] {
+                self.encode_pass(encoder, pass);
+            }
+        }
+        self.encode_pass(encoder, GpuPass::Guards);
+    }
+
+    /// Runs one pass over all tanks and waits for it.
+    pub fn run_pass(&self, which: GpuPass) {
+        let ctx = &self.runtime.ctx;
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        self.encode_pass(&mut encoder, which);
+        ctx.queue.submit([encoder.finish()]);
+        if let Err(e) = ctx.wait() {
+            panic!("running {}: {e}", which.name());
+        }
+    }
+}
