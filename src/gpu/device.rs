@@ -256,7 +256,11 @@ impl GpuContext {
         {
             let fault = fault.clone();
             device.set_device_lost_callback(move |reason, message| {
-                record(&fault, Fault::Lost(format!("{reason:?}: {message}")));
+                let reason = match message.trim() {
+                    "" => format!("{reason:?}"),
+                    m => format!("{reason:?}: {m}"),
+                };
+                record(&fault, Fault::Lost(reason));
             });
         }
         {
