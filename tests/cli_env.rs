@@ -202,3 +202,23 @@ fn train_runs_on_the_gpu_backend() {
     let progress = std::fs::read_to_string(out.join("progress.csv")).unwrap();
     assert!(progress.lines().count() >= 2, "{progress}");
 }
+
+#[test]
+fn soak_reports_trips_and_memory_and_passes_on_a_healthy_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let mut c = slosh();
+    c.args(["bench", "--env", "--soak", "--envs", "2", "--env-steps", "6", "--json"]);
+    c.arg(&case).arg("--cache").arg(dir.path().join("cache"));
+    let (ok, out, err) = run(&mut c);
+    assert!(ok, "{err}");
+    let r: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!((r["backend"].as_str(), r["tanks"].as_u64()), (Some("cpu"), Some(2)), "{r}");
+    assert_eq!(r["env_steps"], 12, "{r}");
+    assert_eq!(r["blow_ups"].as_array().map(Vec::len), Some(0), "{r}");
+    assert_eq!(r["memory_grew"], false, "{r}");
+    let samples = r["samples"].as_array().unwrap();
+    assert!(samples.len() >= 2 && samples.last().unwrap()["step"] == 6, "{r}");
+    assert!(r["last"]["rss_bytes"].as_u64().unwrap() > 1 << 20, "Linux reports the resident set");
+    assert!(err.contains("soak: step 6/6"), "progress is shown: {err}");
+}

@@ -43,21 +43,7 @@ pub fn bench_env(
 ) -> anyhow::Result<EnvBench> {
     anyhow::ensure!(steps >= 1, "--steps must be at least 1");
     let options = EnvOptions { num_envs: tanks, ..options.clone() };
-    let (mut env, particles, backend, adapter): (Box<dyn VecEnv>, usize, &str, Option<String>) =
-        match gpu {
-            None => {
-                let env = TankVecEnv::new(case, options)?;
-                let n = env.tanks()[0].sim.fluid.len();
-                (Box::new(env), n, "cpu", None)
-            }
-            Some(runtime) => {
-                let name =
-                    format!("{} ({})", runtime.ctx.adapter.name, runtime.ctx.adapter.backend);
-                let env = GpuVecEnv::new(runtime, case, options)?;
-                let n = env.batch().fluid_count(0);
-                (Box::new(env), n, "gpu", Some(name))
-            }
-        };
+    let Opened { mut env, particles, backend, adapter } = open(case, options, gpu)?;
     env.reset(0)?;
     let actions = vec![vec![0.0f32]; tanks];
     env.step(&actions)?;
@@ -69,7 +55,7 @@ pub fn bench_env(
     let env_steps = (tanks * steps) as f64;
     Ok(EnvBench {
         case: case.name.clone(),
-        backend: backend.into(),
+        backend,
         tanks,
         steps,
         fluid_particles_per_tank: particles,
@@ -78,5 +64,35 @@ pub fn bench_env(
         simulated_per_wall: env_steps * super::tank::ACTION_INTERVAL / wall,
         threads: if adapter.is_some() { 1 } else { rayon::current_num_threads() },
         adapter,
+    })
+}
+
+/// A vector environment of either backend, with what a report says about it.
+pub(super) struct Opened {
+    pub env: Box<dyn VecEnv>,
+    pub particles: usize,
+    pub backend: String,
+    /// `name (backend)` of the GPU adapter (GPU backend only).
+    pub adapter: Option<String>,
+}
+
+/// Opens `options.num_envs` tanks of `case` on the CPU backend or, with `gpu`, on its device.
+pub(super) fn open(
+    case: &Case,
+    options: EnvOptions,
+    gpu: Option<Arc<GpuRuntime>>,
+) -> anyhow::Result<Opened> {
+    Ok(match gpu {
+        None => {
+            let env = TankVecEnv::new(case, options)?;
+            let particles = env.tanks()[0].sim.fluid.len();
+            Opened { env: Box::new(env), particles, backend: "cpu".into(), adapter: None }
+        }
+        Some(runtime) => {
+            let name = format!("{} ({})", runtime.ctx.adapter.name, runtime.ctx.adapter.backend);
+            let env = GpuVecEnv::new(runtime, case, options)?;
+            let particles = env.batch().fluid_count(0);
+            Opened { env: Box::new(env), particles, backend: "gpu".into(), adapter: Some(name) }
+        }
     })
 }

@@ -73,6 +73,7 @@ pub mod bench;
 pub mod eval;
 pub mod gpu_vec_env;
 pub mod policy;
+pub mod soak;
 pub mod tank;
 pub mod vec_env;
 pub mod warmup;
