@@ -143,6 +143,9 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
         let f = |v: Option<f64>| v.map(|x| format!("{x:.3}")).unwrap_or_else(|| "-".into());
         format!("episode {episodes}/{total}, return {}, eval return {}", f(r), f(e))
     };
+    // Without a terminal the bar is hidden (and drops its lines): a run logged to a file
+    // still gets every line, and one per episode in place of the bar.
+    let say = |line: String| if bar.is_hidden() { eprintln!("{line}") } else { bar.println(line) };
     let summary = train::train(&mut env, &config, &opts, &mut |event| match event {
         TrainEvent::Start { counters, total_episodes, resumed } => {
             episodes = counters.episodes;
@@ -150,7 +153,7 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
             bar.set_length(total_episodes * args.episode_actions as u64);
             bar.set_position(counters.env_steps / args.envs as u64 * args.envs as u64);
             if resumed {
-                bar.println(format!(
+                say(format!(
                     "resumed {} at episode {}, round {}, {} env-steps",
                     out.display(),
                     counters.episodes,
@@ -165,17 +168,20 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
             episodes = rec.episode;
             last_return = Some(rec.episode_return);
             bar.set_message(message(episodes, total, last_return, last_eval));
+            if bar.is_hidden() {
+                eprintln!("{}", message(episodes, total, last_return, last_eval));
+            }
         }
         TrainEvent::Eval { round, mean_return, eta_mean, best } => {
             last_eval = Some(mean_return);
-            bar.println(format!(
+            say(format!(
                 "round {round}: evaluation return {mean_return:.4}, eta_mean {}{}",
                 eta_mean.map(|e| format!("{:.2} mm", e * 1e3)).unwrap_or_else(|| "-".into()),
                 if best { " (best so far)" } else { "" }
             ));
         }
         TrainEvent::BlowUp { env, round, message } => {
-            bar.println(format!("round {round}, tank {env}: blow-up, tank reset ({message})"));
+            say(format!("round {round}, tank {env}: blow-up, tank reset ({message})"));
         }
         TrainEvent::Checkpoint { .. } => {}
     })?;
