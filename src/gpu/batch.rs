@@ -75,8 +75,9 @@ pub enum GpuPass {
 }
 
 impl GpuPass {
-    /// Every pass of the schedule, then the probe block.
-    pub const ALL: [GpuPass; 14] = [
+    /// The passes of an advection step before its acoustic steps, in schedule order (the baffle
+    /// passes encode nothing without a coupled baffle).
+    pub const ADVECTION: [GpuPass; 7] = [
         GpuPass::SolidNormal,
         GpuPass::CellBinning,
         GpuPass::NeighborSearch,
@@ -84,14 +85,30 @@ impl GpuPass {
         GpuPass::KernelCorrection,
         GpuPass::ViscousForce,
         GpuPass::FsiViscousForce,
+    ];
+    /// The passes of one acoustic step, in schedule order.
+    pub const ACOUSTIC: [GpuPass; 5] = [
         GpuPass::AcousticFirstHalf,
         GpuPass::FsiPressureForce,
         GpuPass::SolidSubCycle,
         GpuPass::AcousticSecondHalf,
         GpuPass::FsiDissipationForce,
-        GpuPass::Guards,
-        GpuPass::Probes,
     ];
+    /// Every pass of the schedule (advection, acoustic, guards), then the probe block.
+    pub const ALL: [GpuPass; 14] = {
+        let mut all = [GpuPass::Guards; 14];
+        let mut i = 0;
+        while i < 7 {
+            all[i] = Self::ADVECTION[i];
+            i += 1;
+        }
+        while i < 12 {
+            all[i] = Self::ACOUSTIC[i - 7];
+            i += 1;
+        }
+        all[13] = GpuPass::Probes;
+        all
+    };
 
     pub fn name(self) -> &'static str {
         match self {

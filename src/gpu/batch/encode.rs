@@ -112,26 +112,11 @@ impl GpuBatch {
             0,
             size,
         );
-        // The baffle passes encode nothing without a coupled baffle.
-        for pass in [
-            GpuPass::SolidNormal,
-            GpuPass::CellBinning,
-            GpuPass::NeighborSearch,
-            GpuPass::DensitySummation,
-            GpuPass::KernelCorrection,
-            GpuPass::ViscousForce,
-            GpuPass::FsiViscousForce,
-        ] {
+        for pass in GpuPass::ADVECTION {
             self.encode_pass(encoder, pass);
         }
         for _ in 0..self.tank_params[0].acoustic_steps {
-            for pass in [
-                GpuPass::AcousticFirstHalf,
-                GpuPass::FsiPressureForce,
-                GpuPass::SolidSubCycle,
-                GpuPass::AcousticSecondHalf,
-                GpuPass::FsiDissipationForce,
-            ] {
+            for pass in GpuPass::ACOUSTIC {
                 self.encode_pass(encoder, pass);
             }
         }
