@@ -289,3 +289,91 @@ fn end_to_end_training_on_the_tiny_tank_then_eval_of_the_best_policy() {
     let report = slosh::env::eval::eval(&case, policy.as_mut(), &eval_options, |_, _| {}).unwrap();
     assert!(report.eta_mean_controlled.is_finite() && report.eta_mean_uncontrolled > 0.0);
 }
+
+/// The tiny tank's vector env with a blow-up planted in tank 1 at the `at`-th vector step: its
+/// speed guard lowered far below the sloshing's speeds (the tank's reset from its warm start
+/// restores it).
+struct PlantedBlowUp {
+    inner: slosh::env::TankVecEnv,
+    steps: usize,
+    at: usize,
+}
+
+impl VecEnv for PlantedBlowUp {
+    fn num_envs(&self) -> usize {
+        self.inner.num_envs()
+    }
+    fn observation_len(&self) -> usize {
+        self.inner.observation_len()
+    }
+    fn action_len(&self) -> usize {
+        self.inner.action_len()
+    }
+    fn reset(&mut self, seed: u64) -> anyhow::Result<Vec<Vec<f32>>> {
+        self.inner.reset(seed)
+    }
+    fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<slosh::env::Step>> {
+        self.steps += 1;
+        if self.steps == self.at {
+            self.inner.tanks_mut()[1].sim.params.u_ref = 1e-3;
+        }
+        self.inner.step(actions)
+    }
+}
+
+#[test]
+fn a_blow_up_in_training_is_logged_counted_and_the_tank_reset() {
+    use slosh::env::{EnvOptions, TankVecEnv};
+    use slosh::rl::train::TrainEvent;
+    let case_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cases/test_tiny.toml");
+    let mut case = slosh::case::Case::load(&case_path).unwrap();
+    case.name = "test_rl_blow_up".into();
+    case.control.warmup_time = 0.5;
+    let (cache, out) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let env_options = EnvOptions {
+        num_envs: 2,
+        cache_dir: cache.path().into(),
+        episode_actions: 10,
+        show_progress: false,
+        ..EnvOptions::default()
+    };
+    // Round 1 (vector steps 11..): tank 1 trips at its 5th step of the round.
+    let inner = TankVecEnv::new(&case, env_options).unwrap();
+    let mut env = PlantedBlowUp { inner, steps: 0, at: 15 };
+    let config = TrainConfig {
+        hidden: vec![16, 16],
+        batch_size: 8,
+        warmup_transitions: 8,
+        episodes: 2 * 3,
+        eval_every_rounds: 0,
+        torch_threads: 1,
+        ..TrainConfig::default()
+    };
+    let mut events = Vec::new();
+    let summary = train(&mut env, &config, &options(out.path(), 4), &mut |e| {
+        if let TrainEvent::BlowUp { env, round, message } = e {
+            events.push((env, round, message));
+        }
+    })
+    .unwrap();
+    assert!(summary.finished, "the run carries on after the blow-up");
+    assert_eq!(events.len(), 1, "{events:?}");
+    let (tank, round, message) = &events[0];
+    assert_eq!((*tank, *round), (1, 1));
+    assert!(message.contains("tank 1") && message.contains("reference speed"), "{message}");
+    let c = &summary.counters;
+    assert_eq!((c.blow_ups, c.episodes), (1, 6));
+    // Round 1 ran until tank 1 finished a whole episode after its reset: 4 + 10 vector steps
+    // after the trip's, 15 in all; the tripped step's transition is dropped.
+    assert_eq!(c.env_steps, 2 * (10 + 15 + 10));
+    assert_eq!(c.transitions, c.env_steps - 1);
+
+    // progress.csv counts it on round 1's last row; every episode is whole.
+    let text = std::fs::read_to_string(out.path().join(PROGRESS_FILE)).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let blow_ups: Vec<&str> = rows.iter().map(|r| r[col("blow_ups")]).collect();
+    assert_eq!(blow_ups, ["0", "0", "0", "1", "0", "0"], "{text}");
+    assert!(rows.iter().all(|r| r[col("length")] == "10"), "{text}");
+}
