@@ -166,7 +166,7 @@ enum Command {
         /// Use the GPU adapter whose name contains NAME (see `slosh info`).
         #[arg(long, value_name = "NAME")]
         adapter: Option<String>,
-        /// Training episodes in all, over every tank (default: train.episodes, 10).
+        /// Training episodes in all, over every tank (default: train.episodes, 6).
         #[arg(long)]
         episodes: Option<u64>,
         /// Seed of the run (network initialisation, exploration, replay, tank resets).

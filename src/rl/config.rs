@@ -68,11 +68,12 @@ pub struct TrainConfig {
 
     // --- loop ---
     /// The run stops after this many finished training episodes, counted over all tanks
-    /// (default: 10). Sized for about an hour on a 2-core machine without a GPU on the default
-    /// case: `slosh bench --env --envs 1,2` on the idle machine measured 0.53 env-steps/s for one
-    /// elastic coarse tank and 0.99 for two (one per core), so 10 episodes of 200 actions on 2
-    /// tanks take ~34 min, one evaluation round ~7 min and the final evaluation (3 runs of 400
-    /// actions) ~20 min. On a GPU, name the paper case, many tanks and more episodes.
+    /// (default: 6). Sized for about an hour on a 2-core machine without a GPU on the default
+    /// case, from the parts of a measured 10-episode `./scripts/main` on a fresh clone (2 tanks):
+    /// set-up and build ~5 min, warm start ~11 min, a round of 2 episodes 7.8-9.2 min, an
+    /// evaluation round ~7-8 min, the final evaluation (3 runs of 400 actions) ~20 min; 6 episodes
+    /// are 3 rounds, learning from the 1000th transition on (in the third round), one evaluation.
+    /// Train longer with `--episodes`; on a GPU, name the paper case and many tanks.
     pub episodes: u64,
     /// A deterministic evaluation round (every tank, no noise, no learning) after every this
     /// many training rounds; 0 disables it (default: 4).
@@ -107,7 +108,7 @@ impl Default for TrainConfig {
             per_alpha: 0.6,
             per_beta: 0.4,
             obs_clip: 10.0,
-            episodes: 10,
+            episodes: 6,
             eval_every_rounds: 4,
             checkpoint_every_rounds: 1,
             torch_threads: 1,
