@@ -134,3 +134,23 @@ fn bad_flags_are_refused() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("hydrostatic"));
 }
+
+#[test]
+fn zero_tanks_are_refused_by_every_command_that_takes_envs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    for args in [
+        vec!["train", "--envs", "0", "--out", out],
+        vec!["simulate", "--backend", "gpu", "--envs", "0", "--out", out],
+        vec!["bench", "--backend", "gpu", "--envs", "0"],
+        vec!["bench", "--env", "--envs", "0"],
+        vec!["bench", "--env", "--soak", "--envs", "0"],
+    ] {
+        let done = slosh().args(&args).env("RUST_BACKTRACE", "0").output().unwrap();
+        let err = String::from_utf8_lossy(&done.stderr);
+        assert!(!done.status.success(), "{args:?} ran with no tanks");
+        assert!(err.contains("--envs") && err.contains("at least 1"), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
