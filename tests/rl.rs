@@ -224,23 +224,34 @@ fn corrupted_truncated_or_foreign_checkpoints_are_refused_by_file_and_reason() {
     assert!(e.contains("policy.ckpt") && e.contains("truncated"), "{e}");
 }
 
-#[test]
-fn end_to_end_training_on_the_tiny_tank_then_eval_of_the_best_policy() {
+/// Two tiny tanks (10-action episodes, a `warmup` s warm start cached in `cache`) and their case,
+/// renamed `name` so each test has its own warm start.
+fn tiny_tanks(
+    name: &str,
+    warmup: f64,
+    cache: &Path,
+) -> (slosh::case::Case, slosh::env::TankVecEnv) {
     use slosh::env::{EnvOptions, TankVecEnv};
     let case_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cases/test_tiny.toml");
     let mut case = slosh::case::Case::load(&case_path).unwrap();
-    case.name = "test_rl_quick".into();
-    case.control.warmup_time = 2.0;
-    let cache = tempfile::tempdir().unwrap();
-    let out = tempfile::tempdir().unwrap();
+    case.name = name.into();
+    case.control.warmup_time = warmup;
     let env_options = EnvOptions {
         num_envs: 2,
-        cache_dir: cache.path().into(),
+        cache_dir: cache.into(),
         episode_actions: 10,
         show_progress: false,
         ..EnvOptions::default()
     };
-    let mut env = TankVecEnv::new(&case, env_options).unwrap();
+    let env = TankVecEnv::new(&case, env_options).unwrap();
+    (case, env)
+}
+
+#[test]
+fn end_to_end_training_on_the_tiny_tank_then_eval_of_the_best_policy() {
+    let cache = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let (case, mut env) = tiny_tanks("test_rl_quick", 2.0, cache.path());
     let config = TrainConfig {
         hidden: vec![32, 32],
         batch_size: 16,
@@ -323,22 +334,10 @@ impl VecEnv for PlantedBlowUp {
 
 #[test]
 fn a_blow_up_in_training_is_logged_counted_and_the_tank_reset() {
-    use slosh::env::{EnvOptions, TankVecEnv};
     use slosh::rl::train::TrainEvent;
-    let case_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cases/test_tiny.toml");
-    let mut case = slosh::case::Case::load(&case_path).unwrap();
-    case.name = "test_rl_blow_up".into();
-    case.control.warmup_time = 0.5;
     let (cache, out) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    let env_options = EnvOptions {
-        num_envs: 2,
-        cache_dir: cache.path().into(),
-        episode_actions: 10,
-        show_progress: false,
-        ..EnvOptions::default()
-    };
+    let (_, inner) = tiny_tanks("test_rl_blow_up", 0.5, cache.path());
     // Round 1 (vector steps 11..): tank 1 trips at its 5th step of the round.
-    let inner = TankVecEnv::new(&case, env_options).unwrap();
     let mut env = PlantedBlowUp { inner, steps: 0, at: 15 };
     let config = TrainConfig {
         hidden: vec![16, 16],
