@@ -15,13 +15,15 @@
 //!
 //! Without an adapter the tests print why and pass, unless `CI` is set: then they fail.
 
+mod common;
+
 use std::path::Path;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use slosh::case::Case;
 use slosh::env::tank::{OBS_LEN_ELASTIC, OBS_LEN_RIGID};
 use slosh::env::{EnvOptions, GpuVecEnv, Step, TankVecEnv, VecEnv};
-use slosh::gpu::{DeviceError, GpuError, GpuRuntime};
+use slosh::gpu::GpuRuntime;
 
 /// Relative tolerance of GPU vs CPU values (see the module doc).
 const TOLERANCE: f32 = 1e-5;
@@ -36,24 +38,6 @@ const TOLERANCE: f32 = 1e-5;
 /// set after measuring; the environment's own code (probes, order, ramp, clocks) is held to
 /// [`TOLERANCE`] by the rigid case and by the exact command/base part here.
 const ELASTIC_TOLERANCE: [f32; 5] = [5e-2, 1e-4, TOLERANCE, 2e-2, 1e-4];
-
-fn runtime() -> Option<Arc<GpuRuntime>> {
-    static RUNTIME: OnceLock<Option<Arc<GpuRuntime>>> = OnceLock::new();
-    RUNTIME
-        .get_or_init(|| match GpuRuntime::new(None) {
-            Ok(r) => {
-                eprintln!("GPU env on {} ({})", r.ctx.adapter.name, r.ctx.adapter.backend);
-                Some(r)
-            }
-            Err(GpuError::Device(e @ DeviceError::NoAdapter { .. })) => {
-                assert!(std::env::var_os("CI").is_none(), "CI is set and there is no adapter: {e}");
-                eprintln!("skipping the GPU env tests: {e}");
-                None
-            }
-            Err(e) => panic!("the GPU path does not start: {e}"),
-        })
-        .clone()
-}
 
 /// The tiny tank (moving rigid baffle) with a 2 s warm-up.
 fn tiny() -> Case {
@@ -198,7 +182,7 @@ fn compare(cpu: &mut TankVecEnv, gpu: &mut GpuVecEnv, steps: usize, depth: f32) 
 
 #[test]
 fn gpu_env_matches_cpu_env_on_the_tiny_rigid_baffle_tank() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = common::runtime("GPU env") else { return };
     let case = tiny();
     let mut cpu = cpu_env(&case, options(3, 200));
     let mut gpu = gpu_env(&rt, &case, options(3, 200));
@@ -211,7 +195,7 @@ fn gpu_env_matches_cpu_env_on_the_tiny_rigid_baffle_tank() {
 
 #[test]
 fn gpu_env_matches_cpu_env_on_the_elastic_default_case() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = common::runtime("GPU env") else { return };
     let case = elastic();
     let mut cpu = cpu_env(&case, options(2, 200));
     let mut gpu = gpu_env(&rt, &case, options(2, 200));
@@ -224,7 +208,7 @@ fn gpu_env_matches_cpu_env_on_the_elastic_default_case() {
 
 #[test]
 fn gpu_env_truncates_and_resets_finished_tanks_like_the_cpu_env() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = common::runtime("GPU env") else { return };
     let case = tiny();
     let mut cpu = cpu_env(&case, options(2, 3));
     let mut gpu = gpu_env(&rt, &case, options(2, 3));
@@ -260,7 +244,7 @@ fn gpu_env_truncates_and_resets_finished_tanks_like_the_cpu_env() {
 
 #[test]
 fn a_tank_does_not_feel_the_other_tanks_of_its_batch() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = common::runtime("GPU env") else { return };
     let case = tiny();
     let mut alone = gpu_env(&rt, &case, options(1, 200));
     let mut crowd = gpu_env(&rt, &case, options(3, 200));
@@ -279,7 +263,7 @@ fn a_tank_does_not_feel_the_other_tanks_of_its_batch() {
 
 #[test]
 fn a_blow_up_resets_only_that_tank_and_is_reported() {
-    let Some(rt) = runtime() else { return };
+    let Some(rt) = common::runtime("GPU env") else { return };
     let case = tiny();
     let mut cpu = cpu_env(&case, options(2, 200));
     let mut gpu = gpu_env(&rt, &case, options(2, 200));

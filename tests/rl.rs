@@ -2,8 +2,11 @@
 //! identically after loading; a stopped-and-resumed run equals an uninterrupted one; corrupted
 //! checkpoints are refused by name and reason; and an end-to-end run on the tiny tank.
 
+mod common;
+
 use std::path::Path;
 
+use common::progress_without_time;
 use slosh::env::VecEnv;
 use slosh::rl::config::TrainConfig;
 use slosh::rl::normalizer::Normalizer;
@@ -102,19 +105,6 @@ fn a_stored_policy_acts_exactly_as_the_trained_actor() {
         let direct = agent.act(&normalizer.normalize(o), 1);
         assert_eq!(loaded.act(o), direct, "bit-identical actions");
     }
-}
-
-/// `progress.csv` without its wall-time column.
-fn progress_without_time(dir: &Path) -> Vec<String> {
-    std::fs::read_to_string(dir.join(PROGRESS_FILE))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut c: Vec<&str> = l.split(',').collect();
-            c.remove(4);
-            c.join(",")
-        })
-        .collect()
 }
 
 fn without_times(c: &Counters) -> Counters {

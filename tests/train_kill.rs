@@ -6,14 +6,17 @@
 //! A random kill moment comes from `SLOSH_KILL_SEED` when set, else from the clock; the seed is
 //! printed, so a failing moment can be replayed.
 
+mod common;
+
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
+use common::progress_without_time;
 use slosh::rl::checkpoint;
-use slosh::rl::train::{CHECKPOINT_FILE, CHECKPOINT_KIND, PROGRESS_FILE};
+use slosh::rl::train::{CHECKPOINT_FILE, CHECKPOINT_KIND};
 
 const EPISODES: u64 = 12;
 const ENVS: u64 = 2;
@@ -69,20 +72,6 @@ fn run_to_end(cmd: &mut Command) -> Duration {
     let out = cmd.output().unwrap();
     assert!(out.status.success(), "slosh train failed: {}", String::from_utf8_lossy(&out.stderr));
     started.elapsed()
-}
-
-/// `progress.csv` without its wall-time column (`wall_time_s`, the 5th).
-fn progress_without_time(dir: &Path) -> Vec<String> {
-    std::fs::read_to_string(dir.join(PROGRESS_FILE))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut c: Vec<&str> = l.split(',').collect();
-            assert!(c.len() > 4, "short row {l:?}");
-            c.remove(4);
-            c.join(",")
-        })
-        .collect()
 }
 
 /// The checkpoint's counters without the wall-clock ones.

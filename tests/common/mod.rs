@@ -1,6 +1,8 @@
-//! Set-up shared by the GPU test files: the adapter, and a small deterministic random source.
+//! Set-up shared by the test files: the GPU adapter, a small deterministic random source, and
+//! `progress.csv` without its wall times.
 #![allow(dead_code)] // each test file uses its own part
 
+use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
 use slosh::gpu::{DeviceError, GpuError, GpuRuntime};
@@ -44,4 +46,19 @@ impl Rng {
     pub fn mat(&mut self, s: f32) -> Mat2 {
         Mat2::new(self.range(-s, s), self.range(-s, s), self.range(-s, s), self.range(-s, s))
     }
+}
+
+/// `progress.csv` in `dir` without its wall-time column (the only one that differs between two
+/// runs that do the same work).
+pub fn progress_without_time(dir: &Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join(slosh::rl::train::PROGRESS_FILE))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut c: Vec<&str> = l.split(',').collect();
+            assert!(c.len() > 4, "short row {l:?}");
+            c.remove(4);
+            c.join(",")
+        })
+        .collect()
 }
