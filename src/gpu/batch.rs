@@ -5,6 +5,10 @@
 //! pipelines (`WgPasses`). The tanks of a batch share the geometry (walls stored once, one cell
 //! grid per tank), the baffle's reference configuration and the time steps; they may differ by
 //! fluid layout, excitation, baffle state and command (`GpuBaffle`, one set per tank).
+//!
+//! This file builds a batch; `encode` records its passes, `step` advances it and checks its
+//! guards, `transfer` moves state between host and device, `tank_state` steps tanks one interval
+//! each with their own commands.
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -13,9 +17,9 @@ use crate::gpu::baffle::{GpuBaffle, GpuBaffleState};
 use crate::gpu::device::{DeviceError, GpuContext};
 use crate::gpu::layout::{GpuParams, GpuTankParams};
 use crate::gpu::pipelines::{WgPasses, LAST_BINDING};
-use crate::gpu::{GpuError, GpuGuardError, GpuTripKind};
+use crate::gpu::GpuError;
 use crate::math::Vec2;
-use crate::probes::{ProbeLayout, ProbeSample};
+use crate::probes::ProbeLayout;
 use crate::sph::neighbors::{CellGrid, CellList};
 use crate::sph::params::SimParams;
 use crate::sph::passes::cell_binning::cell_binning;
@@ -23,6 +27,7 @@ use crate::sph::simulation::{TankSimulation, BOUNDARY_NEIGHBOR_CAPACITY, FLUID_N
 use crate::sph::state::{BoundaryParticles, FluidParticles};
 
 mod encode;
+mod step;
 pub mod tank_state;
 mod transfer;
 
@@ -626,200 +631,5 @@ impl GpuBatch {
                 self.baffle.store_into(t, state, sim);
             }
         }
-    }
-
-    /// Clears the guard block (before a submission).
-    pub fn reset_guards(&self) {
-        let none = vec![u32::MAX; self.tanks.len() * GUARD_WORDS];
-        self.runtime.ctx.queue.write_buffer(&self.scratch.guard, 0, bytemuck::cast_slice(&none));
-    }
-
-    /// The first trip recorded in the guard block, if any, for a submission that began at
-    /// advection step `first_step`.
-    pub fn check_guards(&self, first_step: u64) -> Result<(), GpuGuardError> {
-        let words: Vec<u32> = self.read(&self.scratch.guard);
-        self.trip_from_words(&words, first_step)
-    }
-
-    fn trip_from_words(&self, words: &[u32], first_step: u64) -> Result<(), GpuGuardError> {
-        // Guard words in the order the schedule raises them within a step (binning, neighbour
-        // search, guards), with their index in the tank's block.
-        let kinds = [
-            (2, GpuTripKind::LeftDomain),
-            (3, GpuTripKind::NeighborOverflow),
-            (0, GpuTripKind::NonFinite),
-            (1, GpuTripKind::Speed),
-        ];
-        let mut first: Option<(u32, usize, GpuTripKind)> = None;
-        for t in 0..self.tanks.len() {
-            for &(w, ref kind) in &kinds {
-                let key = words[t * GUARD_WORDS + w];
-                if key != u32::MAX
-                    && first.is_none_or(|(k, _, _)| {
-                        key >> GUARD_PARTICLE_BITS < k >> GUARD_PARTICLE_BITS
-                    })
-                {
-                    first = Some((key, t, *kind));
-                }
-            }
-        }
-        match first {
-            None => Ok(()),
-            Some((key, tank, kind)) => {
-                let step = first_step + (key >> GUARD_PARTICLE_BITS) as u64 + 1;
-                let dt = self.tank_params[0].advection_dt as f64;
-                let mut particle = (key & ((1 << GUARD_PARTICLE_BITS) - 1)) as usize;
-                // Indices past the tank's fluid are its baffle particles.
-                let fluid = self.tanks[tank].fluid_count as usize;
-                let kind = match kind {
-                    GpuTripKind::NonFinite if particle >= fluid => GpuTripKind::BaffleNonFinite,
-                    GpuTripKind::NeighborOverflow if particle >= fluid => {
-                        GpuTripKind::BaffleNeighborOverflow
-                    }
-                    other => other,
-                };
-                if particle >= fluid {
-                    particle -= fluid;
-                }
-                Err(GpuGuardError {
-                    tank,
-                    time: step as f64 * dt,
-                    step,
-                    kind,
-                    particle,
-                    limit: self.tank_params[0].u_ref,
-                })
-            }
-        }
-    }
-
-    /// Advances every tank by `steps` advection steps, in submissions of at most
-    /// `max_steps_per_submission` steps; the host reads only the guard block after each.
-    pub fn advance(&mut self, steps: u64) -> Result<(), GpuError> {
-        let mut left = steps;
-        while left > 0 {
-            let n = left.min(self.max_steps_per_submission as u64) as usize;
-            self.submit_steps(n, false, None)?;
-            left -= n as u64;
-        }
-        Ok(())
-    }
-
-    /// As [`GpuBatch::advance`], with tank t's command for the advection step starting at time
-    /// s given by `command(t, s)` (as the CPU path's `set_command` before each step).
-    pub fn advance_commanded(
-        &mut self,
-        steps: u64,
-        command: &mut dyn FnMut(usize, f64) -> f64,
-    ) -> Result<(), GpuError> {
-        let mut left = steps;
-        while left > 0 {
-            let n = left.min(self.max_steps_per_submission as u64) as usize;
-            self.submit_steps(n, false, Some(&mut *command))?;
-            left -= n as u64;
-        }
-        Ok(())
-    }
-
-    /// Advances by `steps` (one submission, at most `max_steps_per_submission`) and reads the
-    /// probe block of every tank with the guards, the only read-back of an interval.
-    pub fn advance_and_probe(&mut self, steps: usize) -> Result<Vec<GpuProbeBlock>, GpuError> {
-        assert!(steps <= self.max_steps_per_submission, "one submission per interval");
-        Ok(self.submit_steps(steps, true, None)?.expect("probes were asked for"))
-    }
-
-    /// As [`GpuBatch::advance_and_probe`], with the commands of
-    /// [`GpuBatch::advance_commanded`].
-    pub fn advance_and_probe_commanded(
-        &mut self,
-        steps: usize,
-        command: &mut dyn FnMut(usize, f64) -> f64,
-    ) -> Result<Vec<GpuProbeBlock>, GpuError> {
-        assert!(steps <= self.max_steps_per_submission, "one submission per interval");
-        Ok(self.submit_steps(steps, true, Some(command))?.expect("probes were asked for"))
-    }
-
-    /// The probe block of every tank now, without stepping.
-    pub fn probe(&mut self) -> Result<Vec<GpuProbeBlock>, GpuError> {
-        self.advance_and_probe(0)
-    }
-
-    fn submit_steps(
-        &mut self,
-        n: usize,
-        with_probes: bool,
-        command: Option<&mut dyn FnMut(usize, f64) -> f64>,
-    ) -> Result<Option<Vec<GpuProbeBlock>>, GpuError> {
-        self.write_step_tables(n, command);
-        let ctx = &self.runtime.ctx;
-        self.reset_guards();
-        let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("advection steps"),
-        });
-        for k in 0..n {
-            self.encode_advection_step(&mut encoder, k);
-        }
-        if with_probes {
-            self.encode_pass(&mut encoder, GpuPass::Probes);
-        }
-        // One staging buffer for the guard block and (optionally) the probe block.
-        let guard_bytes = self.scratch.guard.size();
-        let probe_bytes = if with_probes { self.scratch.probe.size() } else { 0 };
-        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("guard and probe read-back"),
-            size: guard_bytes + probe_bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        encoder.copy_buffer_to_buffer(&self.scratch.guard, 0, &staging, 0, guard_bytes);
-        if with_probes {
-            encoder.copy_buffer_to_buffer(
-                &self.scratch.probe,
-                0,
-                &staging,
-                guard_bytes,
-                probe_bytes,
-            );
-        }
-        ctx.queue.submit([encoder.finish()]);
-        let words: Vec<u32> = map_read(ctx, &staging)?;
-        let first_step = self.steps;
-        self.steps += n as u64;
-        self.trip_from_words(&words[..guard_bytes as usize / 4], first_step)?;
-        if !with_probes {
-            return Ok(None);
-        }
-        let values: &[f32] = bytemuck::cast_slice(&words[guard_bytes as usize / 4..]);
-        let n_gauges = self.probe_layout.gauges.len();
-        let n_velocity = self.probe_layout.velocity.len();
-        let stride = n_gauges + 2 * n_velocity + 2;
-        Ok(Some(
-            (0..self.tanks.len())
-                .map(|t| {
-                    let b = &values[t * stride..(t + 1) * stride];
-                    let vel = &b[n_gauges..n_gauges + 2 * n_velocity];
-                    GpuProbeBlock {
-                        eta: b[..n_gauges].to_vec(),
-                        velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
-                        kinetic_energy: b[stride - 2] as f64,
-                        // Σ m g (y - y_rest) + N m g y_rest - Σ m g y(0), the last two in f64.
-                        potential_energy: b[stride - 1] as f64 + self.rest_offset(t)
-                            - self.potential_rest[t],
-                    }
-                })
-                .collect(),
-        ))
-    }
-
-    /// `N m g y_rest` of tank t in f64 (J per m of width), with the f32 y_rest the device uses.
-    fn rest_offset(&self, t: usize) -> f64 {
-        let p = &self.tank_params[t];
-        let n = self.tanks[t].fluid_count as f64;
-        n * p.mass as f64 * p.gravity as f64 * self.tanks[t].rest_height as f64
-    }
-
-    /// A probe block as the CPU path's [`ProbeSample`] at the batch's time.
-    pub fn sample(&self, block: &GpuProbeBlock) -> ProbeSample {
-        ProbeSample { t: self.time(), eta: block.eta.clone(), velocity: block.velocity.clone() }
     }
 }
