@@ -173,29 +173,33 @@ impl GpuBatch {
             return Ok(None);
         }
         let values: &[f32] = bytemuck::cast_slice(&words[guard_bytes as usize / 4..]);
+        Ok(Some(self.probe_blocks(values)))
+    }
+
+    /// Every tank's probe block from the probe buffer's words as read back (per tank: the
+    /// gauges, the velocity probes, kinetic and potential energy).
+    pub(super) fn probe_blocks(&self, values: &[f32]) -> Vec<GpuProbeBlock> {
         let n_gauges = self.probe_layout.gauges.len();
         let n_velocity = self.probe_layout.velocity.len();
         let stride = n_gauges + 2 * n_velocity + 2;
-        Ok(Some(
-            (0..self.tanks.len())
-                .map(|t| {
-                    let b = &values[t * stride..(t + 1) * stride];
-                    let vel = &b[n_gauges..n_gauges + 2 * n_velocity];
-                    GpuProbeBlock {
-                        eta: b[..n_gauges].to_vec(),
-                        velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
-                        kinetic_energy: b[stride - 2] as f64,
-                        // Σ m g (y - y_rest) + N m g y_rest - Σ m g y(0), the last two in f64.
-                        potential_energy: b[stride - 1] as f64 + self.rest_offset(t)
-                            - self.potential_rest[t],
-                    }
-                })
-                .collect(),
-        ))
+        (0..self.tanks.len())
+            .map(|t| {
+                let b = &values[t * stride..(t + 1) * stride];
+                let vel = &b[n_gauges..n_gauges + 2 * n_velocity];
+                GpuProbeBlock {
+                    eta: b[..n_gauges].to_vec(),
+                    velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
+                    kinetic_energy: b[stride - 2] as f64,
+                    // Σ m g (y - y_rest) + N m g y_rest - Σ m g y(0), the last two in f64.
+                    potential_energy: b[stride - 1] as f64 + self.rest_offset(t)
+                        - self.potential_rest[t],
+                }
+            })
+            .collect()
     }
 
     /// `N m g y_rest` of tank t in f64 (J per m of width), with the f32 y_rest the device uses.
-    pub(super) fn rest_offset(&self, t: usize) -> f64 {
+    fn rest_offset(&self, t: usize) -> f64 {
         let p = &self.tank_params[t];
         let n = self.tanks[t].fluid_count as f64;
         n * p.mass as f64 * p.gravity as f64 * self.tanks[t].rest_height as f64

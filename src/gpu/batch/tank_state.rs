@@ -200,22 +200,7 @@ impl GpuBatch {
             .collect();
         self.steps += steps as u64;
         let values: &[f32] = bytemuck::cast_slice(&words[guard_words..]);
-        let n_gauges = self.probe_layout.gauges.len();
-        let n_velocity = self.probe_layout.velocity.len();
-        let stride = n_gauges + 2 * n_velocity + 2;
-        let probes = (0..n_tanks)
-            .map(|t| {
-                let b = &values[t * stride..(t + 1) * stride];
-                let vel = &b[n_gauges..n_gauges + 2 * n_velocity];
-                GpuProbeBlock {
-                    eta: b[..n_gauges].to_vec(),
-                    velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
-                    kinetic_energy: b[stride - 2] as f64,
-                    potential_energy: b[stride - 1] as f64 + self.rest_offset(t)
-                        - self.potential_rest[t],
-                }
-            })
-            .collect();
+        let probes = self.probe_blocks(&values[..probe_bytes as usize / 4]);
         let points = &values[probe_bytes as usize / 4..];
         let m = baffle_points.len();
         let baffle_pos = (0..n_tanks)
