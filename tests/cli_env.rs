@@ -131,6 +131,44 @@ fn eval_refuses_unknown_policies_and_too_few_actions() {
     assert!(stderr.contains("fewer than the 10 periods"), "{stderr}");
 }
 
+/// What `simulate` and `eval` print when a guard trips: an error naming the tank, the time, the
+/// step and the trip, never a panic. The trip is planted by lowering the speed guard of one step.
+#[test]
+fn simulate_and_eval_stop_on_a_blow_up_naming_tank_time_and_trip() {
+    use slosh::sph::simulation::TRIP_FAILPOINT;
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let cache = dir.path().join("cache");
+    let mut simulate = slosh();
+    simulate.arg("simulate").arg(&case).args(["--duration", "0.05", "--out"]);
+    simulate.arg(dir.path().join("simulate")).env("RUST_BACKTRACE", "0");
+    let (ok, _, stderr) = run(simulate.env(TRIP_FAILPOINT, "5"));
+    assert!(!ok, "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for part in ["tank 0 at t = ", "(advection step 5)", "reference speed"] {
+        assert!(stderr.contains(part), "missing {part:?}: {stderr}");
+    }
+    // Without the planted trip the same run succeeds.
+    let (ok, _, stderr) = run(simulate.env_remove(TRIP_FAILPOINT));
+    assert!(ok, "{stderr}");
+
+    // eval: the warm start in its own process, then eval's 3rd advection step trips.
+    let (ok, _, stderr) = run(slosh().arg("warmup").arg(&case).arg("--cache").arg(&cache));
+    assert!(ok, "{stderr}");
+    let (ok, _, stderr) = run(slosh()
+        .arg("eval")
+        .arg(&case)
+        .args(["--policy", "expert", "--actions", "20", "--periods", "1", "--cache"])
+        .arg(&cache)
+        .env("RUST_BACKTRACE", "0")
+        .env(TRIP_FAILPOINT, "3"));
+    assert!(!ok, "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for part in ["run of case test_tiny blew up at action 0", "tank 0 at t = ", "reference speed"] {
+        assert!(stderr.contains(part), "missing {part:?}: {stderr}");
+    }
+}
+
 #[test]
 fn env_commands_on_the_gpu_name_a_missing_adapter() {
     let dir = tempfile::tempdir().unwrap();

@@ -1,5 +1,8 @@
 //! One tank: its parameters, state and scratch, advanced by the schedule.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
+
 use crate::case::Case;
 use crate::math::Vec2;
 use crate::scene::Scene;
@@ -15,6 +18,23 @@ use crate::sph::state::{BoundaryParticles, FluidParticles};
 pub const FLUID_NEIGHBOR_CAPACITY: usize = 48;
 /// Boundary neighbours per fluid particle: ~20 at most in a corner.
 pub const BOUNDARY_NEIGHBOR_CAPACITY: usize = 40;
+
+/// Plants a blow-up, for the tests of what `simulate`, `eval` and `train` do on one: with
+/// `SLOSH_FAILPOINT_TRIP=K` in the environment, the K-th advection step this process takes (over
+/// all tanks, counting from 1) runs with the tank's speed guard lowered to 1 mm/s, far below any
+/// sloshing speed, so the guard trips in that step. A tank restored from its warm start gets its
+/// own guard back.
+pub const TRIP_FAILPOINT: &str = "SLOSH_FAILPOINT_TRIP";
+
+/// Whether this advection step is the one [`TRIP_FAILPOINT`] names.
+fn trip_planted_now() -> bool {
+    static AT: OnceLock<Option<u64>> = OnceLock::new();
+    static STEPS: AtomicU64 = AtomicU64::new(0);
+    let Some(at) = *AT.get_or_init(|| std::env::var(TRIP_FAILPOINT).ok()?.parse().ok()) else {
+        return false;
+    };
+    STEPS.fetch_add(1, Ordering::Relaxed) + 1 == at
+}
 
 /// Per-step buffers that can be rebuilt at any time from the state.
 #[derive(Debug, Clone)]
@@ -108,6 +128,10 @@ impl TankSimulation {
 
     /// One advection step; a tripped guard becomes an error naming tank, time and particle.
     pub fn step(&mut self, timings: Option<&mut PassTimings>) -> Result<(), GuardError> {
+        if trip_planted_now() {
+            tracing::warn!("{TRIP_FAILPOINT}: lowering tank {}'s speed guard", self.tank);
+            self.params.u_ref = 1e-3;
+        }
         let trip = advection_step(self, timings);
         self.steps += 1;
         match trip {
