@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use slosh::case::{BaffleMode, Case};
 
 mod env_bench_cli;
+mod eval_cli;
 mod train_cli;
 use slosh::simulate::{simulate, SimulateOptions};
 
@@ -463,75 +464,19 @@ fn main() -> Result<()> {
             adapter,
         } => {
             let case = load_case(case.as_ref(), dp)?;
-            let gpu = match backend {
-                Backend::Cpu => None,
-                Backend::Gpu => Some(slosh::gpu::GpuRuntime::new(adapter.as_deref())?),
+            let args = eval_cli::EvalArgs {
+                policy,
+                amplitude,
+                periods,
+                actions,
+                sweep,
+                json,
+                out,
+                cache,
+                gpu: backend == Backend::Gpu,
+                adapter,
             };
-            if let Some(r) = &gpu {
-                anyhow::bail!(
-                    "slosh eval --backend gpu found {} ({}), but the evaluation records the \
-                     η_l, energy and baffle traces every output interval, which the GPU \
-                     environment does not read back yet (use --backend cpu)",
-                    r.ctx.adapter.name,
-                    r.ctx.adapter.backend
-                );
-            }
-            let cases =
-                if sweep { slosh::env::eval::sweep_variants(&case)? } else { vec![case.clone()] };
-            let mut reports = Vec::new();
-            for c in &cases {
-                let mut p = slosh::env::policy::from_arg(&policy, c, amplitude)?;
-                let opts = slosh::env::eval::EvalOptions {
-                    actions,
-                    periods,
-                    cache_dir: cache.clone(),
-                    out: Some(if sweep { out.join(&c.name) } else { out.clone() }),
-                    show_progress: true,
-                };
-                let bar = ProgressBar::new((2 * actions) as u64);
-                bar.set_style(
-                    ProgressStyle::with_template(
-                        "{prefix} [{bar:40}] {pos}/{len} actions, {elapsed_precise} elapsed, ETA {eta}",
-                    )
-                    .expect("valid template")
-                    .progress_chars("=> "),
-                );
-                bar.set_prefix(c.name.clone());
-                let r = slosh::env::eval::eval(c, p.as_mut(), &opts, |k, _| {
-                    bar.set_position(k as u64)
-                })?;
-                bar.finish_and_clear();
-                if !r.baffle_driven {
-                    eprintln!(
-                        "note: the baffle of {} is held fixed, so no policy can act on it",
-                        c.name
-                    );
-                }
-                reports.push(r);
-            }
-            let brief = |r: &slosh::env::eval::EvalReport| {
-                serde_json::json!({
-                    "eta_mean_uncontrolled": r.eta_mean_uncontrolled,
-                    "eta_mean_controlled": r.eta_mean_controlled,
-                    "reduction": r.reduction,
-                    "case": r.case,
-                    "policy": r.policy,
-                    "backend": r.backend,
-                })
-            };
-            if sweep {
-                if json {
-                    let all: Vec<_> = reports.iter().map(brief).collect();
-                    println!("{}", serde_json::to_string(&all)?);
-                } else {
-                    println!("{}", slosh::env::eval::sweep_table(&reports));
-                }
-            } else if json {
-                println!("{}", serde_json::to_string(&brief(&reports[0]))?);
-            } else {
-                println!("{}", serde_json::to_string_pretty(&reports[0])?);
-            }
-            eprintln!("wrote {}", out.display());
+            eval_cli::run(&case, args)?;
         }
         Command::Train {
             case,
