@@ -20,6 +20,7 @@ pub struct EnvBenchArgs {
     pub env_steps: usize,
     pub cache: PathBuf,
     pub soak: bool,
+    pub episode_actions: usize,
 }
 
 pub fn run(a: EnvBenchArgs) -> Result<()> {
@@ -34,7 +35,9 @@ pub fn run(a: EnvBenchArgs) -> Result<()> {
     } else {
         None
     };
-    let opts = EnvOptions { cache_dir: a.cache, ..Default::default() };
+    anyhow::ensure!(a.episode_actions >= 1, "--episode-actions must be at least 1");
+    let opts =
+        EnvOptions { cache_dir: a.cache, episode_actions: a.episode_actions, ..Default::default() };
     if a.soak {
         let tanks = match a.envs.as_deref() {
             None => 16,

@@ -239,6 +239,10 @@ enum Command {
         /// memory (resident set, device allocations) grew (see benches/soak.sh).
         #[arg(long, requires = "env")]
         soak: bool,
+        /// Actions per episode with --env (default: 200, SPEC §5); a soak with short episodes
+        /// resets every tank many times.
+        #[arg(long, default_value_t = slosh::env::tank::EPISODE_ACTIONS, requires = "env")]
+        episode_actions: usize,
         /// Measure the learner instead: TD3 updates per second (batch 256, 256-256 networks,
         /// prioritised replay) on random transitions of the elastic observation length.
         #[arg(long)]
@@ -546,6 +550,7 @@ fn main() -> Result<()> {
             cache,
             adapter,
             soak,
+            episode_actions,
             ..
         } => {
             env_bench_cli::run(env_bench_cli::EnvBenchArgs {
@@ -557,6 +562,7 @@ fn main() -> Result<()> {
                 env_steps,
                 cache,
                 soak,
+                episode_actions,
             })?;
         }
         Command::Bench { case, backend, steps, json, envs, adapter, compare_cpu, .. } => {

@@ -71,6 +71,8 @@ fn eval_prints_the_reduction_and_writes_series_and_plots() {
         .arg("--out")
         .arg(&out));
     assert!(ok, "{stderr}");
+    // No terminal here: the warm-up's progress comes as lines (one per simulated second).
+    assert!(stderr.contains("warm-up test_tiny: done, 1.00 s simulated in "), "{stderr}");
     let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
     for key in ["eta_mean_uncontrolled", "eta_mean_controlled", "reduction"] {
         assert!(v[key].as_f64().unwrap().is_finite(), "{key}: {v}");
@@ -247,12 +249,14 @@ fn soak_reports_trips_and_memory_and_passes_on_a_healthy_run() {
     let case = short_case(dir.path(), 0.2);
     let mut c = slosh();
     c.args(["bench", "--env", "--soak", "--envs", "2", "--env-steps", "6", "--json"]);
+    c.args(["--episode-actions", "2"]);
     c.arg(&case).arg("--cache").arg(dir.path().join("cache"));
     let (ok, out, err) = run(&mut c);
     assert!(ok, "{err}");
     let r: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     assert_eq!((r["backend"].as_str(), r["tanks"].as_u64()), (Some("cpu"), Some(2)), "{r}");
     assert_eq!(r["env_steps"], 12, "{r}");
+    assert_eq!(r["episodes_finished"], 6, "episodes of 2 actions: {r}");
     assert_eq!(r["blow_ups"].as_array().map(Vec::len), Some(0), "{r}");
     assert_eq!(r["memory_grew"], false, "{r}");
     let samples = r["samples"].as_array().unwrap();

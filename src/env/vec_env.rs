@@ -129,10 +129,27 @@ pub fn prototype(
         .progress_chars("=> "),
     );
     bar.set_prefix(case.name.clone());
+    // Without a terminal (a log file, CI) the bar draws nothing: a line per simulated second.
+    let lines = show_progress && bar.is_hidden();
+    let started = std::time::Instant::now();
+    let (mut said, mut computed) = (0u64, false);
     let (warm, path) = warmup::load_or_compute(case, cache_dir, |t| {
         bar.set_position((t * 100.0).round() as u64);
         bar.set_message(format!("{t:.2} of {t_end} s simulated"));
+        computed = true;
+        if lines && t.floor() as u64 > said {
+            said = t.floor() as u64;
+            let elapsed = started.elapsed().as_secs_f64();
+            eprintln!(
+                "warm-up {}: {said} of {t_end} s simulated, {elapsed:.0} s elapsed",
+                case.name
+            );
+        }
     })?;
+    if lines && computed {
+        let (t, elapsed) = (warm.time, started.elapsed().as_secs_f64());
+        eprintln!("warm-up {}: done, {t:.2} s simulated in {elapsed:.0} s", case.name);
+    }
     bar.finish_and_clear();
     tracing::info!("warm start of {} from {}", case.name, path.display());
     Ok(TankPrototype::new(case, &warm))
