@@ -241,8 +241,23 @@ fn final_eval(
         .expect("valid template")
         .progress_chars("=> "),
     );
-    let reports =
-        slosh::env::eval::eval_many(case, &mut policies, &opts, |k, _| bar.set_position(k as u64))?;
+    // Without a terminal (a log file) the bar draws nothing: a line per tenth of the way.
+    let (lines, total) = (bar.is_hidden(), 3 * args.eval_actions);
+    if lines {
+        eprintln!(
+            "final evaluation: no control, the best policy and the expert side by side, {} \
+             actions each",
+            args.eval_actions
+        );
+    }
+    let tenths = std::sync::atomic::AtomicUsize::new(0);
+    let reports = slosh::env::eval::eval_many(case, &mut policies, &opts, |k, _| {
+        bar.set_position(k as u64);
+        let tenth = 10 * k / total.max(1);
+        if lines && tenths.fetch_max(tenth, std::sync::atomic::Ordering::Relaxed) < tenth {
+            eprintln!("final evaluation: {k}/{total} actions");
+        }
+    })?;
     bar.finish_and_clear();
     let rows: Vec<_> = labels.into_iter().zip(reports).collect();
     println!(
