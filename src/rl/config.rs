@@ -69,11 +69,11 @@ pub struct TrainConfig {
     // --- loop ---
     /// The run stops after this many finished training episodes, counted over all tanks
     /// (default: 6). Sized for about an hour on a 2-core machine without a GPU on the default
-    /// case, from the parts of a measured 10-episode `./scripts/main` on a fresh clone (2 tanks):
-    /// set-up and build ~5 min, warm start ~11 min, a round of 2 episodes 7.8-9.2 min, an
-    /// evaluation round ~7-8 min, the final evaluation (3 runs of 400 actions) ~20 min; 6 episodes
-    /// are 3 rounds, learning from the 1000th transition on (in the third round), one evaluation.
-    /// Train longer with `--episodes`; on a GPU, name the paper case and many tanks.
+    /// case (2 tanks): `./scripts/main` on a fresh clone took 1 h 03 min, of which set-up and
+    /// build ~5 min, warm start ~13 min, three rounds of 2 episodes 28 min (one evaluation round
+    /// included), the final evaluation (3 runs of 400 actions) ~17 min. Learning starts at the
+    /// 1000th transition, in the third round. Train longer with `--episodes`; on a GPU, name the
+    /// paper case and many tanks.
     pub episodes: u64,
     /// A deterministic evaluation round (every tank, no noise, no learning) after every this
     /// many training rounds; 0 disables it (default: 4).
