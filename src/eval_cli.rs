@@ -8,26 +8,66 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use slosh::case::Case;
 
+use crate::Backend;
+
+/// `slosh eval`'s arguments.
+#[derive(clap::Args)]
 pub struct EvalArgs {
+    /// Case file (default: the built-in coarse baseline).
+    pub case: Option<PathBuf>,
     /// `none`, `expert` or the path of a trained checkpoint.
+    #[arg(long, default_value = "expert")]
     pub policy: String,
-    /// Expert amplitude A_b (m/s) overriding the per-frequency default.
+    /// Expert amplitude A_b (m/s; default: 0.16, 0.15, 0.12 at 0.9, 1.1, 1.3 Hz).
+    #[arg(long)]
     pub amplitude: Option<f64>,
+    /// Excitation periods averaged in η_mean (the last ones of each run).
+    #[arg(long, default_value_t = 10)]
     pub periods: usize,
+    /// Actions per run (0.05 s each).
+    #[arg(long, default_value_t = 400)]
     pub actions: usize,
+    /// Run the variants f = 0.9, 1.1, 1.3 Hz and d = 0.15, 0.25 m and print a table.
+    #[arg(long)]
     pub sweep: bool,
+    /// Print one JSON object (a list with --sweep).
+    #[arg(long)]
     pub json: bool,
+    /// Output folder (series, plots, summary; one subfolder per variant with --sweep).
+    #[arg(long, default_value = "out/eval")]
     pub out: PathBuf,
+    /// Warm-start cache folder.
+    #[arg(long, default_value = "cache")]
     pub cache: PathBuf,
-    /// `--backend gpu` (refused for now, after finding the adapter).
-    pub gpu: bool,
+    /// Override the particle spacing dp (m).
+    #[arg(long)]
+    pub dp: Option<f64>,
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    pub backend: Backend,
+    /// Use the GPU adapter whose name contains NAME (see `slosh info`).
+    #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
 }
 
 pub fn run(case: &Case, args: EvalArgs) -> Result<()> {
-    let EvalArgs { policy, amplitude, periods, actions, sweep, json, out, cache, gpu, adapter } =
-        args;
-    let runtime = if gpu { Some(slosh::gpu::GpuRuntime::new(adapter.as_deref())?) } else { None };
+    let EvalArgs {
+        policy,
+        amplitude,
+        periods,
+        actions,
+        sweep,
+        json,
+        out,
+        cache,
+        backend,
+        adapter,
+        ..
+    } = args;
+    let runtime = if backend == Backend::Gpu {
+        Some(slosh::gpu::GpuRuntime::new(adapter.as_deref())?)
+    } else {
+        None
+    };
     if let Some(r) = &runtime {
         anyhow::bail!(
             "slosh eval --backend gpu found {} ({}), but the evaluation records the \

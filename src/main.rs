@@ -21,7 +21,7 @@ struct Cli {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum Backend {
+pub enum Backend {
     Cpu,
     /// wgpu compute shaders (any Vulkan/Metal/DX12 adapter, or lavapipe).
     Gpu,
@@ -117,42 +117,7 @@ enum Command {
     /// Evaluate a policy (SPEC §5): the uncontrolled and the controlled run from the same warm
     /// start, 400 actions each; prints η_mean of both and the reduction, writes CSV series and
     /// PNG plots to --out.
-    Eval {
-        /// Case file (default: the built-in coarse baseline).
-        case: Option<PathBuf>,
-        /// `none`, `expert` or the path of a trained checkpoint.
-        #[arg(long, default_value = "expert")]
-        policy: String,
-        /// Expert amplitude A_b (m/s; default: 0.16, 0.15, 0.12 at 0.9, 1.1, 1.3 Hz).
-        #[arg(long)]
-        amplitude: Option<f64>,
-        /// Excitation periods averaged in η_mean (the last ones of each run).
-        #[arg(long, default_value_t = 10)]
-        periods: usize,
-        /// Actions per run (0.05 s each).
-        #[arg(long, default_value_t = 400)]
-        actions: usize,
-        /// Run the variants f = 0.9, 1.1, 1.3 Hz and d = 0.15, 0.25 m and print a table.
-        #[arg(long)]
-        sweep: bool,
-        /// Print one JSON object (a list with --sweep).
-        #[arg(long)]
-        json: bool,
-        /// Output folder (series, plots, summary; one subfolder per variant with --sweep).
-        #[arg(long, default_value = "out/eval")]
-        out: PathBuf,
-        /// Warm-start cache folder.
-        #[arg(long, default_value = "cache")]
-        cache: PathBuf,
-        /// Override the particle spacing dp (m).
-        #[arg(long)]
-        dp: Option<f64>,
-        #[arg(long, value_enum, default_value_t = Backend::Cpu)]
-        backend: Backend,
-        /// Use the GPU adapter whose name contains NAME (see `slosh info`).
-        #[arg(long, value_name = "NAME")]
-        adapter: Option<String>,
-    },
+    Eval(eval_cli::EvalArgs),
     /// Train a TD3 controller on N tanks of a case (SPEC §6), then evaluate the best policy
     /// against no control and the expert. Writes DIR/progress.csv, DIR/learning_curve.png,
     /// DIR/checkpoint.ckpt (resumable) and DIR/best/policy.ckpt.
@@ -453,33 +418,8 @@ fn main() -> Result<()> {
             });
             println!("{}", serde_json::to_string_pretty(&summary)?);
         }
-        Command::Eval {
-            case,
-            policy,
-            amplitude,
-            periods,
-            actions,
-            sweep,
-            json,
-            out,
-            cache,
-            dp,
-            backend,
-            adapter,
-        } => {
-            let case = load_case(case.as_ref(), dp)?;
-            let args = eval_cli::EvalArgs {
-                policy,
-                amplitude,
-                periods,
-                actions,
-                sweep,
-                json,
-                out,
-                cache,
-                gpu: backend == Backend::Gpu,
-                adapter,
-            };
+        Command::Eval(args) => {
+            let case = load_case(args.case.as_ref(), args.dp)?;
             eval_cli::run(&case, args)?;
         }
         Command::Train {
