@@ -179,6 +179,18 @@ pub enum BaffleMode {
     ActiveStrain,
 }
 
+impl std::fmt::Display for BaffleMode {
+    /// As the case file writes it (`moving_elastic`, ...).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Fixed => "fixed",
+            Self::MovingElastic => "moving_elastic",
+            Self::MovingRigid => "moving_rigid",
+            Self::ActiveStrain => "active_strain",
+        })
+    }
+}
+
 /// The vertical baffle standing on the tank bottom.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

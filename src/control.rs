@@ -88,7 +88,7 @@ pub fn by_name(name: &str, case: &Case) -> Result<Box<dyn Controller>, String> {
             }
             other => Err(format!(
                 "the expert policy moves the baffle's base (SPEC §5); the case's baffle mode is \
-                 {other:?}: use `--policy none` or a moving mode"
+                 `{other}`: use `--policy none` or a moving mode"
             )),
         },
         other => Err(format!("unknown policy `{other}`: use `none` or `expert`")),

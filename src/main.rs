@@ -237,17 +237,45 @@ fn load_case(path: Option<&PathBuf>, dp: Option<f64>) -> Result<Case> {
     Ok(case)
 }
 
-fn progress_bar(total: f64, label: &str) -> ProgressBar {
-    let bar = ProgressBar::new((total * 1000.0).round() as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{prefix} [{bar:40}] {msg} simulated, {elapsed_precise} elapsed, ETA {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_prefix(label.to_string());
-    bar
+/// A progress bar over `total` (simulated seconds, or 1 for a fraction); without a terminal (a
+/// log file, CI), where the bar draws nothing, a line at every tenth of the way instead.
+struct Progress {
+    bar: ProgressBar,
+    total: f64,
+    /// What follows the message in a line (` simulated` for simulated time).
+    unit: &'static str,
+    tenths: u64,
+    started: std::time::Instant,
+}
+
+impl Progress {
+    fn new(total: f64, label: &str, unit: &'static str) -> Self {
+        let bar = ProgressBar::new((total * 1000.0).round() as u64);
+        bar.set_style(
+            ProgressStyle::with_template(&format!(
+                "{{prefix}} [{{bar:40}}] {{msg}}{unit}, {{elapsed_precise}} elapsed, ETA {{eta}}"
+            ))
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        bar.set_prefix(label.to_string());
+        Self { bar, total, unit, tenths: 0, started: std::time::Instant::now() }
+    }
+
+    fn set(&mut self, x: f64, message: String) {
+        self.bar.set_position((x * 1000.0).round() as u64);
+        let tenth = (10.0 * x / self.total).floor() as u64;
+        if self.bar.is_hidden() && tenth > self.tenths {
+            self.tenths = tenth;
+            let elapsed = self.started.elapsed().as_secs_f64();
+            eprintln!("{}: {message}{}, {elapsed:.0} s elapsed", self.bar.prefix(), self.unit);
+        }
+        self.bar.set_message(message);
+    }
+
+    fn finish(self) {
+        self.bar.finish_and_clear();
+    }
 }
 
 fn main() -> Result<()> {
@@ -299,7 +327,7 @@ fn main() -> Result<()> {
                     "adapter: {} ({})",
                     runtime.ctx.adapter.name, runtime.ctx.adapter.backend
                 );
-                let bar = progress_bar(duration, &case.name);
+                let mut bar = Progress::new(duration, &case.name, " simulated");
                 let summaries = slosh::gpu::simulate::simulate_gpu(
                     runtime,
                     &case,
@@ -308,39 +336,32 @@ fn main() -> Result<()> {
                     &out,
                     &policy,
                     control_start,
-                    |t| {
-                        bar.set_position((t * 1000.0).round() as u64);
-                        bar.set_message(format!("{t:.2} s"));
-                    },
+                    |t| bar.set(t, format!("{t:.2} s")),
                 )?;
-                bar.finish_and_clear();
+                bar.finish();
                 println!("{}", serde_json::to_string_pretty(&summaries)?);
                 eprintln!("wrote {}", out.display());
                 return Ok(());
             }
             anyhow::ensure!(envs == 1, "--envs needs --backend gpu");
-            let bar = progress_bar(duration, &case.name);
+            let mut bar = Progress::new(duration, &case.name, " simulated");
             let opts = SimulateOptions {
                 vtp_every,
                 policy,
                 control_start,
                 ..SimulateOptions::new(duration, out.clone())
             };
-            let summary = simulate(&case, &opts, |t| {
-                bar.set_position((t * 1000.0).round() as u64);
-                bar.set_message(format!("{t:.2} s"));
-            })?;
-            bar.finish_and_clear();
+            let summary = simulate(&case, &opts, |t| bar.set(t, format!("{t:.2} s")))?;
+            bar.finish();
             println!("{}", serde_json::to_string_pretty(&summary)?);
             eprintln!("wrote {}", out.display());
         }
         Command::Validate { name, dp, json } => {
-            let bar = progress_bar(1.0, &name);
+            let mut bar = Progress::new(1.0, &name, "");
             let report = slosh::validate::run(&name, dp, &mut |f| {
-                bar.set_position((f * 1000.0).round() as u64);
-                bar.set_message(format!("{:.0} %", 100.0 * f));
+                bar.set(f, format!("{:.0} %", 100.0 * f))
             })?;
-            bar.finish_and_clear();
+            bar.finish();
             if json {
                 println!("{}", serde_json::to_string(&report)?);
             } else {

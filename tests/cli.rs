@@ -43,6 +43,25 @@ fn simulate_writes_probes_summary_and_snapshots() {
     assert!(summary["fluid_particles"].as_u64().unwrap() > 1000);
     let pvd = std::fs::read_to_string(dir.path().join("particles.pvd")).unwrap();
     assert!(pvd.contains("particles_00000.vtp"));
+    // No terminal here: the progress comes as lines (at most one per tenth of the run; the
+    // progress is reported every output interval, 0.01 s).
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("baseline_coarse: 0.01 s simulated, "), "{stderr}");
+}
+
+#[test]
+fn the_expert_policy_on_an_active_strain_baffle_is_refused_naming_the_mode() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = slosh()
+        .args(["simulate", "--duration", "0.02", "--dp", "0.01", "--policy", "expert"])
+        .args(["--mode", "active-strain", "--out"])
+        .arg(dir.path())
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("the case's baffle mode is `active_strain`"), "{stderr}");
 }
 
 #[test]

@@ -444,3 +444,12 @@ fn load_names_the_file() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn baffle_modes_display_as_the_case_file_writes_them() {
+    use BaffleMode::*;
+    for mode in [Fixed, MovingElastic, MovingRigid, ActiveStrain] {
+        let written = toml::Value::try_from(mode).unwrap();
+        assert_eq!(written.as_str(), Some(mode.to_string().as_str()));
+    }
+}

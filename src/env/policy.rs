@@ -120,7 +120,7 @@ pub fn from_arg(
             anyhow::ensure!(
                 actuator.moves_base(),
                 "the expert policy moves the baffle's base (SPEC §5); the case's baffle mode is \
-                 {:?}: use `--policy none`, a trained checkpoint, or a moving mode",
+                 `{}`: use `--policy none`, a trained checkpoint, or a moving mode",
                 actuator.mode
             );
             Ok(Box::new(Expert::for_case(case, expert_amplitude)))
