@@ -4,13 +4,15 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 use slosh::case::{BaffleMode, Case};
 
+mod cli_progress;
 mod env_bench_cli;
 mod eval_cli;
 mod train_cli;
+use cli_progress::Progress;
 use slosh::simulate::{simulate, SimulateOptions};
 
 #[derive(Parser)]
@@ -235,47 +237,6 @@ fn load_case(path: Option<&PathBuf>, dp: Option<f64>) -> Result<Case> {
         eprintln!("{}", b.summary());
     }
     Ok(case)
-}
-
-/// A progress bar over `total` (simulated seconds, or 1 for a fraction); without a terminal (a
-/// log file, CI), where the bar draws nothing, a line at every tenth of the way instead.
-struct Progress {
-    bar: ProgressBar,
-    total: f64,
-    /// What follows the message in a line (` simulated` for simulated time).
-    unit: &'static str,
-    tenths: u64,
-    started: std::time::Instant,
-}
-
-impl Progress {
-    fn new(total: f64, label: &str, unit: &'static str) -> Self {
-        let bar = ProgressBar::new((total * 1000.0).round() as u64);
-        bar.set_style(
-            ProgressStyle::with_template(&format!(
-                "{{prefix}} [{{bar:40}}] {{msg}}{unit}, {{elapsed_precise}} elapsed, ETA {{eta}}"
-            ))
-            .expect("valid template")
-            .progress_chars("=> "),
-        );
-        bar.set_prefix(label.to_string());
-        Self { bar, total, unit, tenths: 0, started: std::time::Instant::now() }
-    }
-
-    fn set(&mut self, x: f64, message: String) {
-        self.bar.set_position((x * 1000.0).round() as u64);
-        let tenth = (10.0 * x / self.total).floor() as u64;
-        if self.bar.is_hidden() && tenth > self.tenths {
-            self.tenths = tenth;
-            let elapsed = self.started.elapsed().as_secs_f64();
-            eprintln!("{}: {message}{}, {elapsed:.0} s elapsed", self.bar.prefix(), self.unit);
-        }
-        self.bar.set_message(message);
-    }
-
-    fn finish(self) {
-        self.bar.finish_and_clear();
-    }
 }
 
 fn main() -> Result<()> {

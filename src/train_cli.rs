@@ -7,6 +7,8 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use slosh::case::Case;
+
+use crate::cli_progress::Progress;
 use slosh::env::tank::ACTION_INTERVAL;
 use slosh::env::{EnvOptions, GpuVecEnv, TankVecEnv, VecEnv};
 use slosh::rl::config::TrainConfig;
@@ -233,32 +235,20 @@ fn final_eval(
         ..Default::default()
     };
     // The uncontrolled run is shared: three runs side by side, not four.
-    let bar = ProgressBar::new((3 * args.eval_actions) as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "eval: none, trained, expert [{bar:40}] {pos}/{len} actions, ETA {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    // Without a terminal (a log file) the bar draws nothing: a line per tenth of the way.
-    let (lines, total) = (bar.is_hidden(), 3 * args.eval_actions);
-    if lines {
+    let total = 3 * args.eval_actions;
+    let bar = Progress::new(total as f64, "final evaluation", " actions");
+    if bar.is_hidden() {
         eprintln!(
             "final evaluation: no control, the best policy and the expert side by side, {} \
              actions each",
             args.eval_actions
         );
     }
-    let tenths = std::sync::atomic::AtomicUsize::new(0);
+    let bar = std::sync::Mutex::new(bar);
     let reports = slosh::env::eval::eval_many(case, &mut policies, &opts, |k, _| {
-        bar.set_position(k as u64);
-        let tenth = 10 * k / total.max(1);
-        if lines && tenths.fetch_max(tenth, std::sync::atomic::Ordering::Relaxed) < tenth {
-            eprintln!("final evaluation: {k}/{total} actions");
-        }
+        bar.lock().expect("progress").set(k as f64, format!("{k}/{total}"))
     })?;
-    bar.finish_and_clear();
+    bar.into_inner().expect("progress").finish();
     let rows: Vec<_> = labels.into_iter().zip(reports).collect();
     println!(
         "evaluation on {} ({} actions, eta_mean over the last {} periods):",

@@ -1,0 +1,49 @@
+//! Progress for long commands: a bar on a terminal, a line at every tenth of the way in a log.
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// A progress bar over `total` (simulated seconds, actions, or 1 for a fraction); without a terminal (a
+/// log file, CI), where the bar draws nothing, a line at every tenth of the way instead.
+pub struct Progress {
+    bar: ProgressBar,
+    total: f64,
+    /// What follows the message in a line (` simulated` for simulated time).
+    unit: &'static str,
+    tenths: u64,
+    started: std::time::Instant,
+}
+
+impl Progress {
+    pub fn new(total: f64, label: &str, unit: &'static str) -> Self {
+        let bar = ProgressBar::new((total * 1000.0).round() as u64);
+        bar.set_style(
+            ProgressStyle::with_template(&format!(
+                "{{prefix}} [{{bar:40}}] {{msg}}{unit}, {{elapsed_precise}} elapsed, ETA {{eta}}"
+            ))
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        bar.set_prefix(label.to_string());
+        Self { bar, total, unit, tenths: 0, started: std::time::Instant::now() }
+    }
+
+    /// No terminal: the bar draws nothing and lines come instead.
+    pub fn is_hidden(&self) -> bool {
+        self.bar.is_hidden()
+    }
+
+    pub fn set(&mut self, x: f64, message: String) {
+        self.bar.set_position((x * 1000.0).round() as u64);
+        let tenth = (10.0 * x / self.total).floor() as u64;
+        if self.bar.is_hidden() && tenth > self.tenths {
+            self.tenths = tenth;
+            let elapsed = self.started.elapsed().as_secs_f64();
+            eprintln!("{}: {message}{}, {elapsed:.0} s elapsed", self.bar.prefix(), self.unit);
+        }
+        self.bar.set_message(message);
+    }
+
+    pub fn finish(self) {
+        self.bar.finish_and_clear();
+    }
+}
