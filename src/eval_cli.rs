@@ -4,10 +4,10 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use indicatif::{ProgressBar, ProgressStyle};
 
 use slosh::case::Case;
 
+use crate::cli_progress::Progress;
 use crate::Backend;
 
 /// `slosh eval`'s arguments.
@@ -77,55 +77,98 @@ pub fn run(case: &Case, args: EvalArgs) -> Result<()> {
             r.ctx.adapter.backend
         );
     }
-    let cases = if sweep { slosh::env::eval::sweep_variants(case)? } else { vec![case.clone()] };
-    let mut reports = Vec::new();
-    for c in &cases {
-        let mut p = slosh::env::policy::from_arg(&policy, c, amplitude)?;
-        let opts = slosh::env::eval::EvalOptions {
-            actions,
-            periods,
-            cache_dir: cache.clone(),
-            out: Some(if sweep { out.join(&c.name) } else { out.clone() }),
-            show_progress: true,
-        };
-        let bar = ProgressBar::new((2 * actions) as u64);
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{prefix} [{bar:40}] {pos}/{len} actions, {elapsed_precise} elapsed, ETA {eta}",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
-        );
-        bar.set_prefix(c.name.clone());
-        let r = slosh::env::eval::eval(c, p.as_mut(), &opts, |k, _| bar.set_position(k as u64))?;
-        bar.finish_and_clear();
-        if !r.baffle_driven {
-            eprintln!("note: the baffle of {} is held fixed, so no policy can act on it", c.name);
-        }
-        reports.push(r);
-    }
-    let brief = |r: &slosh::env::eval::EvalReport| {
-        serde_json::json!({
-            "eta_mean_uncontrolled": r.eta_mean_uncontrolled,
-            "eta_mean_controlled": r.eta_mean_controlled,
-            "reduction": r.reduction,
-            "case": r.case,
-            "policy": r.policy,
-            "backend": r.backend,
-        })
-    };
-    if sweep {
+    let run = RunArgs { policy: &policy, amplitude, actions, periods, cache: &cache };
+    if !sweep {
+        let r = eval_one(case, &run, &out)?;
         if json {
-            let all: Vec<_> = reports.iter().map(brief).collect();
-            println!("{}", serde_json::to_string(&all)?);
+            println!("{}", serde_json::to_string(&brief(&r))?);
         } else {
-            println!("{}", slosh::env::eval::sweep_table(&reports));
+            println!("{}", serde_json::to_string_pretty(&r)?);
         }
-    } else if json {
-        println!("{}", serde_json::to_string(&brief(&reports[0]))?);
+        eprintln!("wrote {}", out.display());
+        return Ok(());
+    }
+    // The sweep: the variants' warm-ups first, in parallel; each evaluation then reads its
+    // state. A variant that blows up (in its warm-up or a run) gets a row without numbers and
+    // the sweep goes on.
+    let cases = slosh::env::eval::sweep_variants(case)?;
+    let warm = slosh::env::vec_env::warm_starts_each(&cases, &cache, true);
+    let mut rows = Vec::new();
+    for (c, w) in cases.iter().zip(warm) {
+        let outcome = w.and_then(|_| eval_one(c, &run, &out.join(&c.name)));
+        if let Err(e) = &outcome {
+            eprintln!("{}: no result: {e}", c.name);
+        }
+        rows.push(slosh::env::eval::SweepRow::new(c, outcome));
+    }
+    if json {
+        let all: Vec<_> = rows
+            .iter()
+            .map(|row| match &row.outcome {
+                Ok(r) => brief(r),
+                Err(why) => serde_json::json!({
+                    "case": row.case,
+                    "frequency_hz": row.frequency_hz,
+                    "depth_m": row.depth_m,
+                    "error": why,
+                }),
+            })
+            .collect();
+        println!("{}", serde_json::to_string(&all)?);
     } else {
-        println!("{}", serde_json::to_string_pretty(&reports[0])?);
+        println!("{}", slosh::env::eval::sweep_table(&rows));
     }
     eprintln!("wrote {}", out.display());
+    let failed = rows.iter().filter(|r| r.outcome.is_err()).count();
+    anyhow::ensure!(failed == 0, "{failed} of {} variants have no result (see above)", rows.len());
     Ok(())
+}
+
+/// What every evaluation of a command shares.
+struct RunArgs<'a> {
+    policy: &'a str,
+    amplitude: Option<f64>,
+    actions: usize,
+    periods: usize,
+    cache: &'a std::path::Path,
+}
+
+/// The printed object of `--json` (SPEC's fields; the summary file has them all).
+fn brief(r: &slosh::env::eval::EvalReport) -> serde_json::Value {
+    serde_json::json!({
+        "eta_mean_uncontrolled": r.eta_mean_uncontrolled,
+        "eta_mean_controlled": r.eta_mean_controlled,
+        "reduction": r.reduction,
+        "case": r.case,
+        "policy": r.policy,
+        "backend": r.backend,
+    })
+}
+
+/// Evaluates the policy on one case with a progress bar, outputs to `out`.
+fn eval_one(
+    c: &Case,
+    run: &RunArgs,
+    out: &std::path::Path,
+) -> Result<slosh::env::eval::EvalReport> {
+    let RunArgs { policy, amplitude, actions, periods, cache } = *run;
+    let mut p = slosh::env::policy::from_arg(policy, c, amplitude)?;
+    let opts = slosh::env::eval::EvalOptions {
+        actions,
+        periods,
+        cache_dir: cache.to_path_buf(),
+        out: Some(out.to_path_buf()),
+        show_progress: true,
+    };
+    // The uncontrolled and the controlled run side by side.
+    let total = 2 * actions;
+    let bar = std::sync::Mutex::new(Progress::new(total as f64, &c.name, " actions"));
+    let r = slosh::env::eval::eval(c, p.as_mut(), &opts, |k, _| {
+        bar.lock().expect("progress").set(k as f64, format!("{k}/{total}"))
+    })?;
+    bar.into_inner().expect("progress").finish();
+    if !r.baffle_driven {
+        eprintln!("note: the baffle of {} is held fixed, so no policy can act on it", c.name);
+    }
+    Ok(r)
 }

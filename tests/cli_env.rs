@@ -117,6 +117,35 @@ fn eval_sweep_prints_a_table_of_every_variant() {
     }
 }
 
+/// A variant that blows up (here its warm-up, by the trip hook) gets a row without numbers and
+/// its reason; the other variants still run, and the command then fails.
+#[test]
+fn eval_sweep_goes_on_past_a_variant_that_blows_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let (ok, stdout, stderr) = run(slosh()
+        .env("SLOSH_FAILPOINT_TRIP", "3")
+        .env("RUST_BACKTRACE", "0")
+        .arg("eval")
+        .arg(&case)
+        .args(["--sweep", "--actions", "24", "--periods", "1", "--cache"])
+        .arg(dir.path().join("cache"))
+        .arg("--out")
+        .arg(dir.path().join("sweep")));
+    assert!(!ok, "{stdout}");
+    assert!(stderr.contains("1 of 5 variants have no result"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let rows: Vec<&str> =
+        stdout.lines().filter(|l| l.starts_with("| ") && l.contains('.')).collect();
+    assert_eq!(rows.len(), 5, "{stdout}");
+    assert_eq!(rows.iter().filter(|r| r.contains('%')).count(), 4, "{stdout}");
+    assert_eq!(rows.iter().filter(|r| r.contains('—')).count(), 1, "{stdout}");
+    let note = stdout.lines().find(|l| l.contains("no result:")).expect(&stdout);
+    assert!(note.contains("warm-up of case test_tiny_f"), "{note}");
+    assert!(note.contains("failed: tank 0 at t = "), "{note}");
+    assert!(note.contains("U_ref = 0.001 m/s"), "{note}");
+}
+
 #[test]
 fn eval_refuses_unknown_policies_and_too_few_actions() {
     let dir = tempfile::tempdir().unwrap();

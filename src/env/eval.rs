@@ -361,8 +361,29 @@ pub fn sweep_variants(case: &Case) -> anyhow::Result<Vec<Case>> {
     Ok(out)
 }
 
-/// A paper-like table of sweep results.
-pub fn sweep_table(reports: &[EvalReport]) -> String {
+/// One variant of the sweep: its report, or why it has none (a warm-up or a run that blew up).
+#[derive(Debug, Clone)]
+pub struct SweepRow {
+    pub case: String,
+    pub frequency_hz: f64,
+    pub depth_m: f64,
+    pub outcome: Result<EvalReport, String>,
+}
+
+impl SweepRow {
+    pub fn new(case: &Case, outcome: anyhow::Result<EvalReport>) -> Self {
+        Self {
+            case: case.name.clone(),
+            frequency_hz: case.excitation.frequency,
+            depth_m: case.fluid.depth,
+            outcome: outcome.map_err(|e| e.to_string()),
+        }
+    }
+}
+
+/// A paper-like table of sweep results; a variant without a result gets dashes and its reason
+/// below the table.
+pub fn sweep_table(rows: &[SweepRow]) -> String {
     let mut s = String::new();
     s.push_str(
         "| f_e (Hz) | d (m) | η_mean uncontrolled (mm) | η_mean controlled (mm) | reduction |\n",
@@ -370,15 +391,25 @@ pub fn sweep_table(reports: &[EvalReport]) -> String {
     s.push_str(
         "|---------:|------:|-------------------------:|-----------------------:|----------:|\n",
     );
-    for r in reports {
-        s.push_str(&format!(
-            "| {:>8.2} | {:>5.2} | {:>24.2} | {:>22.2} | {:>7.1} % |\n",
-            r.frequency_hz,
-            r.depth_m,
-            1e3 * r.eta_mean_uncontrolled,
-            1e3 * r.eta_mean_controlled,
-            100.0 * r.reduction
-        ));
+    let mut notes = String::new();
+    for row in rows {
+        let (f, d) = (row.frequency_hz, row.depth_m);
+        match &row.outcome {
+            Ok(r) => s.push_str(&format!(
+                "| {f:>8.2} | {d:>5.2} | {:>24.2} | {:>22.2} | {:>7.1} % |\n",
+                1e3 * r.eta_mean_uncontrolled,
+                1e3 * r.eta_mean_controlled,
+                100.0 * r.reduction
+            )),
+            Err(why) => {
+                s.push_str(&format!(
+                    "| {f:>8.2} | {d:>5.2} | {:>24} | {:>22} | {:>9} |\n",
+                    "—", "—", "—"
+                ));
+                notes.push_str(&format!("\n{}: no result: {why}\n", row.case));
+            }
+        }
     }
+    s.push_str(&notes);
     s
 }

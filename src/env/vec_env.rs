@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use crate::case::Case;
@@ -115,9 +115,48 @@ pub fn prototype(
     cache_dir: &std::path::Path,
     show_progress: bool,
 ) -> anyhow::Result<TankPrototype> {
+    prototype_in(case, cache_dir, show_progress, None)
+}
+
+/// The warm-start prototypes of `cases`, in order; those missing from `cache_dir` are computed
+/// in parallel, one rayon task each. A tank's fluid passes run on one core, so two warm-ups on
+/// two cores take about the time of one. On a terminal each gets its own bar.
+pub fn warm_starts(
+    cases: &[Case],
+    cache_dir: &std::path::Path,
+    show_progress: bool,
+) -> anyhow::Result<Vec<Arc<TankPrototype>>> {
+    warm_starts_each(cases, cache_dir, show_progress).into_iter().collect()
+}
+
+/// As [`warm_starts`], each case's outcome on its own: a warm-up that blows up does not stop
+/// the others.
+pub fn warm_starts_each(
+    cases: &[Case],
+    cache_dir: &std::path::Path,
+    show_progress: bool,
+) -> Vec<anyhow::Result<Arc<TankPrototype>>> {
+    let bars = MultiProgress::new();
+    cases
+        .par_iter()
+        .map(|c| prototype_in(c, cache_dir, show_progress, Some(&bars)).map(Arc::new))
+        .collect()
+}
+
+/// [`prototype`], its bar drawn in `bars` when given (bars of parallel warm-ups).
+fn prototype_in(
+    case: &Case,
+    cache_dir: &std::path::Path,
+    show_progress: bool,
+    bars: Option<&MultiProgress>,
+) -> anyhow::Result<TankPrototype> {
     let t_end = case.control.warmup_time;
     let bar = if show_progress {
-        ProgressBar::new((t_end * 100.0).round() as u64)
+        let bar = ProgressBar::new((t_end * 100.0).round() as u64);
+        match bars {
+            Some(bars) => bars.add(bar),
+            None => bar,
+        }
     } else {
         ProgressBar::hidden()
     };
@@ -159,10 +198,7 @@ pub fn prototype(
 /// from or computed into `options.cache_dir`; they must agree on the observation length.
 pub fn prototypes(case: &Case, options: &EnvOptions) -> anyhow::Result<Vec<Arc<TankPrototype>>> {
     let cases = variant_cases(case, &options.variation)?;
-    let mut out = Vec::with_capacity(cases.len());
-    for c in &cases {
-        out.push(Arc::new(prototype(c, &options.cache_dir, options.show_progress)?));
-    }
+    let out = warm_starts(&cases, &options.cache_dir, options.show_progress)?;
     let lens: Vec<usize> =
         out.iter().map(|p| super::tank::ObservationLayout::for_case(&p.case).len()).collect();
     anyhow::ensure!(lens.iter().all(|&l| l == lens[0]), "variants differ in observation length");
