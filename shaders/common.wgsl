@@ -201,6 +201,11 @@ struct SolidNeighbor {
 // Base displacement x (m) in the middle and at the end of every solid sub-step, per submission
 // step, tank, acoustic step and sub-step (computed in f64 on the host, as the CPU path does).
 @group(0) @binding(58) var<storage, read_write> base_table: array<vec2<f32>>;
+// Active strain (SPEC §3.5, `sph::active_strain`): per reference particle its layer (0 left,
+// 1 right, 2 centre, as a float) and (b² - y0²)/b²; per submission step and tank the layer
+// strains χ_layer (1 - e^(-2 t_c)) (left, right, centre, 0). All zeros without an active strain.
+@group(0) @binding(59) var<storage, read_write> baffle_active_profile: array<vec2<f32>>;
+@group(0) @binding(60) var<storage, read_write> active_table: array<vec4<f32>>;
 
 fn is_finite_f32(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;

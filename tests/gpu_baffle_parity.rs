@@ -1,8 +1,10 @@
 //! Parity of the GPU path's baffle kernels with their CPU twins (SPEC §3.3–3.4, §7): the FSI
 //! forces, the solid sub-cycle and the fluid passes that see each tank's own baffle, on random
 //! states of uneven size (137, 150 and 91 fluid particles in three tanks, each with its own
-//! baffle state and commanded base velocity); a trajectory of the coarse baffle tank with the base
-//! moving as the expert cosine; and tank independence with a coupled baffle.
+//! baffle state and commanded base velocity), the sub-cycle also under an active strain (each
+//! tank its own χ); trajectories of the coarse baffle tank with the base moving as the expert
+//! cosine and with the baffle bent by the active strain; and tank independence with a coupled
+//! baffle.
 //!
 //! As in `gpu_parity.rs`, the device walks the same cells in the same order as the CPU's lists
 //! (walls, then the tank's baffle, cell by cell) and evaluates the same f32 expressions in the
@@ -52,9 +54,14 @@ const SMALL_TANK: &str = include_str!("cases/gpu_small_tank.toml");
 /// The small parity tank at dp = 5 mm (about 1200 fluid particles when filled) with a moving
 /// elastic baffle: 4 × 12 particles, the lowest two rows the base.
 fn small_baffle_case() -> Case {
+    small_baffle_case_in(BaffleMode::MovingElastic)
+}
+
+/// The small parity tank with its baffle in `mode`.
+fn small_baffle_case_in(mode: BaffleMode) -> Case {
     let mut case = Case::from_toml_str(SMALL_TANK).expect("the parity case is valid");
     case.resolution.dp = 0.005;
-    case.baffle.as_mut().expect("the small tank has a baffle").mode = BaffleMode::MovingElastic;
+    case.baffle.as_mut().expect("the small tank has a baffle").mode = mode;
     case
 }
 
@@ -67,6 +74,10 @@ fn coarse_case() -> Case {
 const RANDOM_SIZES: [usize; 3] = [137, 150, 91];
 /// Commanded base velocity of each tank (m/s): different per tank.
 const COMMANDS: [f64; 3] = [0.05, -0.12, 0.0];
+/// Commanded χ of each tank in the active-strain mode, and its control time (s) then: the
+/// onset `1 - e^(-2 t_c)` differs per tank too.
+const CHI_COMMANDS: [f64; 3] = [0.06, 0.0, 0.045];
+const CONTROL_TIMES: [f64; 3] = [0.3, 0.5, 2.0];
 /// Advection steps on each tank's clock (so the excitation is not zero).
 const CLOCK: u64 = 37;
 
@@ -201,13 +212,25 @@ fn baffle_field(g: &GpuBaffleState, c: &TankSimulation, name: &str) -> (Vec<f32>
 
 /// Three random tanks with their baffles on both paths, binned and searched; the batch holds
 /// the CPU's reordered state and the step table of the tanks' next advection step.
-fn random_batch(rt: Arc<GpuRuntime>, seed: u32) -> (Vec<TankSimulation>, GpuBatch) {
-    let case = small_baffle_case();
+fn random_batch(
+    rt: Arc<GpuRuntime>,
+    seed: u32,
+    mode: BaffleMode,
+) -> (Vec<TankSimulation>, GpuBatch) {
+    let case = small_baffle_case_in(mode);
+    let active = mode == BaffleMode::ActiveStrain;
+    let commands = if active { CHI_COMMANDS } else { COMMANDS };
     let mut cpu: Vec<TankSimulation> = RANDOM_SIZES
         .iter()
-        .zip(COMMANDS)
+        .zip(commands)
         .enumerate()
-        .map(|(t, (&n, u))| random_tank(&case, n, seed + 7 * t as u32, u))
+        .map(|(t, (&n, u))| {
+            let mut sim = random_tank(&case, n, seed + 7 * t as u32, u);
+            if active {
+                sim.baffle.as_mut().unwrap().control_time = CONTROL_TIMES[t];
+            }
+            sim
+        })
         .collect();
     let mut gpu = GpuBatch::new(rt, &cpu, &ProbeLayout::from_case(&case), 8).unwrap();
     assert_eq!(gpu.steps(), CLOCK);
@@ -229,8 +252,20 @@ fn check_pass(
     fluid_fields: &[(&str, f32)],
     baffle_fields: &[(&str, f32)],
 ) {
+    check_pass_in(BaffleMode::MovingElastic, pass, repeat, run_cpu, fluid_fields, baffle_fields)
+}
+
+/// [`check_pass`] with the baffle in `mode`.
+fn check_pass_in(
+    mode: BaffleMode,
+    pass: GpuPass,
+    repeat: usize,
+    run_cpu: impl Fn(&mut TankSimulation, usize),
+    fluid_fields: &[(&str, f32)],
+    baffle_fields: &[(&str, f32)],
+) {
     let Some(rt) = runtime("GPU baffle parity") else { return };
-    let (mut cpu, gpu) = random_batch(rt, 0x2468_ace0 ^ pass.name().len() as u32);
+    let (mut cpu, gpu) = random_batch(rt, 0x2468_ace0 ^ pass.name().len() as u32, mode);
     for k in 0..repeat {
         gpu.run_pass(pass);
         for s in &mut cpu {
@@ -305,6 +340,39 @@ fn solid_sub_cycle_of_two_acoustic_steps_matches_cpu() {
         GpuPass::SolidSubCycle,
         2,
         |s, k| {
+            let dt = s.params.acoustic_dt;
+            let a = s.params.body_acceleration(s.time());
+            let offset = k as f64 * dt as f64;
+            solid_sub_cycle(s.baffle.as_mut().unwrap(), &mut s.boundary, dt, offset, a);
+        },
+        &[],
+        &[
+            ("pos", 1e-6),
+            ("vel", 1e-3),
+            ("deformation", 1e-3),
+            ("deformation_rate", 1e-3),
+            ("vel_ave", 1e-3),
+            ("wall_acc", 1e-3),
+        ],
+    );
+}
+
+/// The sub-cycle under an active strain: each tank its own χ and onset, so its own stretch per
+/// layer. The CPU sets the stretch at the start of the advection step (`advection_step`), the
+/// device from the layer strains the host wrote for the step.
+#[test]
+fn solid_sub_cycle_under_active_strain_matches_cpu() {
+    check_pass_in(
+        BaffleMode::ActiveStrain,
+        GpuPass::SolidSubCycle,
+        2,
+        |s, k| {
+            let b = s.baffle.as_mut().unwrap();
+            if k == 0 {
+                b.update_active_strain();
+                let stretch = &b.solid.body.active_stretch;
+                assert!(stretch.iter().any(|&x| x < 0.99), "the strain is active");
+            }
             let dt = s.params.acoustic_dt;
             let a = s.params.body_acceleration(s.time());
             let offset = k as f64 * dt as f64;
@@ -446,6 +514,47 @@ fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
     assert!(gauge <= tol, "free-surface heights differ by {gauge:.3e} m");
 }
 
+/// The coarse tank with its baffle bent by the active strain: χ = 0.06 (the left layer
+/// contracts, the right one not) from the start of control, so the strain grows with its
+/// onset `1 - e^(-2 t_c)` as in an episode (a sudden strain throws the tip out faster than the
+/// speed guard allows). Same tolerances as the cosine base above.
+#[test]
+fn trajectory_of_the_coarse_tank_under_active_strain_matches_cpu() {
+    let Some(rt) = runtime("GPU baffle parity") else { return };
+    let mut case = coarse_case();
+    case.baffle.as_mut().unwrap().mode = BaffleMode::ActiveStrain;
+    let mut cpu = TankSimulation::new(&case);
+    let steps = 200u64.div_ceil(cpu.params.acoustic_steps as u64);
+    let layout = ProbeLayout::from_case(&case);
+    let mut gpu = GpuBatch::new(rt, std::slice::from_ref(&cpu), &layout, 64).unwrap();
+    cpu.set_command(0.06);
+    for _ in 0..steps {
+        cpu.step(None).unwrap();
+    }
+    gpu.advance_commanded(steps, &mut |_, _| 0.06).unwrap();
+    let g = &gpu.read_fluid()[0];
+    let gb = &gpu.read_baffle()[0];
+    let b = cpu.baffle.as_ref().unwrap();
+    let pos0 = &b.solid.reference.pos0;
+    let (tip_gpu, tip_cpu) = (tip_x(&gb.pos, pos0), tip_x(&b.solid.body.pos, pos0));
+    let dx = g.pos.iter().zip(&cpu.fluid.pos).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
+    let db =
+        gb.pos.iter().zip(&b.solid.body.pos).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
+    eprintln!(
+        "{} acoustic steps under χ = 0.06: tip displacement gpu {tip_gpu:.6e} cpu {tip_cpu:.6e} \
+         m, max |Δr| fluid {dx:.2e} m, baffle {db:.2e} m",
+        steps * cpu.params.acoustic_steps as u64
+    );
+    assert_eq!(b.base_displacement, 0.0, "the base stays put on the CPU");
+    assert_eq!(gpu.baffle.base_displacement[0], 0.0, "the base stays put on the device");
+    // The strain bends the baffle towards its contracting (left) layer.
+    assert!(tip_cpu < -1e-3 * cpu.params.dp, "the tip moved left: {tip_cpu:.3e} m");
+    let tol = 1e-3 * cpu.params.dp;
+    let tip_tol = 1e-2 * tip_cpu.abs() + tol;
+    assert!((tip_gpu - tip_cpu).abs() <= tip_tol, "tip {tip_gpu} vs {tip_cpu}");
+    assert!(dx <= tol && db <= tol, "positions differ: fluid {dx:.3e}, baffle {db:.3e} m");
+}
+
 #[test]
 fn a_tank_with_a_baffle_does_not_see_the_other_tanks_of_its_batch() {
     let Some(rt) = runtime("GPU baffle parity") else { return };
@@ -474,7 +583,7 @@ fn a_tank_with_a_baffle_does_not_see_the_other_tanks_of_its_batch() {
 #[test]
 fn a_non_finite_baffle_raises_its_tanks_guard() {
     let Some(rt) = runtime("GPU baffle parity") else { return };
-    let (mut cpu, mut gpu) = random_batch(rt, 77);
+    let (mut cpu, mut gpu) = random_batch(rt, 77, BaffleMode::MovingElastic);
     cpu[1].baffle.as_mut().unwrap().solid.body.vel[3] = Vec2::new(f32::NAN, 0.0);
     let all: Vec<&TankSimulation> = cpu.iter().collect();
     gpu.write_baffle(&all);

@@ -20,7 +20,7 @@ mod common;
 use std::path::Path;
 use std::sync::{Arc, Mutex, OnceLock};
 
-use slosh::case::Case;
+use slosh::case::{BaffleMode, Case};
 use slosh::env::tank::{OBS_LEN_ELASTIC, OBS_LEN_RIGID};
 use slosh::env::{EnvOptions, GpuVecEnv, Step, TankVecEnv, VecEnv};
 use slosh::gpu::GpuRuntime;
@@ -54,6 +54,14 @@ fn elastic() -> Case {
     let mut c = Case::default_case();
     c.name = "gpu_env_elastic".into();
     c.control.warmup_time = 0.3;
+    c
+}
+
+/// The default case with the active-strain baffle: the actions command χ.
+fn active() -> Case {
+    let mut c = elastic();
+    c.name = "gpu_env_active".into();
+    c.baffle.as_mut().unwrap().mode = BaffleMode::ActiveStrain;
     c
 }
 
@@ -200,6 +208,21 @@ fn gpu_env_matches_cpu_env_on_the_elastic_default_case() {
     let mut cpu = cpu_env(&case, options(2, 200));
     let mut gpu = gpu_env(&rt, &case, options(2, 200));
     assert_eq!(gpu.observation_len(), OBS_LEN_ELASTIC);
+    let worst = compare(&mut cpu, &mut gpu, 3, case.fluid.depth as f32);
+    for ((part, w), tol) in PARTS.iter().zip(worst).zip(ELASTIC_TOLERANCE) {
+        assert!(w <= tol, "GPU env differs from the CPU env by {w:.3e} in {part} (bound {tol})");
+    }
+}
+
+/// The elastic bounds hold with the active strain too: the same solid sub-cycle, with each
+/// tank's stretch from its own χ.
+#[test]
+fn gpu_env_matches_cpu_env_under_active_strain() {
+    let Some(rt) = common::runtime("GPU env") else { return };
+    let case = active();
+    let mut cpu = cpu_env(&case, options(2, 200));
+    let mut gpu = gpu_env(&rt, &case, options(2, 200));
+    assert_eq!(gpu.observation_len(), OBS_LEN_RIGID);
     let worst = compare(&mut cpu, &mut gpu, 3, case.fluid.depth as f32);
     for ((part, w), tol) in PARTS.iter().zip(worst).zip(ELASTIC_TOLERANCE) {
         assert!(w <= tol, "GPU env differs from the CPU env by {w:.3e} in {part} (bound {tol})");

@@ -1,7 +1,8 @@
 // The solid sub-cycle of one acoustic step (twin of src/sph/passes/solid_sub_cycle.rs with the
 // solid's passes of src/solid/passes/): the fluid force held fixed, the baffle advanced by
 // params.solid_sub_steps sub-steps of dt_s (Σ dt_s = dt) with its base following the commanded
-// motion, then the velocity and acceleration averaged over the step handed to the fluid. One
+// motion (or, in the active-strain mode, its particles stretched by the step's active strain),
+// then the velocity and acceleration averaged over the step handed to the fluid. One
 // workgroup per tank loops over the sub-steps with barriers between the phases; its threads own
 // the tank's particles s = lid, lid + SOLID_WORKGROUP_SIZE, ...
 //   solid_normal     once per advection step, first: n = R(F) n0, the positions the fluid
@@ -92,6 +93,7 @@ fn solid_sub_cycle(
     for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
         baffle_pos_step_start[first + s] = baffle_pos[first + s];
     }
+    let strains = active_table[tanks[t].step * params.n_tanks + t];
     for (var k = 0u; k < params.solid_sub_steps; k++) {
         let base = base_table[table + k];
         // solid_stress: r += ½dt_s v, F += ½dt_s Ḟ, P̃ = P B0ᵀ.
@@ -100,7 +102,11 @@ fn solid_sub_cycle(
             baffle_pos[i] += baffle_vel[i] * half;
             let f = baffle_deformation[i] + baffle_deformation_rate[i] * half;
             baffle_deformation[i] = f;
-            baffle_stress[i] = mat_mul(active_stress_pk1(f, 1.0), transpose(baffle_correction0[s]));
+            // The active stretch, as `ActiveStrainProfile::stretch` (1 without active strain).
+            let profile = baffle_active_profile[s];
+            let e = -strains[u32(profile.x)] * profile.y;
+            let stretch = sqrt(1.0 + 2.0 * e);
+            baffle_stress[i] = mat_mul(active_stress_pk1(f, stretch), transpose(baffle_correction0[s]));
         }
         solid_barrier();
         // solid_first_half: the elastic and damping force from the old velocities ...

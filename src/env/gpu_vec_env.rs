@@ -19,8 +19,8 @@
 //!   step (always, unless a blow-up restarted one mid-episode) that is exactly each tank's
 //!   `interval_steps`. A tank out of step takes the batch's count, so its interval may be one
 //!   advection step longer or shorter than on the CPU (it keeps its own clock and ramp).
-//! - Not on the device: the active-strain mode, depth variants (the tanks of a batch share
-//!   their time steps) and per-step traces (`record_trace`).
+//! - Not on the device: depth variants (the tanks of a batch share their time steps) and
+//!   per-step traces (`record_trace`).
 
 use std::sync::Arc;
 

@@ -4,14 +4,17 @@
 //! its state differs per tank (tank t's particles at `t · n`). The host keeps what the CPU path
 //! keeps in f64 (base displacement, command, control clock) and writes, per submission, the
 //! base's displacement at the middle and end of every solid sub-step, computed exactly as
-//! `TankBaffle::base_motion` computes them.
+//! `TankBaffle::base_motion` computes them. In the active-strain mode the base stays put and
+//! the host writes instead, per tank and step, the three layer strains of
+//! `sph::active_strain::layer_strains`; the device multiplies them by each particle's height
+//! profile as the CPU does.
 
-use crate::case::BaffleMode;
 use crate::gpu::batch::storage_buffer;
 use crate::gpu::layout::GpuSolidNeighbor;
 use crate::gpu::GpuError;
 use crate::math::{Mat2, Vec2};
 use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
+use crate::sph::active_strain::{layer_strains, ActiveStrainProfile};
 use crate::sph::baffle::TankBaffle;
 use crate::sph::simulation::TankSimulation;
 
@@ -47,6 +50,15 @@ pub struct GpuBaffle {
     pub cell_of: wgpu::Buffer,
     pub clock: wgpu::Buffer,
     pub base_table: wgpu::Buffer,
+    /// Per reference particle, `(layer, (b² - y0²)/b²)` of the active strain (zeros without).
+    pub active_profile: wgpu::Buffer,
+    /// Per submission step and tank, the layer strains (left, right, centre, 0).
+    pub active_table: wgpu::Buffer,
+    /// The active strain's profile (active-strain mode only); the base is then fixed.
+    pub active: Option<ActiveStrainProfile>,
+    /// Per tank, the control time (s) of the last step's active strain (as the CPU's
+    /// `update_active_strain` at the start of the step).
+    pub strain_time: Vec<f64>,
     /// Host side, per tank, as `TankBaffle`: base displacement X_b (m), command u_x (m/s) and
     /// time since control started (s), all f64.
     pub base_displacement: Vec<f64>,
@@ -110,13 +122,6 @@ impl GpuBaffle {
             }
         }
         if let Some(b) = first {
-            if b.mode == BaffleMode::ActiveStrain {
-                return Err(GpuError::Batch(
-                    "the GPU path has no active-strain kernel yet (moving_elastic and \
-                     moving_rigid run on the device; use --backend cpu for active_strain)"
-                        .into(),
-                ));
-            }
             let r = &b.solid.reference;
             let uniform = r.volume0.iter().all(|&v| v == r.volume0[0])
                 && r.mass.iter().all(|&m| m == r.mass[0]);
@@ -167,6 +172,13 @@ impl GpuBaffle {
             cell_of: buf("baffle_cell_of", u32s(all)),
             clock: buf("baffle_clock", u32s(n_tanks)),
             base_table: buf("base_table", vec2s(max_steps * n_tanks * per_step)),
+            active_profile: buf("baffle_active_profile", vec2s(n)),
+            active_table: buf("active_table", (max_steps * n_tanks * 16) as u64),
+            active: first.and_then(|b| b.active.clone()),
+            strain_time: sims
+                .iter()
+                .map(|s| s.baffle.as_ref().map_or(0.0, |b| b.control_time))
+                .collect(),
             base_displacement: sims
                 .iter()
                 .map(|s| s.baffle.as_ref().map_or(0.0, |b| b.base_displacement))
@@ -187,7 +199,7 @@ impl GpuBaffle {
     }
 
     /// Every buffer with its binding index in `shaders/common.wgsl`.
-    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 26] {
+    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 28] {
         [
             (33, &self.pos),
             (34, &self.vel),
@@ -215,6 +227,8 @@ impl GpuBaffle {
             (56, &self.cell_of),
             (57, &self.clock),
             (58, &self.base_table),
+            (59, &self.active_profile),
+            (60, &self.active_table),
         ]
     }
 
@@ -232,6 +246,27 @@ impl GpuBaffle {
         let entries: Vec<GpuSolidNeighbor> = r.neighbors.entries.iter().map(Into::into).collect();
         queue.write_buffer(&self.neighbors, 0, bytemuck::cast_slice(&entries));
         queue.write_buffer(&self.neighbor_count, 0, bytemuck::cast_slice(&r.neighbors.count));
+        if let Some(a) = &self.active {
+            queue.write_buffer(&self.active_profile, 0, bytemuck::cast_slice(&a.device_table()));
+        }
+    }
+
+    /// Tank t's base velocity (m/s): its command, or zero in the active-strain mode.
+    pub fn base_velocity(&self, t: usize) -> f64 {
+        match self.active {
+            Some(_) => 0.0,
+            None => self.command.get(t).copied().unwrap_or(0.0),
+        }
+    }
+
+    /// Tank t's layer strains for its next advection step (zeros without an active strain,
+    /// which leaves every stretch at 1), from the host clock before `step_table` advances it.
+    pub fn strain_row(&mut self, t: usize) -> [f32; 4] {
+        if self.active.is_none() {
+            return [0.0; 4];
+        }
+        self.strain_time[t] = self.control_time[t];
+        layer_strains(self.command[t] as f32, self.control_time[t])
     }
 
     /// Uploads every tank's baffle state (the solid, the view the fluid has of it, the fluid
@@ -269,6 +304,7 @@ impl GpuBaffle {
             self.base_displacement[t] = b.base_displacement;
             self.command[t] = b.command;
             self.control_time[t] = b.control_time;
+            self.strain_time[t] = b.control_time;
         }
         let v2: [(&wgpu::Buffer, &Vec<[f32; 2]>); 9] = [
             (&self.pos, &pos),
@@ -299,7 +335,7 @@ impl GpuBaffle {
     ) -> Vec<[f32; 2]> {
         let (steps, dt) = acoustic;
         let sub_dt = self.sub_dt as f64;
-        let (x_b, u) = (self.base_displacement[t], self.command[t]);
+        let (x_b, u) = (self.base_displacement[t], self.base_velocity(t));
         let mut out = Vec::with_capacity((steps * self.sub_steps) as usize);
         for k in 0..steps {
             let offset = k as f64 * dt as f64;
@@ -378,6 +414,7 @@ impl GpuBaffle {
         b.dissipation_force.clone_from(&state.dissipation_force);
         b.base_displacement = self.base_displacement[t];
         b.command = self.command[t];
+        b.update_active_strain_at(self.strain_time[t]);
         b.control_time = self.control_time[t];
         let range = b.boundary_offset..b.boundary_offset + b.solid.len();
         sim.boundary.pos[range.clone()].copy_from_slice(&state.wall_pos);

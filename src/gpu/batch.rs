@@ -584,7 +584,7 @@ impl GpuBatch {
             .enumerate()
             .map(|(t, (tank, params))| {
                 let a = params.body_acceleration(self.tank_step_time(t, k));
-                let base_velocity = self.baffle.command.get(t).map_or(0.0, |&u| u as f32);
+                let base_velocity = self.baffle.base_velocity(t) as f32;
                 GpuTankParams {
                     body_acceleration: [a.x, a.y],
                     step: k as u32,

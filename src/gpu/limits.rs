@@ -166,6 +166,8 @@ impl BatchShape {
         add("baffle_cell_count", f32s(n * cells + 1));
         add("baffle_clock", f32s(n));
         add("base_table", vec2s(self.steps_per_submission * n * self.base_entries_per_step));
+        add("baffle_active_profile", vec2s(nb));
+        add("active_table", 16 * self.steps_per_submission * n);
         // The uniform block, not a storage binding.
         out.push(("params", std::mem::size_of::<GpuParams>() as u64));
         out

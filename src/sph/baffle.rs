@@ -5,6 +5,7 @@ use crate::case::{BaffleMode, Case};
 use crate::math::Vec2;
 use crate::scene::Scene;
 use crate::solid::{BaseMotion, Solid, SolidError, SolidMaterial, SolidParams};
+use crate::sph::active_strain::{layer_strains, ActiveStrainProfile};
 use crate::sph::neighbors::NeighborLists;
 use crate::sph::params::SimParams;
 
@@ -40,6 +41,8 @@ pub struct TankBaffle {
     /// Baffle height b (m) and centre line x (m).
     pub height: f32,
     pub x_center: f32,
+    /// The layers and height profile of the active strain (active-strain mode only).
+    pub active: Option<ActiveStrainProfile>,
 }
 
 impl TankBaffle {
@@ -72,6 +75,10 @@ impl TankBaffle {
         solid.update_normals();
         let sub_cfl = solid_params.time_step(params.u_ref);
         let sub_steps = (params.acoustic_dt / sub_cfl).ceil().max(1.0) as u32;
+        let active = (b.mode == BaffleMode::ActiveStrain).then(|| {
+            let (x_center, height) = (b.x_center as f32, b.height as f32);
+            ActiveStrainProfile::new(&solid.reference.pos0, x_center, height)
+        });
         Ok(Some(Self {
             mode: b.mode,
             solid,
@@ -91,6 +98,7 @@ impl TankBaffle {
             control_time: 0.0,
             height: b.height as f32,
             x_center: b.x_center as f32,
+            active,
         }))
     }
 
@@ -112,28 +120,17 @@ impl TankBaffle {
     }
 
     /// Sets the active stretch of every particle for the current χ and control time
-    /// (SPEC §3.5): `E_a,yy = -χ_layer (1 - e^(-2 t_c)) (b² - y²)/b²`, χ_layer = χ on the left
-    /// layer and 0.06 - χ on the right one (their mean on a centre column).
+    /// (SPEC §3.5, [`super::active_strain`]).
     pub fn update_active_strain(&mut self) {
-        if self.mode != BaffleMode::ActiveStrain {
-            return;
-        }
-        let chi = self.command as f32;
-        let onset = 1.0 - (-2.0 * self.control_time).exp() as f32;
-        let b2 = self.height * self.height;
-        let r = &self.solid.reference;
-        let tol = 1e-4 * self.height;
+        self.update_active_strain_at(self.control_time);
+    }
+
+    /// As [`TankBaffle::update_active_strain`], at control time `control_time` (s).
+    pub fn update_active_strain_at(&mut self, control_time: f64) {
+        let Some(profile) = &self.active else { return };
+        let strains = layer_strains(self.command as f32, control_time);
         for (i, stretch) in self.solid.body.active_stretch.iter_mut().enumerate() {
-            let p0 = r.pos0[i];
-            let layer = if p0.x < self.x_center - tol {
-                chi
-            } else if p0.x > self.x_center + tol {
-                0.06 - chi
-            } else {
-                0.03
-            };
-            let e = -layer * onset * (b2 - p0.y * p0.y) / b2;
-            *stretch = (1.0 + 2.0 * e).sqrt();
+            *stretch = profile.stretch(i, &strains);
         }
     }
 

@@ -1,6 +1,7 @@
 //! The weakly compressible SPH solver (SPEC §3): parameters, particle state, neighbour search,
 //! the physics passes and the schedule that runs them.
 
+pub mod active_strain;
 pub mod baffle;
 pub mod measure;
 pub mod neighbors;

@@ -11,7 +11,8 @@ use crate::sph::state::{BoundaryParticles, FluidParticles};
 
 impl GpuBatch {
     /// Writes the step table (`TankParams` of every tank for the next `n` advection steps) and
-    /// the base table of a coupled baffle, advancing the host's baffle clocks by `n` steps;
+    /// the base table (and, in the active-strain mode, the layer strains) of a coupled baffle,
+    /// advancing the host's baffle clocks by `n` steps;
     /// `command(t, s)`, if given, sets tank t's command for the step starting at time s. The
     /// `tanks` buffer gets the first step's parameters (for running single passes).
     pub fn write_step_tables(
@@ -21,6 +22,7 @@ impl GpuBatch {
     ) {
         let mut table: Vec<GpuTankParams> = Vec::with_capacity(n * self.tanks.len());
         let mut base: Vec<[f32; 2]> = Vec::new();
+        let mut strains: Vec<[f32; 4]> = Vec::new();
         let p = self.tank_params[0];
         for k in 0..n {
             if let Some(c) = command.as_mut() {
@@ -33,6 +35,9 @@ impl GpuBatch {
             if self.baffle.is_coupled() {
                 for t in 0..self.tanks.len() {
                     let acoustic = (p.acoustic_steps, p.acoustic_dt);
+                    if self.baffle.active.is_some() {
+                        strains.push(self.baffle.strain_row(t));
+                    }
                     base.extend(self.baffle.step_table(t, acoustic, p.advection_dt));
                 }
             }
@@ -44,6 +49,9 @@ impl GpuBatch {
         }
         if !base.is_empty() {
             queue.write_buffer(&self.baffle.base_table, 0, bytemuck::cast_slice(&base));
+        }
+        if !strains.is_empty() {
+            queue.write_buffer(&self.baffle.active_table, 0, bytemuck::cast_slice(&strains));
         }
     }
 
