@@ -93,17 +93,19 @@ fn eval_prints_the_reduction_and_writes_series_and_plots() {
     assert!((95..=106).contains(&rows), "{rows} rows");
 }
 
+/// `slosh eval CASE --sweep`, short runs, cache and outputs in `dir`.
+fn sweep(dir: &Path, case: &Path) -> Command {
+    let mut cmd = slosh();
+    cmd.arg("eval").arg(case).args(["--sweep", "--actions", "24", "--periods", "1", "--cache"]);
+    cmd.arg(dir.join("cache")).arg("--out").arg(dir.join("sweep"));
+    cmd
+}
+
 #[test]
 fn eval_sweep_prints_a_table_of_every_variant() {
     let dir = tempfile::tempdir().unwrap();
     let case = short_case(dir.path(), 0.5);
-    let (ok, stdout, stderr) = run(slosh()
-        .arg("eval")
-        .arg(&case)
-        .args(["--sweep", "--actions", "24", "--periods", "1", "--cache"])
-        .arg(dir.path().join("cache"))
-        .arg("--out")
-        .arg(dir.path().join("sweep")));
+    let (ok, stdout, stderr) = run(&mut sweep(dir.path(), &case));
     assert!(ok, "{stderr}");
     let rows: Vec<&str> =
         stdout.lines().filter(|l| l.starts_with("| ") && l.contains('%')).collect();
@@ -123,15 +125,8 @@ fn eval_sweep_prints_a_table_of_every_variant() {
 fn eval_sweep_goes_on_past_a_variant_that_blows_up() {
     let dir = tempfile::tempdir().unwrap();
     let case = short_case(dir.path(), 0.2);
-    let (ok, stdout, stderr) = run(slosh()
-        .env("SLOSH_FAILPOINT_TRIP", "3")
-        .env("RUST_BACKTRACE", "0")
-        .arg("eval")
-        .arg(&case)
-        .args(["--sweep", "--actions", "24", "--periods", "1", "--cache"])
-        .arg(dir.path().join("cache"))
-        .arg("--out")
-        .arg(dir.path().join("sweep")));
+    let (ok, stdout, stderr) =
+        run(sweep(dir.path(), &case).env("SLOSH_FAILPOINT_TRIP", "3").env("RUST_BACKTRACE", "0"));
     assert!(!ok, "{stdout}");
     assert!(stderr.contains("1 of 5 variants have no result"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");

@@ -333,28 +333,28 @@ fn fsi_dissipation_force_matches_cpu() {
     );
 }
 
+/// The solid sub-cycle's CPU twin for the k-th acoustic step of an advection step.
+fn cpu_sub_cycle(s: &mut TankSimulation, k: usize) {
+    let dt = s.params.acoustic_dt;
+    let a = s.params.body_acceleration(s.time());
+    let offset = k as f64 * dt as f64;
+    solid_sub_cycle(s.baffle.as_mut().unwrap(), &mut s.boundary, dt, offset, a);
+}
+
+/// The sub-cycle's fields and tolerances (see the module doc).
+const SUB_CYCLE_FIELDS: [(&str, f32); 6] = [
+    ("pos", 1e-6),
+    ("vel", 1e-3),
+    ("deformation", 1e-3),
+    ("deformation_rate", 1e-3),
+    ("vel_ave", 1e-3),
+    ("wall_acc", 1e-3),
+];
+
 #[test]
 fn solid_sub_cycle_of_two_acoustic_steps_matches_cpu() {
     // Twice: the device's acoustic clock and the base table of the second acoustic step.
-    check_pass(
-        GpuPass::SolidSubCycle,
-        2,
-        |s, k| {
-            let dt = s.params.acoustic_dt;
-            let a = s.params.body_acceleration(s.time());
-            let offset = k as f64 * dt as f64;
-            solid_sub_cycle(s.baffle.as_mut().unwrap(), &mut s.boundary, dt, offset, a);
-        },
-        &[],
-        &[
-            ("pos", 1e-6),
-            ("vel", 1e-3),
-            ("deformation", 1e-3),
-            ("deformation_rate", 1e-3),
-            ("vel_ave", 1e-3),
-            ("wall_acc", 1e-3),
-        ],
-    );
+    check_pass(GpuPass::SolidSubCycle, 2, cpu_sub_cycle, &[], &SUB_CYCLE_FIELDS);
 }
 
 /// The sub-cycle under an active strain: each tank its own χ and onset, so its own stretch per
@@ -362,32 +362,17 @@ fn solid_sub_cycle_of_two_acoustic_steps_matches_cpu() {
 /// device from the layer strains the host wrote for the step.
 #[test]
 fn solid_sub_cycle_under_active_strain_matches_cpu() {
-    check_pass_in(
-        BaffleMode::ActiveStrain,
-        GpuPass::SolidSubCycle,
-        2,
-        |s, k| {
+    let run_cpu = |s: &mut TankSimulation, k: usize| {
+        if k == 0 {
             let b = s.baffle.as_mut().unwrap();
-            if k == 0 {
-                b.update_active_strain();
-                let stretch = &b.solid.body.active_stretch;
-                assert!(stretch.iter().any(|&x| x < 0.99), "the strain is active");
-            }
-            let dt = s.params.acoustic_dt;
-            let a = s.params.body_acceleration(s.time());
-            let offset = k as f64 * dt as f64;
-            solid_sub_cycle(s.baffle.as_mut().unwrap(), &mut s.boundary, dt, offset, a);
-        },
-        &[],
-        &[
-            ("pos", 1e-6),
-            ("vel", 1e-3),
-            ("deformation", 1e-3),
-            ("deformation_rate", 1e-3),
-            ("vel_ave", 1e-3),
-            ("wall_acc", 1e-3),
-        ],
-    );
+            b.update_active_strain();
+            let stretch = &b.solid.body.active_stretch;
+            assert!(stretch.iter().any(|&x| x < 0.99), "the strain is active");
+        }
+        cpu_sub_cycle(s, k);
+    };
+    let (mode, pass) = (BaffleMode::ActiveStrain, GpuPass::SolidSubCycle);
+    check_pass_in(mode, pass, 2, run_cpu, &[], &SUB_CYCLE_FIELDS);
 }
 
 #[test]
@@ -466,6 +451,28 @@ fn tip_x(pos: &[Vec2], pos0: &[Vec2]) -> f32 {
     sum / n as f32
 }
 
+/// After a trajectory: the tip displacement on both paths (gpu, cpu) and the largest position
+/// gaps (fluid, baffle), m.
+fn trajectory_gaps(gpu: &GpuBatch, cpu: &TankSimulation) -> [f32; 4] {
+    let g = &gpu.read_fluid()[0];
+    let gb = &gpu.read_baffle()[0];
+    let b = cpu.baffle.as_ref().unwrap();
+    let pos0 = &b.solid.reference.pos0;
+    let (tip_gpu, tip_cpu) = (tip_x(&gb.pos, pos0), tip_x(&b.solid.body.pos, pos0));
+    let gap =
+        |a: &[Vec2], c: &[Vec2]| a.iter().zip(c).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
+    [tip_gpu, tip_cpu, gap(&g.pos, &cpu.fluid.pos), gap(&gb.pos, &b.solid.body.pos)]
+}
+
+/// The trajectory bounds: 1e-3 dp for positions, 1 % of the tip displacement (plus 1e-3 dp)
+/// for the tip.
+fn assert_trajectory_close(cpu: &TankSimulation, [tip_gpu, tip_cpu, dx, db]: [f32; 4]) {
+    let tol = 1e-3 * cpu.params.dp;
+    let tip_tol = 1e-2 * tip_cpu.abs() + tol;
+    assert!((tip_gpu - tip_cpu).abs() <= tip_tol, "tip {tip_gpu} vs {tip_cpu}");
+    assert!(dx <= tol && db <= tol, "positions differ: fluid {dx:.3e}, baffle {db:.3e} m");
+}
+
 #[test]
 fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
     let Some(rt) = runtime("GPU baffle parity") else { return };
@@ -483,15 +490,9 @@ fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
     let mut expert = control::by_name("expert", &case).unwrap();
     gpu.advance_commanded(steps, &mut |_, t| expert.command(t)).unwrap();
     assert_eq!(gpu.steps(), cpu.steps());
-    let g = &gpu.read_fluid()[0];
-    let gb = &gpu.read_baffle()[0];
-    let b = cpu.baffle.as_ref().unwrap();
-    let pos0 = &b.solid.reference.pos0;
-    let (tip_gpu, tip_cpu) = (tip_x(&gb.pos, pos0), tip_x(&b.solid.body.pos, pos0));
-    let dx = g.pos.iter().zip(&cpu.fluid.pos).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
-    let db =
-        gb.pos.iter().zip(&b.solid.body.pos).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
-    let base = b.base_displacement;
+    let gaps = trajectory_gaps(&gpu, &cpu);
+    let [tip_gpu, tip_cpu, dx, db] = gaps;
+    let base = cpu.baffle.as_ref().unwrap().base_displacement;
     eprintln!(
         "{} acoustic steps: base X_b = {base:.3e} m, tip displacement gpu {tip_gpu:.6e} cpu \
          {tip_cpu:.6e} m, max |Δr| fluid {dx:.2e} m, baffle {db:.2e} m",
@@ -503,10 +504,8 @@ fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
     // Measured after 209 acoustic steps: 7e-7 m in the fluid, 1.1e-6 m in the baffle, 5e-4 of
     // the tip displacement. Bounds: 1e-3 dp for positions and
     // gauges, 1 % of the tip displacement (plus 1e-3 dp), far below anything physical.
+    assert_trajectory_close(&cpu, gaps);
     let tol = 1e-3 * cpu.params.dp;
-    let tip_tol = 1e-2 * tip_cpu.abs() + tol;
-    assert!((tip_gpu - tip_cpu).abs() <= tip_tol, "tip {tip_gpu} vs {tip_cpu}");
-    assert!(dx <= tol && db <= tol, "positions differ: fluid {dx:.3e}, baffle {db:.3e} m");
     let block = &gpu.probe().unwrap()[0];
     let s = layout.sample(&cpu);
     let gauge = block.eta.iter().zip(&s.eta).map(|(g, c)| (g - c).abs()).fold(0.0, f32::max);
@@ -532,27 +531,18 @@ fn trajectory_of_the_coarse_tank_under_active_strain_matches_cpu() {
         cpu.step(None).unwrap();
     }
     gpu.advance_commanded(steps, &mut |_, _| 0.06).unwrap();
-    let g = &gpu.read_fluid()[0];
-    let gb = &gpu.read_baffle()[0];
-    let b = cpu.baffle.as_ref().unwrap();
-    let pos0 = &b.solid.reference.pos0;
-    let (tip_gpu, tip_cpu) = (tip_x(&gb.pos, pos0), tip_x(&b.solid.body.pos, pos0));
-    let dx = g.pos.iter().zip(&cpu.fluid.pos).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
-    let db =
-        gb.pos.iter().zip(&b.solid.body.pos).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
+    let gaps = trajectory_gaps(&gpu, &cpu);
+    let [tip_gpu, tip_cpu, dx, db] = gaps;
     eprintln!(
         "{} acoustic steps under χ = 0.06: tip displacement gpu {tip_gpu:.6e} cpu {tip_cpu:.6e} \
          m, max |Δr| fluid {dx:.2e} m, baffle {db:.2e} m",
         steps * cpu.params.acoustic_steps as u64
     );
-    assert_eq!(b.base_displacement, 0.0, "the base stays put on the CPU");
+    assert_eq!(cpu.baffle.as_ref().unwrap().base_displacement, 0.0, "the base stays put");
     assert_eq!(gpu.baffle.base_displacement[0], 0.0, "the base stays put on the device");
     // The strain bends the baffle towards its contracting (left) layer.
     assert!(tip_cpu < -1e-3 * cpu.params.dp, "the tip moved left: {tip_cpu:.3e} m");
-    let tol = 1e-3 * cpu.params.dp;
-    let tip_tol = 1e-2 * tip_cpu.abs() + tol;
-    assert!((tip_gpu - tip_cpu).abs() <= tip_tol, "tip {tip_gpu} vs {tip_cpu}");
-    assert!(dx <= tol && db <= tol, "positions differ: fluid {dx:.3e}, baffle {db:.3e} m");
+    assert_trajectory_close(&cpu, gaps);
 }
 
 #[test]

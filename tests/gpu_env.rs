@@ -201,32 +201,29 @@ fn gpu_env_matches_cpu_env_on_the_tiny_rigid_baffle_tank() {
     }
 }
 
-#[test]
-fn gpu_env_matches_cpu_env_on_the_elastic_default_case() {
+/// Two tanks of `case` (an elastic baffle) on both envs for 3 steps, within
+/// [`ELASTIC_TOLERANCE`].
+fn check_elastic(case: &Case, observation_len: usize) {
     let Some(rt) = common::runtime("GPU env") else { return };
-    let case = elastic();
-    let mut cpu = cpu_env(&case, options(2, 200));
-    let mut gpu = gpu_env(&rt, &case, options(2, 200));
-    assert_eq!(gpu.observation_len(), OBS_LEN_ELASTIC);
+    let mut cpu = cpu_env(case, options(2, 200));
+    let mut gpu = gpu_env(&rt, case, options(2, 200));
+    assert_eq!(gpu.observation_len(), observation_len);
     let worst = compare(&mut cpu, &mut gpu, 3, case.fluid.depth as f32);
     for ((part, w), tol) in PARTS.iter().zip(worst).zip(ELASTIC_TOLERANCE) {
         assert!(w <= tol, "GPU env differs from the CPU env by {w:.3e} in {part} (bound {tol})");
     }
 }
 
+#[test]
+fn gpu_env_matches_cpu_env_on_the_elastic_default_case() {
+    check_elastic(&elastic(), OBS_LEN_ELASTIC);
+}
+
 /// The elastic bounds hold with the active strain too: the same solid sub-cycle, with each
 /// tank's stretch from its own χ.
 #[test]
 fn gpu_env_matches_cpu_env_under_active_strain() {
-    let Some(rt) = common::runtime("GPU env") else { return };
-    let case = active();
-    let mut cpu = cpu_env(&case, options(2, 200));
-    let mut gpu = gpu_env(&rt, &case, options(2, 200));
-    assert_eq!(gpu.observation_len(), OBS_LEN_RIGID);
-    let worst = compare(&mut cpu, &mut gpu, 3, case.fluid.depth as f32);
-    for ((part, w), tol) in PARTS.iter().zip(worst).zip(ELASTIC_TOLERANCE) {
-        assert!(w <= tol, "GPU env differs from the CPU env by {w:.3e} in {part} (bound {tol})");
-    }
+    check_elastic(&active(), OBS_LEN_RIGID);
 }
 
 #[test]
