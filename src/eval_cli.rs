@@ -63,21 +63,12 @@ pub fn run(case: &Case, args: EvalArgs) -> Result<()> {
         adapter,
         ..
     } = args;
-    let runtime = if backend == Backend::Gpu {
-        Some(slosh::gpu::GpuRuntime::new(adapter.as_deref())?)
-    } else {
-        None
+    let runtime = match backend {
+        Backend::Gpu => Some(slosh::gpu::GpuRuntime::new(adapter.as_deref())?),
+        Backend::Cpu => None,
     };
-    if let Some(r) = &runtime {
-        anyhow::bail!(
-            "slosh eval --backend gpu found {} ({}), but the evaluation records the \
-             η_l, energy and baffle traces every output interval, which the GPU \
-             environment does not read back yet (use --backend cpu)",
-            r.ctx.adapter.name,
-            r.ctx.adapter.backend
-        );
-    }
-    let run = RunArgs { policy: &policy, amplitude, actions, periods, cache: &cache };
+    let gpu = runtime.as_ref();
+    let run = RunArgs { policy: &policy, amplitude, actions, periods, cache: &cache, gpu };
     if !sweep {
         let r = eval_one(case, &run, &out)?;
         if json {
@@ -131,6 +122,7 @@ struct RunArgs<'a> {
     actions: usize,
     periods: usize,
     cache: &'a std::path::Path,
+    gpu: Option<&'a std::sync::Arc<slosh::gpu::GpuRuntime>>,
 }
 
 /// The printed object of `--json` (SPEC's fields; the summary file has them all).
@@ -151,7 +143,7 @@ fn eval_one(
     run: &RunArgs,
     out: &std::path::Path,
 ) -> Result<slosh::env::eval::EvalReport> {
-    let RunArgs { policy, amplitude, actions, periods, cache } = *run;
+    let RunArgs { policy, amplitude, actions, periods, cache, gpu } = *run;
     let mut p = slosh::env::policy::from_arg(policy, c, amplitude)?;
     let opts = slosh::env::eval::EvalOptions {
         actions,
@@ -163,7 +155,7 @@ fn eval_one(
     // The uncontrolled and the controlled run side by side.
     let total = 2 * actions;
     let bar = std::sync::Mutex::new(Progress::new(total as f64, &c.name, " actions"));
-    let r = slosh::env::eval::eval(c, p.as_mut(), &opts, |k, _| {
+    let r = slosh::env::eval::eval_on(gpu, c, p.as_mut(), &opts, |k, _| {
         bar.lock().expect("progress").set(k as f64, format!("{k}/{total}"))
     })?;
     bar.into_inner().expect("progress").finish();

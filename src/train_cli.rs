@@ -105,13 +105,15 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
         episode_actions: args.episode_actions,
         ..EnvOptions::default()
     };
-    let mut env: Box<dyn VecEnv> = if !args.gpu {
-        Box::new(TankVecEnv::new(case, env_opts)?)
-    } else {
-        {
-            let runtime = slosh::gpu::GpuRuntime::new(args.adapter.as_deref())?;
+    let runtime = match args.gpu {
+        true => Some(slosh::gpu::GpuRuntime::new(args.adapter.as_deref())?),
+        false => None,
+    };
+    let mut env: Box<dyn VecEnv> = match &runtime {
+        None => Box::new(TankVecEnv::new(case, env_opts)?),
+        Some(runtime) => {
             eprintln!("tanks on {} ({})", runtime.ctx.adapter.name, runtime.ctx.adapter.backend);
-            Box::new(GpuVecEnv::new(runtime, case, env_opts)?)
+            Box::new(GpuVecEnv::new(runtime.clone(), case, env_opts)?)
         }
     };
     let opts = TrainOptions {
@@ -209,15 +211,18 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
     if args.no_eval {
         return Ok(());
     }
-    final_eval(case, &summary.best_policy, args, &out)
+    drop(env);
+    final_eval(case, &summary.best_policy, args, &out, runtime.as_ref())
 }
 
-/// `slosh eval` of the best policy and of the expert, each against no control, as one table.
+/// `slosh eval` of the best policy and of the expert, each against no control, as one table
+/// (on the training's device, if it trained on one).
 fn final_eval(
     case: &Case,
     best: &std::path::Path,
     args: &TrainArgs,
     out: &std::path::Path,
+    gpu: Option<&std::sync::Arc<slosh::gpu::GpuRuntime>>,
 ) -> Result<()> {
     let best = best.display().to_string();
     let labels = ["trained (best)", "expert"];
@@ -245,7 +250,7 @@ fn final_eval(
         );
     }
     let bar = std::sync::Mutex::new(bar);
-    let reports = slosh::env::eval::eval_many(case, &mut policies, &opts, |k, _| {
+    let reports = slosh::env::eval::eval_many_on(gpu, case, &mut policies, &opts, |k, _| {
         bar.lock().expect("progress").set(k as f64, format!("{k}/{total}"))
     })?;
     bar.into_inner().expect("progress").finish();

@@ -15,6 +15,9 @@ use crate::output::plot::{line_chart, Series};
 use super::policy::{NoPolicy, Policy};
 use super::tank::{TankEnv, TraceSample, ACTION_INTERVAL, EVAL_ACTIONS};
 use super::vec_env::prototype;
+use super::{EnvOptions, GpuVecEnv, VecEnv};
+use crate::gpu::GpuRuntime;
+use std::sync::Arc;
 
 /// How an evaluation runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -106,6 +109,59 @@ fn run(
     Ok(Run { trace: env.trace.take().unwrap_or_default(), mean_reward: total / actions as f64 })
 }
 
+/// The runs of `policies` (the uncontrolled one first) as the tanks of one GPU batch, all from
+/// the warm start of `case`; `progress(k)` after every action k of all of them.
+fn runs_on_gpu(
+    runtime: &Arc<GpuRuntime>,
+    case: &Case,
+    options: &EvalOptions,
+    policies: &mut [&mut dyn Policy],
+    progress: impl Fn(usize),
+) -> anyhow::Result<Vec<Run>> {
+    let env_options = EnvOptions {
+        num_envs: policies.len(),
+        cache_dir: options.cache_dir.clone(),
+        // One episode covers the run: no automatic reset at its end.
+        episode_actions: options.actions + 1,
+        show_progress: options.show_progress,
+        record_trace: true,
+        ..EnvOptions::default()
+    };
+    let mut env = GpuVecEnv::new(runtime.clone(), case, env_options)?;
+    for (k, policy) in policies.iter().enumerate() {
+        if let Some(c) = policy.first_command(&env.context(k)) {
+            env.set_first_command(k, c);
+        }
+    }
+    let mut obs = env.reset(0)?;
+    policies.iter_mut().for_each(|p| p.reset());
+    let mut totals = vec![0.0f64; policies.len()];
+    for a in 0..options.actions {
+        let actions: Vec<Vec<f32>> = policies
+            .iter_mut()
+            .enumerate()
+            .map(|(k, p)| vec![p.act(&obs[k], &env.context(k))])
+            .collect();
+        let steps = env.step(&actions)?;
+        for (k, step) in steps.iter().enumerate() {
+            if let Some(why) = &step.info.blow_up {
+                anyhow::bail!(
+                    "{} run of case {} blew up at action {a}: {why}",
+                    policies[k].name(),
+                    case.name
+                );
+            }
+            totals[k] += step.reward as f64;
+        }
+        obs = steps.into_iter().map(|s| s.obs).collect();
+        progress(a + 1);
+    }
+    let runs = env.take_traces().into_iter().zip(totals);
+    Ok(runs
+        .map(|(trace, total)| Run { trace, mean_reward: total / options.actions as f64 })
+        .collect())
+}
+
 /// `η_mean` (m) of the left gauge over the last `periods` excitation periods after `t0`.
 fn eta_mean_of(trace: &[TraceSample], t0: f64, frequency: f64, periods: usize) -> Option<f64> {
     let t: Vec<f64> = trace.iter().map(|s| s.t).collect();
@@ -121,8 +177,19 @@ pub fn eval(
     options: &EvalOptions,
     progress: impl Fn(usize, usize) + Sync,
 ) -> anyhow::Result<EvalReport> {
+    eval_on(None, case, policy, options, progress)
+}
+
+/// [`eval`] on `gpu`'s device when given (see [`eval_many_on`]).
+pub fn eval_on(
+    gpu: Option<&Arc<GpuRuntime>>,
+    case: &Case,
+    policy: &mut dyn Policy,
+    options: &EvalOptions,
+    progress: impl Fn(usize, usize) + Sync,
+) -> anyhow::Result<EvalReport> {
     let out = options.out.clone();
-    let mut reports = eval_many(case, &mut [(policy, out)], options, progress)?;
+    let mut reports = eval_many_on(gpu, case, &mut [(policy, out)], options, progress)?;
     Ok(reports.remove(0))
 }
 
@@ -131,6 +198,18 @@ pub fn eval(
 /// `k + 1` runs instead of `2k`. Each policy's report and outputs (CSV, plots, summary) go to its
 /// own folder (`options.out` is not used). `progress(done, total)` counts actions of all runs.
 pub fn eval_many(
+    case: &Case,
+    policies: &mut [(&mut dyn Policy, Option<PathBuf>)],
+    options: &EvalOptions,
+    progress: impl Fn(usize, usize) + Sync,
+) -> anyhow::Result<Vec<EvalReport>> {
+    eval_many_on(None, case, policies, options, progress)
+}
+
+/// [`eval_many`] on `gpu`'s device when given: the runs are the tanks of one batch, stepped
+/// together (their traces read back every output interval).
+pub fn eval_many_on(
+    gpu: Option<&Arc<GpuRuntime>>,
     case: &Case,
     policies: &mut [(&mut dyn Policy, Option<PathBuf>)],
     options: &EvalOptions,
@@ -158,18 +237,27 @@ pub fn eval_many(
     };
     // Run 0 is the uncontrolled one, run i + 1 the i-th policy's.
     let mut none = NoPolicy;
-    let mut jobs: Vec<(TankEnv, &mut dyn Policy)> = std::iter::once(&mut none as &mut dyn Policy)
-        .chain(policies.iter_mut().map(|(p, _)| &mut **p))
-        .map(|p| (TankEnv::new(proto.clone()), p))
+    let mut all: Vec<&mut dyn Policy> = std::iter::once(&mut none as &mut dyn Policy)
+        .chain(policies.iter_mut().map(|(p, _)| &mut **p as &mut dyn Policy))
         .collect();
-    let results: Vec<anyhow::Result<Run>> = {
-        use rayon::prelude::*;
-        jobs.par_iter_mut()
-            .enumerate()
-            .map(|(i, (env, policy))| run(env, *policy, options.actions, |k| report(i, k)))
-            .collect()
+    let results = match gpu {
+        Some(runtime) => {
+            let report = |k: usize| (0..runs).for_each(|i| report(i, k));
+            runs_on_gpu(runtime, case, options, &mut all, report)?
+        }
+        None => {
+            use rayon::prelude::*;
+            let mut jobs: Vec<(TankEnv, &mut dyn Policy)> =
+                all.into_iter().map(|p| (TankEnv::new(proto.clone()), p)).collect();
+            let results: Vec<anyhow::Result<Run>> = jobs
+                .par_iter_mut()
+                .enumerate()
+                .map(|(i, (env, policy))| run(env, *policy, options.actions, |k| report(i, k)))
+                .collect();
+            results.into_iter().collect::<anyhow::Result<Vec<Run>>>()?
+        }
     };
-    let mut results = results.into_iter().collect::<anyhow::Result<Vec<Run>>>()?.into_iter();
+    let mut results = results.into_iter();
     let uncontrolled = results.next().expect("the uncontrolled run");
     let t0 = proto.control_start;
     let f = case.excitation.frequency;
@@ -188,7 +276,7 @@ pub fn eval_many(
             reduction: 1.0 - ec / eu,
             case: case.name.clone(),
             policy: policy.name().to_string(),
-            backend: "cpu".into(),
+            backend: if gpu.is_some() { "gpu" } else { "cpu" }.into(),
             frequency_hz: f,
             depth_m: case.fluid.depth,
             dp_m: case.resolution.dp,

@@ -19,17 +19,24 @@
 //!   step (always, unless a blow-up restarted one mid-episode) that is exactly each tank's
 //!   `interval_steps`. A tank out of step takes the batch's count, so its interval may be one
 //!   advection step longer or shorter than on the CPU (it keeps its own clock and ramp).
-//! - Not on the device: depth variants (the tanks of a batch share their time steps) and
-//!   per-step traces (`record_trace`).
+//! - **Traces** (`record_trace`, for evaluation): the interval is then cut into submissions at
+//!   every output interval of tank 0's clock, each read back (probe block, and the baffle state
+//!   for BK and BE), so every tank gets the CPU env's [`TraceSample`]s when the tanks are in step.
+//! - Not on the device: depth variants (the tanks of a batch share their time steps).
 
+use std::cell::Cell;
 use std::sync::Arc;
 
 use crate::case::Case;
+use crate::gpu::batch::tank_state::IntervalReadBack;
 use crate::gpu::{GpuBatch, GpuRuntime};
 use crate::math::Vec2;
 use crate::probes::ProbeLayout;
 
-use super::tank::{interval_steps, reward, Actuator, ObservationLayout, TankEnv, TankPrototype};
+use super::policy::PolicyContext;
+use super::tank::{
+    interval_steps, reward, Actuator, ObservationLayout, TankEnv, TankPrototype, TraceSample,
+};
 use super::vec_env::{check_actions, draw_prototype, prototypes, tank_rng, SplitMix64};
 use super::{EnvOptions, Step, StepInfo, VecEnv};
 
@@ -55,7 +62,13 @@ pub struct GpuVecEnv {
     layout: ObservationLayout,
     actuator: Actuator,
     first_command: f64,
+    /// Each tank's command at the start of control (default `first_command`).
+    first_commands: Vec<f64>,
     episode_actions: usize,
+    /// Each tank's trace of its current episode (with `record_trace`), and a CPU copy of each
+    /// tank to measure its baffle's energies from the device's state.
+    traces: Option<Vec<Vec<TraceSample>>>,
+    trace_sims: Vec<crate::sph::simulation::TankSimulation>,
     /// The baffle particles of each deformation probe's row (indices within a baffle) and all
     /// of them in that order (what the host reads back).
     rows: Vec<Vec<usize>>,
@@ -70,11 +83,6 @@ impl GpuVecEnv {
     pub fn new(runtime: Arc<GpuRuntime>, case: &Case, options: EnvOptions) -> anyhow::Result<Self> {
         anyhow::ensure!(options.num_envs >= 1, "the number of tanks (--envs) must be at least 1");
         anyhow::ensure!(options.episode_actions >= 1, "episodes must have at least 1 action");
-        anyhow::ensure!(
-            !options.record_trace,
-            "the GPU environment reads back only the probe block, it records no per-step trace \
-             (use --backend cpu)"
-        );
         anyhow::ensure!(
             options.variation.depths.len() <= 1,
             "depth variants change the time steps, and the tanks of a GPU batch share theirs \
@@ -115,6 +123,12 @@ impl GpuVecEnv {
                 rng: SplitMix64(k as u64),
             })
             .collect();
+        let coupled = batch.baffle.is_coupled();
+        let trace_sims = match options.record_trace && coupled {
+            true => (0..options.num_envs).map(|_| p0.sim.clone()).collect(),
+            false => Vec::new(),
+        };
+        let traces = options.record_trace.then(|| vec![Vec::new(); options.num_envs]);
         Ok(Self {
             batch,
             prototypes,
@@ -123,7 +137,10 @@ impl GpuVecEnv {
             layout,
             actuator,
             first_command,
+            first_commands: vec![first_command; options.num_envs],
             episode_actions: options.episode_actions,
+            traces,
+            trace_sims,
             rows,
             points,
             blow_ups: 0,
@@ -155,17 +172,130 @@ impl GpuVecEnv {
         self.tanks[k].actions
     }
 
+    /// Sets tank k's command at the start of control for its next episodes (a policy's own
+    /// first command, as `TankEnv::first_command`).
+    pub fn set_first_command(&mut self, k: usize, command: f64) {
+        self.first_commands[k] = command;
+    }
+
+    /// What a policy of tank k knows besides the observation, at the start of its next interval.
+    pub fn context(&self, k: usize) -> PolicyContext {
+        let tank = &self.tanks[k];
+        let time = self.batch.tank_steps(k) as f64 * self.batch.params(k).advection_dt as f64;
+        PolicyContext {
+            time,
+            control_time: time - tank.prototype.control_start,
+            command: tank.command,
+            actuator: self.actuator,
+        }
+    }
+
+    /// Each tank's trace of its current episode (with `record_trace`), emptied.
+    pub fn take_traces(&mut self) -> Vec<Vec<TraceSample>> {
+        self.traces.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+
     /// Restarts tank k from a warm start drawn with its generator; its first observation.
     fn reset_tank(&mut self, k: usize) -> anyhow::Result<Vec<f32>> {
+        let first = self.first_commands[k];
         let tank = &mut self.tanks[k];
         let p = draw_prototype(&mut tank.rng, &self.prototypes);
         let which = self.prototypes.iter().position(|q| Arc::ptr_eq(q, &p)).unwrap_or(0);
         self.batch.write_tank(k, &p.sim)?;
-        self.batch.set_command(k, self.first_command);
-        tank.prototype = p;
-        tank.command = self.first_command;
+        self.batch.set_command(k, first);
+        tank.prototype = p.clone();
+        tank.command = first;
         tank.actions = 0;
-        Ok(self.first_obs[which].clone())
+        if self.traces.is_none() && first == self.first_command {
+            return Ok(self.first_obs[which].clone());
+        }
+        // The CPU env's first observation and trace sample of the warm start.
+        let mut cpu = TankEnv::new(p);
+        cpu.first_command = first;
+        cpu.trace = self.traces.is_some().then(Vec::new);
+        let obs = cpu.reset(None);
+        if let Some(traces) = self.traces.as_mut() {
+            traces[k] = cpu.trace.take().unwrap_or_default();
+        }
+        Ok(obs)
+    }
+
+    /// Advances every tank by `n` advection steps with `command`, as one submission, or, while
+    /// recording traces, one per output interval of tank 0's clock, each followed by a trace
+    /// sample of every tank (`applied[t]`: tank t's command over its last step). The read-back
+    /// is the last submission's, with each tank's first trip.
+    fn advance(
+        &mut self,
+        n: usize,
+        command: &mut dyn FnMut(usize, f64) -> f64,
+        applied: &[Cell<f64>],
+    ) -> anyhow::Result<IntervalReadBack> {
+        if self.traces.is_none() {
+            return Ok(self.batch.advance_interval(n, command, &self.points)?);
+        }
+        let p = *self.batch.params(0);
+        let dt = p.advection_dt as f64;
+        let every = ((self.tanks[0].prototype.case.output.interval / dt).round() as u64).max(1);
+        let since = self.batch.tank_steps(0) - self.tanks[0].prototype.sim.steps();
+        let (mut done, mut trips) = (0u64, vec![None; self.tanks.len()]);
+        loop {
+            let len = (n as u64 - done).min(every - (since + done) % every);
+            let mut rb = self.batch.advance_interval(len as usize, command, &self.points)?;
+            done += len;
+            for (first, trip) in trips.iter_mut().zip(&rb.trips) {
+                if first.is_none() {
+                    first.clone_from(trip);
+                }
+            }
+            if (since + done).is_multiple_of(every) {
+                self.sample_traces(&rb, applied)?;
+            }
+            if done == n as u64 {
+                rb.trips = trips;
+                return Ok(rb);
+            }
+        }
+    }
+
+    /// Appends every tank's trace sample after a submission read back as `rb`.
+    fn sample_traces(
+        &mut self,
+        rb: &IntervalReadBack,
+        applied: &[Cell<f64>],
+    ) -> anyhow::Result<()> {
+        let dt = self.batch.params(0).advection_dt as f64;
+        let baffles = match self.trace_sims.is_empty() {
+            true => Vec::new(),
+            false => self.batch.try_read_baffle()?,
+        };
+        let Some(traces) = self.traces.as_mut() else { return Ok(()) };
+        for (k, trace) in traces.iter_mut().enumerate() {
+            let probes = &rb.probes[k];
+            let (mut bk, mut be) = (0.0, 0.0);
+            if let (Some(state), Some(sim)) = (baffles.get(k), self.trace_sims.get_mut(k)) {
+                self.batch.baffle.store_into(k, state, sim);
+                if let Some(b) = sim.baffle.as_ref() {
+                    (bk, be) = (b.solid.kinetic_energy(), b.solid.strain_energy());
+                }
+            }
+            let coupled = self.batch.baffle.is_coupled();
+            trace.push(TraceSample {
+                t: self.batch.tank_steps(k) as f64 * dt,
+                eta_l: probes.eta[0] as f64,
+                eta_r: probes.eta[probes.eta.len() - 1] as f64,
+                applied: applied[k].get(),
+                base_displacement: if coupled {
+                    self.batch.baffle.base_displacement[k]
+                } else {
+                    0.0
+                },
+                fluid_kinetic: probes.kinetic_energy,
+                fluid_potential: probes.potential_energy,
+                baffle_kinetic: bk,
+                baffle_elastic: be,
+            });
+        }
+        Ok(())
     }
 }
 
@@ -224,6 +354,7 @@ impl VecEnv for GpuVecEnv {
         // displacement advanced as the device's host clock advances it.
         let mut x: Vec<f64> = self.batch.baffle.base_displacement.clone();
         let mut j = vec![0u64; n_tanks];
+        let last: Vec<Cell<f64>> = self.tanks.iter().map(|t| Cell::new(t.command)).collect();
         let readback = {
             let infos = &mut infos;
             let mut command = |t: usize, _time: f64| -> f64 {
@@ -233,9 +364,10 @@ impl VecEnv for GpuVecEnv {
                 if coupled {
                     x[t] += applied * dt;
                 }
+                last[t].set(applied);
                 applied
             };
-            self.batch.advance_interval(n as usize, &mut command, &self.points)?
+            self.advance(n as usize, &mut command, &last)?
         };
         let mut steps = Vec::with_capacity(n_tanks);
         for k in 0..n_tanks {
