@@ -3,6 +3,7 @@
 //! series as CSV and PNG plots; and the frequency/depth sweep.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::Context;
 use serde::Serialize;
@@ -17,7 +18,6 @@ use super::tank::{TankEnv, TraceSample, ACTION_INTERVAL, EVAL_ACTIONS};
 use super::vec_env::prototype;
 use super::{EnvOptions, GpuVecEnv, VecEnv};
 use crate::gpu::GpuRuntime;
-use std::sync::Arc;
 
 /// How an evaluation runs.
 #[derive(Debug, Clone, PartialEq)]

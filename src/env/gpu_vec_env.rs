@@ -35,7 +35,8 @@ use crate::probes::ProbeLayout;
 
 use super::policy::PolicyContext;
 use super::tank::{
-    interval_steps, reward, Actuator, ObservationLayout, TankEnv, TankPrototype, TraceSample,
+    interval_steps, output_steps, reward, Actuator, ObservationLayout, TankEnv, TankPrototype,
+    TraceSample,
 };
 use super::vec_env::{check_actions, draw_prototype, prototypes, tank_rng, SplitMix64};
 use super::{EnvOptions, Step, StepInfo, VecEnv};
@@ -233,9 +234,8 @@ impl GpuVecEnv {
         if self.traces.is_none() {
             return Ok(self.batch.advance_interval(n, command, &self.points)?);
         }
-        let p = *self.batch.params(0);
-        let dt = p.advection_dt as f64;
-        let every = ((self.tanks[0].prototype.case.output.interval / dt).round() as u64).max(1);
+        let dt = self.batch.params(0).advection_dt as f64;
+        let every = output_steps(&self.tanks[0].prototype.case, dt);
         let since = self.batch.tank_steps(0) - self.tanks[0].prototype.sim.steps();
         let (mut done, mut trips) = (0u64, vec![None; self.tanks.len()]);
         loop {
@@ -268,6 +268,7 @@ impl GpuVecEnv {
             true => Vec::new(),
             false => self.batch.try_read_baffle()?,
         };
+        let coupled = self.batch.baffle.is_coupled();
         let Some(traces) = self.traces.as_mut() else { return Ok(()) };
         for (k, trace) in traces.iter_mut().enumerate() {
             let probes = &rb.probes[k];
@@ -278,7 +279,6 @@ impl GpuVecEnv {
                     (bk, be) = (b.solid.kinetic_energy(), b.solid.strain_energy());
                 }
             }
-            let coupled = self.batch.baffle.is_coupled();
             trace.push(TraceSample {
                 t: self.batch.tank_steps(k) as f64 * dt,
                 eta_l: probes.eta[0] as f64,

@@ -211,6 +211,11 @@ impl ObservationLayout {
     }
 }
 
+/// Advection steps of `dt` (s) per output interval of `case`: a trace samples every this many.
+pub fn output_steps(case: &Case, dt: f64) -> u64 {
+    ((case.output.interval / dt).round() as u64).max(1)
+}
+
 /// Advection steps `[first, last)` of action `k` of an episode that started at step `start`,
 /// `dt` the advection step (s): the whole steps that cover `[k t_a, (k + 1) t_a)`.
 pub fn interval_steps(start: u64, k: usize, dt: f64) -> (u64, u64) {
@@ -375,7 +380,7 @@ impl TankEnv {
         let dt = self.sim.params.advection_dt as f64;
         let start = self.prototype.sim.steps();
         let (first, last) = interval_steps(start, self.actions, dt);
-        let sample_every = ((self.case().output.interval / dt).round() as u64).max(1);
+        let sample_every = output_steps(self.case(), dt);
         for step in first..last {
             let x = self.sim.baffle.as_ref().map(|b| b.base_displacement);
             let ramp = (step - first, last - first);

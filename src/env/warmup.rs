@@ -152,7 +152,7 @@ pub fn compute(case: &Case, mut progress: impl FnMut(f64)) -> Result<WarmStart, 
     let d = case.fluid.depth;
     let t_end = case.control.warmup_time;
     let dt = sim.params.advection_dt as f64;
-    let sample_every = ((case.output.interval / dt).round() as u64).max(1);
+    let sample_every = super::tank::output_steps(case, dt);
     let (mut t, mut eta_l) = (Vec::new(), Vec::new());
     let mut eta_b = 0.0f64;
     loop {
