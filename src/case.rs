@@ -33,6 +33,8 @@ pub struct Case {
     pub output: Output,
     #[serde(default)]
     pub control: Control,
+    #[serde(default, skip_serializing_if = "Sweep::is_default")]
+    pub sweep: Sweep,
 }
 
 fn default_name() -> String {
@@ -343,6 +345,39 @@ impl Default for Control {
     }
 }
 
+/// The variants `slosh eval --sweep` runs (default, when `variants` is empty: SPEC §1's
+/// frequencies 0.9, 1.1 and 1.3 Hz at the case's depth, then depths 0.15 and 0.25 m at its
+/// frequency).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    #[serde(default)]
+    pub variants: Vec<SweepVariant>,
+}
+
+impl Sweep {
+    fn is_default(&self) -> bool {
+        self.variants.is_empty()
+    }
+}
+
+/// One variant of the sweep: the case with another excitation frequency, depth or reference
+/// speed (each defaults to the case's own).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepVariant {
+    /// Excitation frequency f_e (Hz).
+    #[serde(default)]
+    pub frequency: Option<f64>,
+    /// Water depth d (m); only for a case without `fluid.blocks`.
+    #[serde(default)]
+    pub depth: Option<f64>,
+    /// U_ref (m/s) for this variant alone, as `fluid.reference_speed` sets it for a case: for a
+    /// variant whose water outruns 2 sqrt(g d).
+    #[serde(default)]
+    pub reference_speed: Option<f64>,
+}
+
 // ---------------------------------------------------------------------------------------------
 // Errors
 
@@ -429,6 +464,16 @@ impl Case {
     /// Checks every number of the case: finite, inside its range, and consistent with the rest
     /// (water and probes inside the tank, the baffle at least `2 dp` thick, ...). The error names
     /// the first offending field by its dotted path and says what is allowed.
+    /// U_ref (m/s): `fluid.reference_speed` where the case sets it, else SPEC's 2 sqrt(g d).
+    pub fn reference_speed(&self) -> f64 {
+        self.fluid.reference_speed.unwrap_or_else(|| self.spec_reference_speed())
+    }
+
+    /// SPEC §3.1's U_ref = 2 sqrt(g d) (m/s).
+    pub fn spec_reference_speed(&self) -> f64 {
+        2.0 * (self.gravity.g.max(1e-6) * self.fluid.depth).sqrt()
+    }
+
     pub fn validate(&self) -> Result<(), CaseError> {
         if self.name.trim().is_empty() {
             return Err(CaseError::range("name", "\"\"", "must not be empty"));
@@ -443,7 +488,8 @@ impl Case {
         }
         self.probes.validate(&self.tank)?;
         self.output.validate()?;
-        self.control.validate()
+        self.control.validate()?;
+        self.sweep.validate(self)
     }
 }
 

@@ -95,14 +95,22 @@ pub fn run(case: &Case, args: EvalArgs) -> Result<()> {
     if json {
         let all: Vec<_> = rows
             .iter()
-            .map(|row| match &row.outcome {
-                Ok(r) => brief(r),
-                Err(why) => serde_json::json!({
+            .map(|row| {
+                let mut v = serde_json::json!({
                     "case": row.case,
                     "frequency_hz": row.frequency_hz,
                     "depth_m": row.depth_m,
-                    "error": why,
-                }),
+                    "reference_speed": row.reference_speed,
+                    "spec_reference_speed": row.spec_reference_speed,
+                });
+                match &row.outcome {
+                    Ok(r) => v
+                        .as_object_mut()
+                        .expect("an object")
+                        .extend(brief(r).as_object().expect("an object").clone()),
+                    Err(why) => v["error"] = why.clone().into(),
+                }
+                v
             })
             .collect();
         println!("{}", serde_json::to_string(&all)?);

@@ -414,6 +414,16 @@ fn rejects_every_section_out_of_range() {
         (format!("{MINIMAL}\n[output]\ninterval = 0.0\n"), "output.interval"),
         (format!("{MINIMAL}\n[output]\nduration = 2e5\n"), "output.duration"),
         (format!("name = \"\"\n{MINIMAL}"), "name"),
+        (format!("{MINIMAL}\n[sweep]\nvariants = [{{ frequency = 0.0 }}]\n"), "sweep.variants[0].frequency"),
+        (format!("{MINIMAL}\n[sweep]\nvariants = [{{}}, {{ depth = 0.7 }}]\n"), "sweep.variants[1].depth"),
+        (
+            format!("{MINIMAL}\n[sweep]\nvariants = [{{ reference_speed = -4.0 }}]\n"),
+            "sweep.variants[0].reference_speed",
+        ),
+        (
+            format!("{MINIMAL}\n[[fluid.blocks]]\nx = [0.0, 1.0]\ny = [0.0, 0.2]\n[sweep]\nvariants = [{{ depth = 0.15 }}]\n"),
+            "sweep.variants[0].depth",
+        ),
     ];
     for (toml, field) in &cases {
         assert_eq!(range_field(toml), *field, "{toml}");
@@ -452,4 +462,22 @@ fn baffle_modes_display_as_the_case_file_writes_them() {
         let written = toml::Value::try_from(mode).unwrap();
         assert_eq!(written.as_str(), Some(mode.to_string().as_str()));
     }
+}
+
+#[test]
+fn sweep_variants_default_to_the_case_and_leave_the_warm_start_key_alone() {
+    let plain = Case::from_toml_str(MINIMAL).unwrap();
+    assert!(plain.sweep.variants.is_empty());
+    assert!((plain.reference_speed() - 2.0 * (9.81f64 * 0.2).sqrt()).abs() < 1e-12);
+    let toml = format!(
+        "{MINIMAL}\n[sweep]\nvariants = [{{ frequency = 1.3, reference_speed = 4.0 }}, {{}}]\n"
+    );
+    let case = Case::from_toml_str(&toml).unwrap();
+    let v = &case.sweep.variants;
+    assert_eq!((v[0].frequency, v[0].depth, v[0].reference_speed), (Some(1.3), None, Some(4.0)));
+    assert_eq!(v[1], SweepVariant::default());
+    // The case's own U_ref is SPEC's: the sweep's list changes no run of the case itself.
+    assert_eq!(case.reference_speed(), plain.reference_speed());
+    assert!(toml::to_string(&case).unwrap().contains("[[sweep.variants]]"));
+    assert!(!toml::to_string(&plain).unwrap().contains("sweep"));
 }

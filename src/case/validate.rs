@@ -282,3 +282,25 @@ impl Control {
         check("control.warmup_time", self.warmup_time, open(0.0), closed(1e4))
     }
 }
+
+impl Sweep {
+    pub(super) fn validate(&self, case: &Case) -> Result<(), CaseError> {
+        for (i, v) in self.variants.iter().enumerate() {
+            let field = |name: &str| format!("sweep.variants[{i}].{name}");
+            if let Some(f) = v.frequency {
+                check(&field("frequency"), f, open(0.0), closed(100.0))?;
+            }
+            if let Some(d) = v.depth {
+                check(&field("depth"), d, open(0.0), named("tank.height", open(case.tank.height)))?;
+                if !case.fluid.blocks.is_empty() && d != case.fluid.depth {
+                    let allowed = "must be fluid.depth: the case sets fluid.blocks";
+                    return Err(CaseError::range(field("depth"), fmt_num(d), allowed));
+                }
+            }
+            if let Some(speed) = v.reference_speed {
+                check(&field("reference_speed"), speed, open(0.0), closed(1000.0))?;
+            }
+        }
+        Ok(())
+    }
+}

@@ -87,12 +87,13 @@ pub fn warmup_case(case: &Case) -> Case {
 }
 
 /// The cache key of a case's warm start: a hash of the warm-up case without what cannot change
-/// it (name, output settings, the extra probes, the fixed baffle's material),
+/// it (name, output settings, the sweep's variants, the extra probes, the fixed baffle's material),
 /// with [`PHYSICS_VERSION`] and [`FORMAT_VERSION`].
 pub fn warmup_key(case: &Case) -> u64 {
     let mut c = warmup_case(case);
     c.name = "warmup".into();
     c.output = Default::default();
+    c.sweep = Default::default();
     c.probes.heights.clear();
     c.probes.velocity.clear();
     if let Some(b) = c.baffle.as_mut() {

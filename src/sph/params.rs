@@ -57,11 +57,7 @@ impl SimParams {
         let dp = case.resolution.dp as f32;
         let h = (case.resolution.smoothing_ratio * case.resolution.dp) as f32;
         let g = case.gravity.g;
-        let u_ref = case
-            .fluid
-            .reference_speed
-            .unwrap_or_else(|| 2.0 * (g.max(1e-6) * case.fluid.depth).sqrt())
-            as f32;
+        let u_ref = case.reference_speed() as f32;
         let rho0 = case.fluid.density as f32;
         let mu = case.fluid.viscosity as f32;
         let c0 = case.fluid.sound_speed_factor as f32 * u_ref;
