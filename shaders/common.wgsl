@@ -86,7 +86,9 @@ struct Params {
     fsi_capacity: u32,
     // Stride of the solid's reference neighbour lists.
     solid_capacity: u32,
-    _pad0: u32,
+    // Words of a tank's probe block after the fluid's (0 without a coupled baffle): force (x,
+    // y), BK, BE, the von Mises strain of each particle row, the deflection of each probe row.
+    baffle_probe_words: u32,
 }
 
 // One tank of the batch for the current advection step.
@@ -206,6 +208,10 @@ struct SolidNeighbor {
 // strains χ_layer (1 - e^(-2 t_c)) (left, right, centre, 0). All zeros without an active strain.
 @group(0) @binding(59) var<storage, read_write> baffle_active_profile: array<vec2<f32>>;
 @group(0) @binding(60) var<storage, read_write> active_table: array<vec4<f32>>;
+// The rows of the baffle for the probe block's baffle part: the number of rows and of
+// deformation probes, then per reference particle the index of its row (particles of one
+// reference height, ascending), then per deformation probe the row it reads.
+@group(0) @binding(61) var<storage, read_write> baffle_row: array<u32>;
 
 fn is_finite_f32(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
@@ -300,4 +306,22 @@ fn squared(d: vec2<f32>) -> f32 {
 fn record_trip(tank: u32, word: u32, local_particle: u32) {
     let key = (tanks[tank].step << GUARD_PARTICLE_BITS) | local_particle;
     atomicMin(&guard[tank * GUARD_WORDS + word], key);
+}
+
+fn identity2() -> mat2x2<f32> {
+    return mat2x2<f32>(1.0, 0.0, 0.0, 1.0);
+}
+
+// Matrix products written out as `math::Mat2` computes them (each product rounded, then the
+// sum), so no compiler can contract them into fused multiply-adds. m[column][row].
+fn mat_mul(a: mat2x2<f32>, b: mat2x2<f32>) -> mat2x2<f32> {
+    let xx = a[0].x * b[0].x + a[1].x * b[0].y;
+    let xy = a[0].x * b[1].x + a[1].x * b[1].y;
+    let yx = a[0].y * b[0].x + a[1].y * b[0].y;
+    let yy = a[0].y * b[1].x + a[1].y * b[1].y;
+    return mat2x2<f32>(xx, yx, xy, yy);
+}
+
+fn mat_vec(a: mat2x2<f32>, v: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(a[0].x * v.x + a[1].x * v.y, a[0].y * v.x + a[1].y * v.y);
 }

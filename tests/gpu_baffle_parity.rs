@@ -584,3 +584,55 @@ fn a_non_finite_baffle_raises_its_tanks_guard() {
     assert_eq!((err.tank, err.kind, err.particle), (1, GpuTripKind::BaffleNonFinite, 3), "{err}");
     assert!(err.to_string().contains("baffle particle 3"), "{err}");
 }
+
+/// The probe block's baffle part, reduced on the device, against the CPU's measurements of the
+/// same random states (moving elastic, and active strain for BE's elastic part): fluid force,
+/// BK, BE, the von Mises strain of every row and the deflections. The device sums in the CPU's
+/// order, in f32 where the CPU sums BK and BE in f64; tolerances relative to the field's
+/// largest term: force and deflections 1e-5 (sums of ~50 terms without products), energies
+/// and von Mises 1e-4 (products a device may fuse, f32 sums).
+#[test]
+fn baffle_probes_match_cpu() {
+    let Some(rt) = runtime("the baffle probe block") else { return };
+    for mode in [BaffleMode::MovingElastic, BaffleMode::ActiveStrain] {
+        let (mut cpu, mut gpu) = random_batch(rt.clone(), 71, mode);
+        let layout = ProbeLayout::from_case(&small_baffle_case_in(mode));
+        let blocks = gpu.probe().unwrap();
+        for (t, (sim, block)) in cpu.iter_mut().zip(&blocks).enumerate() {
+            let b = sim.baffle.as_mut().unwrap();
+            b.update_active_strain();
+            // The host's base is at the end of the step its step table holds.
+            b.base_displacement = gpu.baffle.base_displacement[t];
+            let want = layout.sample_baffle(sim).unwrap();
+            let got = gpu.baffle_sample(t, block).unwrap();
+            let b = sim.baffle.as_ref().unwrap();
+            let scale = (0..b.solid.len()).map(|i| b.particle_fluid_force(i).norm()).sum::<f32>();
+            let df = (got.force - want.force).norm();
+            println!("{mode:?} tank {t}: force {:?} vs {:?} (gap {df:.2e})", got.force, want.force);
+            assert!(df <= 1e-5 * scale, "force {:?} vs {:?}", got.force, want.force);
+            for (name, g, w) in [
+                ("BK", got.kinetic_energy, want.kinetic_energy),
+                ("BE", got.elastic_energy, want.elastic_energy),
+            ] {
+                println!("  {name} {g:.6e} vs {w:.6e} (rel {:.1e})", (g - w).abs() / w.abs());
+                assert!(w > 0.0 && (g - w).abs() <= 1e-4 * w, "{name}: {g} vs {w}");
+            }
+            assert_eq!(
+                (got.base_displacement, got.base_velocity),
+                (b.base_displacement, b.base_velocity())
+            );
+            let defl_scale = want.deflection.iter().fold(1e-9f32, |m, d| m.max(d.abs()));
+            assert_eq!(got.deflection.len(), want.deflection.len());
+            for (g, w) in got.deflection.iter().zip(&want.deflection) {
+                assert!((g - w).abs() <= 1e-5 * defl_scale, "deflections {got:?} vs {want:?}");
+            }
+            let rows = b.von_mises_by_row();
+            let device = &block.baffle.as_ref().unwrap().von_mises;
+            assert_eq!(device.len(), rows.len());
+            let vm_scale = rows.iter().fold(0.0f32, |m, r| m.max(r.1));
+            let gap = device.iter().zip(&rows).fold(0.0f32, |m, (g, r)| m.max((g - r.1).abs()));
+            println!("  {} rows, von Mises up to {vm_scale:.3e}, gap {gap:.1e}", rows.len());
+            assert!(vm_scale > 0.0 && gap <= 1e-4 * vm_scale, "von Mises {device:?} vs {rows:?}");
+        }
+    }
+}

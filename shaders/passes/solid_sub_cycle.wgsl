@@ -40,24 +40,6 @@ fn solid_normal(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-fn identity2() -> mat2x2<f32> {
-    return mat2x2<f32>(1.0, 0.0, 0.0, 1.0);
-}
-
-// Matrix products written out as `math::Mat2` computes them (each product rounded, then the
-// sum), so no compiler can contract them into fused multiply-adds. m[column][row].
-fn mat_mul(a: mat2x2<f32>, b: mat2x2<f32>) -> mat2x2<f32> {
-    let xx = a[0].x * b[0].x + a[1].x * b[0].y;
-    let xy = a[0].x * b[1].x + a[1].x * b[1].y;
-    let yx = a[0].y * b[0].x + a[1].y * b[0].y;
-    let yy = a[0].y * b[1].x + a[1].y * b[1].y;
-    return mat2x2<f32>(xx, yx, xy, yy);
-}
-
-fn mat_vec(a: mat2x2<f32>, v: vec2<f32>) -> vec2<f32> {
-    return vec2<f32>(a[0].x * v.x + a[1].x * v.y, a[0].y * v.x + a[1].y * v.y);
-}
-
 // First Piola–Kirchhoff stress with an active stretch (`material::active_stress_pk1`):
 // P = F_e S(E_e) det(F_a) F_a⁻ᵀ, F_e = F F_a⁻¹, F_a = diag(1, stretch), S = λ tr(E) I + 2G E.
 fn active_stress_pk1(f: mat2x2<f32>, stretch: f32) -> mat2x2<f32> {

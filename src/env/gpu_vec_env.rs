@@ -66,10 +66,8 @@ pub struct GpuVecEnv {
     /// Each tank's command at the start of control (default `first_command`).
     first_commands: Vec<f64>,
     episode_actions: usize,
-    /// Each tank's trace of its current episode (with `record_trace`), and a CPU copy of each
-    /// tank to measure its baffle's energies from the device's state.
+    /// Each tank's trace of its current episode (with `record_trace`).
     traces: Option<Vec<Vec<TraceSample>>>,
-    trace_sims: Vec<crate::sph::simulation::TankSimulation>,
     /// The baffle particles of each deformation probe's row (indices within a baffle) and all
     /// of them in that order (what the host reads back).
     rows: Vec<Vec<usize>>,
@@ -124,11 +122,6 @@ impl GpuVecEnv {
                 rng: SplitMix64(k as u64),
             })
             .collect();
-        let coupled = batch.baffle.is_coupled();
-        let trace_sims = match options.record_trace && coupled {
-            true => (0..options.num_envs).map(|_| p0.sim.clone()).collect(),
-            false => Vec::new(),
-        };
         let traces = options.record_trace.then(|| vec![Vec::new(); options.num_envs]);
         Ok(Self {
             batch,
@@ -141,7 +134,6 @@ impl GpuVecEnv {
             first_commands: vec![first_command; options.num_envs],
             episode_actions: options.episode_actions,
             traces,
-            trace_sims,
             rows,
             points,
             blow_ups: 0,
@@ -264,21 +256,12 @@ impl GpuVecEnv {
         applied: &[Cell<f64>],
     ) -> anyhow::Result<()> {
         let dt = self.batch.params(0).advection_dt as f64;
-        let baffles = match self.trace_sims.is_empty() {
-            true => Vec::new(),
-            false => self.batch.try_read_baffle()?,
-        };
         let coupled = self.batch.baffle.is_coupled();
         let Some(traces) = self.traces.as_mut() else { return Ok(()) };
         for (k, trace) in traces.iter_mut().enumerate() {
             let probes = &rb.probes[k];
-            let (mut bk, mut be) = (0.0, 0.0);
-            if let (Some(state), Some(sim)) = (baffles.get(k), self.trace_sims.get_mut(k)) {
-                self.batch.baffle.store_into(k, state, sim);
-                if let Some(b) = sim.baffle.as_ref() {
-                    (bk, be) = (b.solid.kinetic_energy(), b.solid.strain_energy());
-                }
-            }
+            let (bk, be) =
+                probes.baffle.as_ref().map_or((0.0, 0.0), |b| (b.kinetic_energy, b.elastic_energy));
             trace.push(TraceSample {
                 t: self.batch.tank_steps(k) as f64 * dt,
                 eta_l: probes.eta[0] as f64,

@@ -54,6 +54,15 @@ pub struct GpuBaffle {
     pub active_profile: wgpu::Buffer,
     /// Per submission step and tank, the layer strains (left, right, centre, 0).
     pub active_table: wgpu::Buffer,
+    /// The row table of the probe block's baffle part (`baffle_row` in WGSL): rows,
+    /// deformation probes, each particle's row, each probe's row.
+    pub row: wgpu::Buffer,
+    /// What `row` holds, kept to upload it with the reference.
+    pub row_table: Vec<u32>,
+    /// Reference height (m) of every particle row, ascending.
+    pub row_heights: Vec<f32>,
+    /// Deformation probes (rows read for a deflection).
+    pub deformation_probes: usize,
     /// The active strain's profile (active-strain mode only); the base is then fixed.
     pub active: Option<ActiveStrainProfile>,
     /// Per tank, the control time (s) of the last step's active strain (as the CPU's
@@ -102,6 +111,7 @@ impl GpuBaffle {
         cells_per_tank: usize,
         max_steps: usize,
         acoustic_steps: u32,
+        deformation: &[f32],
     ) -> Result<Self, GpuError> {
         let first = sims[0].baffle.as_ref();
         for (t, s) in sims.iter().enumerate() {
@@ -140,6 +150,17 @@ impl GpuBaffle {
         let u32s = |k: usize| (k * 4) as u64;
         let per_step = acoustic_steps as usize * first.map_or(0, |b| b.sub_steps as usize);
         let buf = |label: &str, bytes: u64| storage_buffer(device, label, bytes);
+        let (row_heights, row_table) = match first {
+            Some(b) => {
+                let (heights, row_of) = b.rows();
+                let probe_rows = deformation.iter().map(|&y| row_of[b.deflection_row(y)[0]]);
+                let mut table = vec![heights.len() as u32, deformation.len() as u32];
+                table.extend(&row_of);
+                table.extend(probe_rows);
+                (heights, table)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
         Ok(Self {
             n,
             n_tanks,
@@ -174,6 +195,10 @@ impl GpuBaffle {
             base_table: buf("base_table", vec2s(max_steps * n_tanks * per_step)),
             active_profile: buf("baffle_active_profile", vec2s(n)),
             active_table: buf("active_table", (max_steps * n_tanks * 16) as u64),
+            row: buf("baffle_row", u32s(row_table.len())),
+            row_table,
+            row_heights,
+            deformation_probes: if n > 0 { deformation.len() } else { 0 },
             active: first.and_then(|b| b.active.clone()),
             strain_time: sims
                 .iter()
@@ -198,8 +223,18 @@ impl GpuBaffle {
         self.n > 0
     }
 
+    /// Words of a tank's probe block after the fluid's: force (x, y), BK, BE, the von Mises
+    /// strain of every row, the deflection of every deformation probe (0 without a baffle).
+    pub fn probe_words(&self) -> usize {
+        if self.is_coupled() {
+            4 + self.row_heights.len() + self.deformation_probes
+        } else {
+            0
+        }
+    }
+
     /// Every buffer with its binding index in `shaders/common.wgsl`.
-    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 28] {
+    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 29] {
         [
             (33, &self.pos),
             (34, &self.vel),
@@ -229,6 +264,7 @@ impl GpuBaffle {
             (58, &self.base_table),
             (59, &self.active_profile),
             (60, &self.active_table),
+            (61, &self.row),
         ]
     }
 
@@ -249,6 +285,7 @@ impl GpuBaffle {
         if let Some(a) = &self.active {
             queue.write_buffer(&self.active_profile, 0, bytemuck::cast_slice(&a.device_table()));
         }
+        queue.write_buffer(&self.row, 0, bytemuck::cast_slice(&self.row_table));
     }
 
     /// Tank t's base velocity (m/s): its command, or zero in the active-strain mode.

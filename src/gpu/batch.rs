@@ -254,6 +254,21 @@ pub struct GpuScratch {
     pub probe_points: wgpu::Buffer,
 }
 
+/// The baffle's part of a tank's probe block (SPEC §4), reduced on the device.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpuBaffleProbe {
+    /// Fluid force on the baffle, Σ (pressure + dissipation + viscous) (N per m of width).
+    pub force: Vec2,
+    /// Baffle kinetic energy BK and elastic energy BE (J per m of width), summed in f32.
+    pub kinetic_energy: f64,
+    pub elastic_energy: f64,
+    /// The largest von Mises strain of every particle row, bottom to top (-).
+    pub von_mises: Vec<f32>,
+    /// Mean x displacement of each deformation probe's row from its reference (m); minus the
+    /// base displacement, it is the probe's deflection.
+    pub row_displacement: Vec<f32>,
+}
+
 /// One tank's probe block as read back from the device.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GpuProbeBlock {
@@ -265,6 +280,8 @@ pub struct GpuProbeBlock {
     pub kinetic_energy: f64,
     /// Fluid potential energy Σ m g y - its value at t = 0 (J per m of width).
     pub potential_energy: f64,
+    /// The coupled baffle's measurements (none without one).
+    pub baffle: Option<GpuBaffleProbe>,
 }
 
 /// N tanks on one device.
@@ -384,7 +401,16 @@ impl GpuBatch {
         };
         let n_gauges = probe_layout.gauges.len();
         let n_velocity = probe_layout.velocity.len();
-        let probe_words = n_gauges + 2 * n_velocity + 2;
+        let acoustic_steps = first.params.acoustic_steps;
+        let baffle = GpuBaffle::new(
+            device,
+            sims,
+            cells,
+            max_steps,
+            acoustic_steps,
+            &probe_layout.deformation,
+        )?;
+        let probe_words = n_gauges + 2 * n_velocity + 2 + baffle.probe_words();
         let tank_size = std::mem::size_of::<GpuTankParams>();
         let scratch = GpuScratch {
             params: device.create_buffer(&wgpu::BufferDescriptor {
@@ -413,8 +439,6 @@ impl GpuBatch {
             probe: storage_buffer(device, "probe", f32s(n_tanks * probe_words)),
             probe_points: storage_buffer(device, "probe_points", vec2s(n_gauges + n_velocity)),
         };
-        let acoustic_steps = first.params.acoustic_steps;
-        let baffle = GpuBaffle::new(device, sims, cells, max_steps, acoustic_steps)?;
         let bind_groups = Self::bind_groups(&runtime, &fluid, &gpu_boundary, &baffle, &scratch);
 
         let mut tanks = Vec::with_capacity(n_tanks);
@@ -446,6 +470,7 @@ impl GpuBatch {
         );
         if let Some(b) = first.baffle.as_ref() {
             gpu_params = gpu_params.with_baffle(b);
+            gpu_params.baffle_probe_words = baffle.probe_words() as u32;
             baffle.write_reference(&ctx.queue, b);
         }
         let queue = &ctx.queue;

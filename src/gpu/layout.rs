@@ -77,7 +77,8 @@ pub struct GpuParams {
     pub fsi_capacity: u32,
     /// Stride of the solid's reference neighbour lists.
     pub solid_capacity: u32,
-    pub _pad0: u32,
+    /// Words of a tank's probe block after the fluid's (0 without a coupled baffle).
+    pub baffle_probe_words: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<GpuParams>() == 168);
@@ -136,7 +137,7 @@ impl GpuParams {
             solid_damping: 0.0,
             fsi_capacity: FSI_NEIGHBOR_CAPACITY as u32,
             solid_capacity: SOLID_NEIGHBOR_CAPACITY as u32,
-            _pad0: 0,
+            baffle_probe_words: 0,
         }
     }
 
@@ -263,7 +264,7 @@ pub fn shared_layouts() -> Vec<StructLayout> {
                 solid_damping,
                 fsi_capacity,
                 solid_capacity,
-                _pad0,
+                baffle_probe_words,
             ]
         ),
         layout_of!(

@@ -56,6 +56,9 @@ pub struct BatchShape {
     pub steps_per_submission: usize,
     pub gauges: usize,
     pub velocity_probes: usize,
+    /// Particle rows of the baffle and deformation probes (0 without a coupled baffle).
+    pub baffle_rows: usize,
+    pub deformation_probes: usize,
 }
 
 /// Bytes of one storage buffer as `storage_buffer` rounds them (never empty, whole words).
@@ -85,6 +88,8 @@ impl BatchShape {
             steps_per_submission: steps_per_submission.clamp(1, MAX_STEPS_PER_SUBMISSION),
             gauges: probe_layout.gauges.len(),
             velocity_probes: probe_layout.velocity.len(),
+            baffle_rows: baffle.map_or(0, |b| b.rows().0.len()),
+            deformation_probes: baffle.map_or(0, |_| probe_layout.deformation.len()),
         }
     }
 
@@ -100,7 +105,11 @@ impl BatchShape {
         let all_b = nb * n;
         let (f32s, vec2s, mat2s) = (|k: usize| k * 4, |k: usize| k * 8, |k: usize| k * 16);
         let tank = std::mem::size_of::<GpuTankParams>();
-        let probe_words = self.gauges + 2 * self.velocity_probes + 2;
+        let baffle_words = match nb {
+            0 => 0,
+            _ => 4 + self.baffle_rows + self.deformation_probes,
+        };
+        let probe_words = self.gauges + 2 * self.velocity_probes + 2 + baffle_words;
         let mut out: Vec<(&'static str, u64)> = Vec::new();
         let mut add = |name, bytes: usize| out.push((name, rounded(bytes)));
         // Fluid (GpuFluid) and its reordering scratch.
@@ -168,6 +177,8 @@ impl BatchShape {
         add("base_table", vec2s(self.steps_per_submission * n * self.base_entries_per_step));
         add("baffle_active_profile", vec2s(nb));
         add("active_table", 16 * self.steps_per_submission * n);
+        let row_table = if nb == 0 { 0 } else { 2 + nb + self.deformation_probes };
+        add("baffle_row", f32s(row_table));
         // The uniform block, not a storage binding.
         out.push(("params", std::mem::size_of::<GpuParams>() as u64));
         out

@@ -19,7 +19,7 @@ pub mod pipelines;
 pub mod shaders;
 pub mod simulate;
 
-pub use batch::{GpuBatch, GpuPass, GpuProbeBlock, GpuRuntime};
+pub use batch::{GpuBaffleProbe, GpuBatch, GpuPass, GpuProbeBlock, GpuRuntime};
 pub use device::{DeviceError, GpuContext, InfoReport};
 
 /// What a device guard found.

@@ -68,7 +68,7 @@ pub const PROBES: ShaderFile = ShaderFile {
     name: "probes",
     path: "shaders/probes.wgsl",
     source: include_str!("../../shaders/probes.wgsl"),
-    entry_points: &["probes"],
+    entry_points: &["probes", "baffle_probes"],
 };
 
 /// Every WGSL file with entry points.

@@ -1,8 +1,7 @@
 //! `slosh simulate --backend gpu --envs N`: N copies of a case advanced together on the device,
 //! each writing what the CPU path writes (probes.csv, energies.csv, summary.json, and with a
 //! coupled baffle its probe columns, BK/BE and von_mises.csv). The host reads the probe and guard
-//! blocks once per output interval, and with a baffle the baffle's state (a few kB per tank),
-//! from which it takes the baffle's measurements with the CPU path's code.
+//! blocks once per output interval, the baffle's measurements included (reduced on the device).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -69,7 +68,7 @@ pub fn simulate_gpu(
     let envs = envs.max(1);
     let layout = ProbeLayout::from_case(case);
     let steps_per_submission = 1024;
-    let mut sims =
+    let sims =
         crate::gpu::limits::build_batch_tanks(&runtime, case, envs, &layout, steps_per_submission)?;
     let mut batch = GpuBatch::new(runtime, &sims, &layout, steps_per_submission)?;
     let coupled = batch.baffle.is_coupled();
@@ -124,25 +123,19 @@ pub fn simulate_gpu(
         if t + 1e-9 >= next_sample {
             let blocks = batch.advance_and_probe_commanded(pending, &mut command)?;
             pending = 0;
-            let baffles = batch.try_read_baffle().map_err(GpuError::from)?;
             for (k, (w, b)) in writers.iter_mut().zip(&blocks).enumerate() {
                 let s = batch.sample(b);
                 let mut row = layout.row(&s);
                 let mut e = vec![t, b.kinetic_energy, b.potential_energy];
-                if let Some(state) = baffles.get(k) {
-                    batch.baffle.store_into(k, state, &mut sims[k]);
-                    if let Some(bs) = layout.sample_baffle(&sims[k]) {
-                        row.extend(layout.baffle_row(&bs));
-                        e.extend([bs.kinetic_energy, bs.elastic_energy]);
-                    }
+                if let Some(bs) = batch.baffle_sample(k, b) {
+                    row.extend(layout.baffle_row(&bs));
+                    e.extend([bs.kinetic_energy, bs.elastic_energy]);
                 }
                 w.probes.row(&row).map_err(io_err(&w.probes_path))?;
                 w.energies.row(&e).map_err(io_err(&w.energies_path))?;
-                if let (Some((csv, path)), Some(baffle)) =
-                    (w.strain.as_mut(), sims[k].baffle.as_ref())
-                {
+                if let (Some((csv, path)), Some(baffle)) = (w.strain.as_mut(), b.baffle.as_ref()) {
                     let mut r = vec![t];
-                    r.extend(baffle.von_mises_by_row().iter().map(|&(_, v)| v as f64));
+                    r.extend(baffle.von_mises.iter().map(|&v| v as f64));
                     csv.row(&r).map_err(io_err(path))?;
                 }
                 w.samples.push(s);

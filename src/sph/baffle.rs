@@ -180,18 +180,31 @@ impl TankBaffle {
         sum / (row.len() as u32).max(1) as f32 - base_displacement as f32
     }
 
-    /// Rows of the baffle (reference height, m) and the largest von Mises strain in each.
-    pub fn von_mises_by_row(&self) -> Vec<(f32, f32)> {
-        let r = &self.solid.reference;
-        let strain = self.solid.von_mises_strain();
-        let mut rows: Vec<(f32, f32)> = Vec::new();
-        for (p0, e) in r.pos0.iter().zip(strain) {
-            match rows.iter_mut().find(|row| (row.0 - p0.y).abs() < 1e-6) {
-                Some(row) => row.1 = row.1.max(e),
-                None => rows.push((p0.y, e)),
+    /// The particle rows of the baffle: their reference heights (m, ascending) and the row of
+    /// every particle (particles within 1e-6 m of one height share a row).
+    pub fn rows(&self) -> (Vec<f32>, Vec<u32>) {
+        let pos0 = &self.solid.reference.pos0;
+        let mut heights: Vec<f32> = Vec::new();
+        for p0 in pos0 {
+            if !heights.iter().any(|y| (y - p0.y).abs() < 1e-6) {
+                heights.push(p0.y);
             }
         }
-        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        heights.sort_by(f32::total_cmp);
+        let row_of = pos0
+            .iter()
+            .map(|p0| heights.iter().position(|y| (y - p0.y).abs() < 1e-6).unwrap_or(0) as u32)
+            .collect();
+        (heights, row_of)
+    }
+
+    /// Rows of the baffle (reference height, m) and the largest von Mises strain in each.
+    pub fn von_mises_by_row(&self) -> Vec<(f32, f32)> {
+        let (heights, row_of) = self.rows();
+        let mut rows: Vec<(f32, f32)> = heights.into_iter().map(|y| (y, 0.0)).collect();
+        for (&r, e) in row_of.iter().zip(self.solid.von_mises_strain()) {
+            rows[r as usize].1 = rows[r as usize].1.max(e);
+        }
         rows
     }
 }

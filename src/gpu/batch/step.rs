@@ -1,10 +1,12 @@
 //! Advancing a [`GpuBatch`]: whole advection steps in few submissions, each read back only as
 //! its guard block (and, once per interval, the probe block).
 
-use super::{map_read, GpuBatch, GpuPass, GpuProbeBlock, GUARD_PARTICLE_BITS, GUARD_WORDS};
+use super::{
+    map_read, GpuBaffleProbe, GpuBatch, GpuPass, GpuProbeBlock, GUARD_PARTICLE_BITS, GUARD_WORDS,
+};
 use crate::gpu::{GpuError, GpuGuardError, GpuTripKind};
 use crate::math::Vec2;
-use crate::probes::ProbeSample;
+use crate::probes::{BaffleSample, ProbeSample};
 
 impl GpuBatch {
     /// Clears the guard block (before a submission).
@@ -177,22 +179,35 @@ impl GpuBatch {
     }
 
     /// Every tank's probe block from the probe buffer's words as read back (per tank: the
-    /// gauges, the velocity probes, kinetic and potential energy).
+    /// gauges, the velocity probes, kinetic and potential energy, then the baffle's part).
     pub(super) fn probe_blocks(&self, values: &[f32]) -> Vec<GpuProbeBlock> {
         let n_gauges = self.probe_layout.gauges.len();
         let n_velocity = self.probe_layout.velocity.len();
-        let stride = n_gauges + 2 * n_velocity + 2;
+        let fluid = n_gauges + 2 * n_velocity + 2;
+        let stride = fluid + self.baffle.probe_words();
+        let rows = self.baffle.row_heights.len();
         (0..self.tanks.len())
             .map(|t| {
                 let b = &values[t * stride..(t + 1) * stride];
                 let vel = &b[n_gauges..n_gauges + 2 * n_velocity];
+                let baffle = self.baffle.is_coupled().then(|| {
+                    let w = &b[fluid..];
+                    GpuBaffleProbe {
+                        force: Vec2::new(w[0], w[1]),
+                        kinetic_energy: w[2] as f64,
+                        elastic_energy: w[3] as f64,
+                        von_mises: w[4..4 + rows].to_vec(),
+                        row_displacement: w[4 + rows..].to_vec(),
+                    }
+                });
                 GpuProbeBlock {
                     eta: b[..n_gauges].to_vec(),
                     velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
-                    kinetic_energy: b[stride - 2] as f64,
+                    kinetic_energy: b[fluid - 2] as f64,
                     // Σ m g (y - y_rest) + N m g y_rest - Σ m g y(0), the last two in f64.
-                    potential_energy: b[stride - 1] as f64 + self.rest_offset(t)
+                    potential_energy: b[fluid - 1] as f64 + self.rest_offset(t)
                         - self.potential_rest[t],
+                    baffle,
                 }
             })
             .collect()
@@ -208,5 +223,21 @@ impl GpuBatch {
     /// A probe block as the CPU path's [`ProbeSample`] at the batch's time.
     pub fn sample(&self, block: &GpuProbeBlock) -> ProbeSample {
         ProbeSample { t: self.time(), eta: block.eta.clone(), velocity: block.velocity.clone() }
+    }
+
+    /// Tank t's baffle part of `block` as the CPU path's [`BaffleSample`] (none without a
+    /// coupled baffle): the deflections are the rows' displacements minus the host's f64 base
+    /// displacement, as `TankBaffle::deflection_of` takes them.
+    pub fn baffle_sample(&self, t: usize, block: &GpuProbeBlock) -> Option<BaffleSample> {
+        let b = block.baffle.as_ref()?;
+        let base = self.baffle.base_displacement[t];
+        Some(BaffleSample {
+            base_displacement: base,
+            base_velocity: self.baffle.base_velocity(t),
+            deflection: b.row_displacement.iter().map(|&d| d - base as f32).collect(),
+            force: b.force,
+            kinetic_energy: b.kinetic_energy,
+            elastic_energy: b.elastic_energy,
+        })
     }
 }
