@@ -119,6 +119,48 @@ fn eval_sweep_prints_a_table_of_every_variant() {
     }
 }
 
+/// A case file's `[sweep]` replaces the default variants; a variant's own reference speed is
+/// marked in the table, named under it and given in the JSON next to SPEC's.
+#[test]
+fn eval_sweep_runs_the_case_files_variants_and_marks_their_reference_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let mut text = std::fs::read_to_string(&case).unwrap();
+    text.push_str(
+        "\n[sweep]\nvariants = [{ frequency = 1.3, reference_speed = 3.0 }, { depth = 0.15 }]\n",
+    );
+    std::fs::write(&case, text).unwrap();
+    let (ok, stdout, stderr) = run(&mut sweep(dir.path(), &case));
+    assert!(ok, "{stderr}");
+    let rows: Vec<&str> =
+        stdout.lines().filter(|l| l.starts_with("| ") && l.contains('%')).collect();
+    assert_eq!(rows.len(), 2, "{stdout}");
+    let cells: Vec<&str> = rows[0].split('|').map(str::trim).collect();
+    assert_eq!((cells[1], cells[2], cells[3]), ("1.30", "0.20", "3.00*"), "{stdout}");
+    let cells: Vec<&str> = rows[1].split('|').map(str::trim).collect();
+    assert_eq!((cells[1], cells[2], cells[3]), ("1.10", "0.15", "2.43"), "{stdout}");
+    assert!(
+        stdout.contains("test_tiny_f1.3_d0.2_uref3: U_ref = 3.00 m/s (2 sqrt(g d) = 2.801 m/s)"),
+        "{stdout}"
+    );
+
+    let (ok, stdout, stderr) = run(sweep(dir.path(), &case).arg("--json"));
+    assert!(ok, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let speeds: Vec<(f64, f64)> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (e["reference_speed"].as_f64().unwrap(), e["spec_reference_speed"].as_f64().unwrap())
+        })
+        .collect();
+    assert_eq!(speeds[0].0, 3.0);
+    assert!((speeds[0].1 - 2.0 * (9.81f64 * 0.2).sqrt()).abs() < 1e-12, "{speeds:?}");
+    assert_eq!(speeds[1].0, speeds[1].1);
+    assert!(v[0]["reduction"].is_number() && v[1]["eta_mean_controlled"].is_number(), "{v}");
+}
+
 /// A variant that blows up (here its warm-up, by the trip hook) gets a row without numbers and
 /// its reason; the other variants still run, and the command then fails.
 #[test]
