@@ -325,3 +325,16 @@ fn mat_mul(a: mat2x2<f32>, b: mat2x2<f32>) -> mat2x2<f32> {
 fn mat_vec(a: mat2x2<f32>, v: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(a[0].x * v.x + a[1].x * v.y, a[0].y * v.x + a[1].y * v.y);
 }
+
+// Green–Lagrange strain E = ½(FᵀF - I) (`material::green_strain`).
+fn green_strain(f: mat2x2<f32>) -> mat2x2<f32> {
+    return (mat_mul(transpose(f), f) - identity2()) * 0.5;
+}
+
+// The active stretch of reference particle s under a step's layer strains
+// (`ActiveStrainProfile::stretch`; 1 without active strain, where the profile is zero).
+fn active_stretch(s: u32, strains: vec4<f32>) -> f32 {
+    let profile = baffle_active_profile[s];
+    let e = -strains[u32(profile.x)] * profile.y;
+    return sqrt(1.0 + 2.0 * e);
+}

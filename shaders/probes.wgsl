@@ -89,7 +89,7 @@ fn probes(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index
 
 // Strain energy per reference volume ½ tr(S E) of F (`SolidMaterial::strain_energy_density`).
 fn strain_energy_density(f: mat2x2<f32>) -> f32 {
-    let e = (mat_mul(transpose(f), f) - identity2()) * 0.5;
+    let e = green_strain(f);
     let s = identity2() * (params.solid_lambda * (e[0].x + e[1].y)) + e * params.solid_two_shear;
     return 0.5 * (s[0].x * e[0].x + s[1].x * e[0].y + s[0].y * e[1].x + s[1].y * e[1].y);
 }
@@ -97,7 +97,7 @@ fn strain_energy_density(f: mat2x2<f32>) -> f32 {
 // Von Mises equivalent strain of the Green strain of F in plane strain
 // (`material::von_mises_strain`).
 fn von_mises_strain(f: mat2x2<f32>) -> f32 {
-    let e = (mat_mul(transpose(f), f) - identity2()) * 0.5;
+    let e = green_strain(f);
     let m = (e[0].x + e[1].y) / 3.0;
     let dxx = e[0].x - m;
     let dyy = e[1].y - m;
@@ -134,8 +134,7 @@ fn baffle_probes(@builtin(global_invocation_id) gid: vec3<u32>) {
             let i = first + s;
             force += baffle_pressure_force[i] + baffle_dissipation_force[i] + baffle_viscous_force[i];
             kinetic += 0.5 * params.baffle_mass * squared(baffle_vel[i]);
-            let profile = baffle_active_profile[s];
-            let stretch = sqrt(1.0 + 2.0 * (-strains[u32(profile.x)] * profile.y));
+            let stretch = active_stretch(s, strains);
             let fe = mat_mul(baffle_deformation[i], mat2x2<f32>(1.0, 0.0, 0.0, 1.0 / stretch));
             elastic += strain_energy_density(fe) * params.baffle_volume;
         }

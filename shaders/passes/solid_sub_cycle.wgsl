@@ -45,7 +45,7 @@ fn solid_normal(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn active_stress_pk1(f: mat2x2<f32>, stretch: f32) -> mat2x2<f32> {
     let inv = mat2x2<f32>(1.0, 0.0, 0.0, 1.0 / stretch);
     let fe = mat_mul(f, inv);
-    let green = (mat_mul(transpose(fe), fe) - identity2()) * 0.5;
+    let green = green_strain(fe);
     let s = identity2() * (params.solid_lambda * (green[0].x + green[1].y))
         + green * params.solid_two_shear;
     return mat_mul(mat_mul(fe, s), inv) * stretch;
@@ -84,10 +84,7 @@ fn solid_sub_cycle(
             baffle_pos[i] += baffle_vel[i] * half;
             let f = baffle_deformation[i] + baffle_deformation_rate[i] * half;
             baffle_deformation[i] = f;
-            // The active stretch, as `ActiveStrainProfile::stretch` (1 without active strain).
-            let profile = baffle_active_profile[s];
-            let e = -strains[u32(profile.x)] * profile.y;
-            let stretch = sqrt(1.0 + 2.0 * e);
+            let stretch = active_stretch(s, strains);
             baffle_stress[i] = mat_mul(active_stress_pk1(f, stretch), transpose(baffle_correction0[s]));
         }
         solid_barrier();

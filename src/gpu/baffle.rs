@@ -223,6 +223,11 @@ impl GpuBaffle {
         self.n > 0
     }
 
+    /// Items of the `baffle_probes` dispatch: the sums, every row, every deformation probe.
+    pub fn probe_items(&self) -> u32 {
+        (1 + self.row_heights.len() + self.deformation_probes) as u32
+    }
+
     /// Words of a tank's probe block after the fluid's: force (x, y), BK, BE, the von Mises
     /// strain of every row, the deflection of every deformation probe (0 without a baffle).
     pub fn probe_words(&self) -> usize {

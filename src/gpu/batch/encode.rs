@@ -83,8 +83,8 @@ impl GpuBatch {
                         self.probe_layout.gauges.len() + self.probe_layout.velocity.len() + 1;
                     self.dispatch(&mut pass, "probes", (items as u32, n_tanks));
                     if coupled {
-                        let items = 1 + self.baffle.probe_words() as u32 - 4;
-                        self.dispatch(&mut pass, "baffle_probes", (items.div_ceil(64), n_tanks));
+                        let groups = self.baffle.probe_items().div_ceil(64);
+                        self.dispatch(&mut pass, "baffle_probes", (groups, n_tanks));
                     }
                 }
                 other => self.dispatch(&mut pass, other.name(), per_particle),
