@@ -8,6 +8,8 @@
 use std::cmp::Ordering;
 use std::f64::consts::PI;
 
+use serde::Serialize;
+
 /// Wave amplitude per excitation period (SPEC §4): `a_k = (max η - min η) / 2` over the window
 /// `[t_start + kT, t_start + (k+1)T)`, for every window fully covered by the samples.
 ///
@@ -97,48 +99,114 @@ pub fn zero_crossing_period(t: &[f64], x: &[f64]) -> Option<(f64, usize)> {
 /// strictly increasing, non-finite values, or a constant signal.
 pub fn dominant_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
     assert_eq!(t.len(), x.len(), "dominant_frequency: t and x lengths differ");
-    let n = t.len();
-    if n < 4
-        || t.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(Ordering::Greater))
-        || x.iter().any(|v| !v.is_finite())
-    {
-        return None;
-    }
-    let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
-    if !dt.is_finite() {
-        return None;
-    }
-    let uniform = t.windows(2).all(|w| (w[1] - w[0] - dt).abs() <= 1e-6 * dt);
-    let mut y = if uniform { x.to_vec() } else { resample_uniform(t, x, n) };
+    let spectrum = Spectrum::of(t, x)?;
+    let (k, _) = spectrum.mag.iter().enumerate().skip(1).max_by(|a, b| a.1.total_cmp(b.1))?;
+    Some(spectrum.refined_frequency(k))
+}
 
-    let mean = y.iter().sum::<f64>() / n as f64;
-    let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let spread = y.iter().fold(0.0f64, |m, v| m.max((v - mean).abs()));
-    if spread <= 1e-12 * scale {
-        return None;
-    }
-    for (i, v) in y.iter_mut().enumerate() {
-        let hann = 0.5 - 0.5 * (2.0 * PI * i as f64 / (n - 1) as f64).cos();
-        *v = (*v - mean) * hann;
-    }
+/// A local maximum of a signal's spectrum (see [`spectral_peaks`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpectralPeak {
+    /// Frequency (Hz), refined as in [`dominant_frequency`].
+    pub frequency_hz: f64,
+    /// Magnitude relative to the largest peak (1 for the largest).
+    pub relative_amplitude: f64,
+}
 
-    let size = (4 * n).next_power_of_two();
-    y.resize(size, 0.0);
-    let mut im = vec![0.0; size];
-    fft(&mut y, &mut im);
-    let mag: Vec<f64> = (0..=size / 2).map(|k| y[k].hypot(im[k])).collect();
-    let (k, _) = mag.iter().enumerate().skip(1).max_by(|a, b| a.1.total_cmp(b.1))?;
+/// The `count` largest local maxima of the spectrum of `x` (DC excluded, the spectrum taken as in
+/// [`dominant_frequency`]) whose magnitude is at least `min_relative` times the largest one,
+/// largest first. A sinusoid's relative amplitude is its amplitude relative to the largest one's;
+/// the Hann window's side lobes stay below 0.03, so a `min_relative` above that lists only real
+/// components. Empty where [`dominant_frequency`] gives `None`.
+pub fn spectral_peaks(t: &[f64], x: &[f64], count: usize, min_relative: f64) -> Vec<SpectralPeak> {
+    assert_eq!(t.len(), x.len(), "spectral_peaks: t and x lengths differ");
+    let Some(spectrum) = Spectrum::of(t, x) else {
+        return Vec::new();
+    };
+    let mag = &spectrum.mag;
+    let mut peaks: Vec<usize> =
+        (1..mag.len() - 1).filter(|&k| mag[k] > mag[k - 1] && mag[k] >= mag[k + 1]).collect();
+    peaks.sort_by(|&a, &b| mag[b].total_cmp(&mag[a]));
+    let Some(&largest) = peaks.first() else {
+        return Vec::new();
+    };
+    peaks
+        .into_iter()
+        .take_while(|&k| mag[k] >= min_relative * mag[largest])
+        .take(count)
+        .map(|k| SpectralPeak {
+            frequency_hz: spectrum.refined_frequency(k),
+            relative_amplitude: mag[k] / mag[largest],
+        })
+        .collect()
+}
 
-    let mut delta = 0.0;
-    if k + 1 < mag.len() {
-        let ln = |m: f64| m.max(f64::MIN_POSITIVE).ln();
-        let (a, b, c) = (ln(mag[k - 1]), ln(mag[k]), ln(mag[k + 1]));
-        let curvature = a - 2.0 * b + c;
-        if curvature < 0.0 {
-            delta = (0.5 * (a - c) / curvature).clamp(-0.5, 0.5);
+/// Magnitude spectrum of a windowed, zero-padded record (bins 0 ..= size/2).
+struct Spectrum {
+    mag: Vec<f64>,
+    /// The padded record's duration (s): bin k is at k / span Hz.
+    span: f64,
+}
+
+impl Spectrum {
+    fn of(t: &[f64], x: &[f64]) -> Option<Self> {
+        let n = t.len();
+        if n < 4
+            || t.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(Ordering::Greater))
+            || x.iter().any(|v| !v.is_finite())
+        {
+            return None;
         }
+        let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+        if !dt.is_finite() {
+            return None;
+        }
+        let uniform = t.windows(2).all(|w| (w[1] - w[0] - dt).abs() <= 1e-6 * dt);
+        let mut y = if uniform { x.to_vec() } else { resample_uniform(t, x, n) };
+
+        let mean = y.iter().sum::<f64>() / n as f64;
+        let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let spread = y.iter().fold(0.0f64, |m, v| m.max((v - mean).abs()));
+        if spread <= 1e-12 * scale {
+            return None;
+        }
+        for (i, v) in y.iter_mut().enumerate() {
+            let hann = 0.5 - 0.5 * (2.0 * PI * i as f64 / (n - 1) as f64).cos();
+            *v = (*v - mean) * hann;
+        }
+
+        let size = (4 * n).next_power_of_two();
+        y.resize(size, 0.0);
+        let mut im = vec![0.0; size];
+        fft(&mut y, &mut im);
+        let mag = (0..=size / 2).map(|k| y[k].hypot(im[k])).collect();
+        Some(Self { mag, span: size as f64 * dt })
     }
-    Some((k as f64 + delta) / (size as f64 * dt))
+
+    /// Frequency of bin `k` refined by a parabola through the log magnitudes of it and its
+    /// neighbours.
+    fn refined_frequency(&self, k: usize) -> f64 {
+        let mag = &self.mag;
+        let mut delta = 0.0;
+        if k >= 1 && k + 1 < mag.len() {
+            let ln = |m: f64| m.max(f64::MIN_POSITIVE).ln();
+            let (a, b, c) = (ln(mag[k - 1]), ln(mag[k]), ln(mag[k + 1]));
+            let curvature = a - 2.0 * b + c;
+            if curvature < 0.0 {
+                delta = (0.5 * (a - c) / curvature).clamp(-0.5, 0.5);
+            }
+        }
+        (k as f64 + delta) / self.span
+    }
+}
+
+/// Natural frequency (Hz) of linear sloshing mode `mode` (1, 2, ...) in an open rectangular tank
+/// of length `length` and depth `depth` (m) under gravity `g` (m/s²): `ω² = g k tanh(k d)`,
+/// `k = n π / L`. The even modes are those of each half of the tank (a dividing wall at the
+/// centre sits on their velocity node).
+pub fn sloshing_frequency(mode: u32, length: f64, depth: f64, g: f64) -> f64 {
+    let k = mode as f64 * PI / length;
+    (g * k * (k * depth).tanh()).sqrt() / (2.0 * PI)
 }
 
 /// Whether the last `last` amplitudes have settled: the largest period-to-period change
@@ -356,6 +424,43 @@ mod tests {
         // 1.2 cycles of a cosine: a single upward crossing, at 0.75 s.
         let (t, x) = sampled(100.0, 1.2, |t| (2.0 * PI * t).cos());
         assert_eq!(zero_crossing_period(&t, &x), None);
+    }
+
+    #[test]
+    fn spectral_peaks_of_two_sines_and_a_harmonic() {
+        // A forced response at 1.1 Hz with a free mode at 1.78 Hz (a fifth of it) and a second
+        // harmonic at 2.2 Hz (a tenth), 20 s at 10 Hz as the baffle-tank validation samples.
+        let (t, x) = sampled(10.0, 20.0, |t| {
+            0.05 * (2.0 * PI * 1.1 * t).sin()
+                + 0.01 * (2.0 * PI * 1.78 * t + 1.0).sin()
+                + 0.005 * (2.0 * PI * 2.2 * t + 0.4).sin()
+        });
+        let peaks = spectral_peaks(&t, &x, 6, 0.05);
+        assert_eq!(peaks.len(), 3, "{peaks:?}");
+        let expected = [(1.1, 1.0), (1.78, 0.2), (2.2, 0.1)];
+        for (p, (f, a)) in peaks.iter().zip(expected) {
+            assert!(rel(p.frequency_hz, f) < 5e-3, "{p:?} against {f} Hz");
+            assert!((p.relative_amplitude - a).abs() < 0.02 * a.max(0.1), "{p:?} against {a}");
+        }
+        assert_eq!(peaks[0].frequency_hz, dominant_frequency(&t, &x).unwrap());
+        // A higher floor drops the harmonic; a count of one keeps only the largest.
+        assert_eq!(spectral_peaks(&t, &x, 6, 0.15).len(), 2);
+        assert_eq!(spectral_peaks(&t, &x, 1, 0.0).len(), 1);
+        assert!(spectral_peaks(&[0.0, 1.0], &[0.0, 1.0], 6, 0.05).is_empty());
+    }
+
+    #[test]
+    fn sloshing_frequencies_match_linear_theory_and_its_limits() {
+        let (l, d, g) = (1.0, 0.2, 9.81);
+        // n = 1: ω² = g (π/L) tanh(π d/L) by hand: tanh(0.6283) = 0.55689, ω = 4.1426 rad/s.
+        assert!(rel(sloshing_frequency(1, l, d, g), 4.1426 / (2.0 * PI)) < 1e-4);
+        // Mode 2n of the tank is mode n of a tank half as long.
+        assert_eq!(sloshing_frequency(4, l, d, g), sloshing_frequency(2, 0.5 * l, d, g));
+        // Deep water: f → sqrt(g k)/(2π); shallow water: f → k sqrt(g d)/(2π).
+        let k = 40.0 * PI / l;
+        assert!(rel(sloshing_frequency(40, l, d, g), (g * k).sqrt() / (2.0 * PI)) < 1e-9);
+        let k = PI / l;
+        assert!(rel(sloshing_frequency(1, l, 1e-4, g), k * (g * 1e-4).sqrt() / (2.0 * PI)) < 1e-6);
     }
 
     #[test]

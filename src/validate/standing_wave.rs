@@ -4,7 +4,7 @@
 use serde_json::json;
 
 use super::{ValidateError, ValidationReport};
-use crate::analysis::zero_crossing_period;
+use crate::analysis::{sloshing_frequency, zero_crossing_period};
 use crate::case::Case;
 use crate::probes::ProbeLayout;
 use crate::sph::simulation::TankSimulation;
@@ -16,8 +16,7 @@ pub const PERIOD_TOLERANCE: f64 = 0.02;
 
 /// First-mode period of linear sloshing in a tank of length `length` and depth `depth` (s).
 pub fn first_mode_period(length: f64, depth: f64, g: f64) -> f64 {
-    let k = std::f64::consts::PI / length;
-    2.0 * std::f64::consts::PI / (g * k * (k * depth).tanh()).sqrt()
+    1.0 / sloshing_frequency(1, length, depth, g)
 }
 
 pub fn run(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<ValidationReport, ValidateError> {
