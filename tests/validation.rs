@@ -63,3 +63,39 @@ fn oscillating_plate_passes() {
     let coarse = report.metrics["period_error_rel"].as_f64().unwrap();
     assert!(fine.abs() < coarse.abs());
 }
+
+/// The baffle-tank validation's diagnostics on a 10 s run of the tiny tank (the full 30 s run of
+/// the coarse baseline is `slosh validate baffle-tank`): the spectral peaks of η_l, largest first
+/// with the largest the reported response frequency, the open tank's linear modes, and the
+/// potential energy's period-to-period change.
+#[test]
+fn baffle_tank_reports_its_spectrum_and_the_tank_modes() {
+    let case =
+        slosh::case::Case::from_toml_str(include_str!("../assets/cases/test_tiny.toml")).unwrap();
+    let report = slosh::validate::baffle_tank::run(&case, 10.0, &mut |_| {}).unwrap();
+    let m = &report.metrics;
+    let peaks = m["response_peaks"].as_array().unwrap();
+    assert!(!peaks.is_empty(), "{m:#}");
+    let amplitude = |p: &serde_json::Value| p["relative_amplitude"].as_f64().unwrap();
+    assert_eq!(amplitude(&peaks[0]), 1.0);
+    assert_eq!(peaks[0]["frequency_hz"], m["response_frequency_hz"]);
+    assert!(peaks.windows(2).all(|w| amplitude(&w[0]) >= amplitude(&w[1])), "{peaks:?}");
+    assert!(peaks.iter().all(|p| amplitude(p) >= slosh::validate::baffle_tank::PEAK_MIN_RELATIVE));
+
+    let modes: Vec<f64> = report.reference["open_tank_modes_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_f64().unwrap())
+        .collect();
+    assert_eq!(modes.len(), slosh::validate::baffle_tank::MODES as usize);
+    // The first mode is the standing-wave validation's linear period.
+    let first = slosh::validate::standing_wave::first_mode_period(1.0, 0.2, 9.81);
+    assert!((modes[0] * first - 1.0).abs() < 1e-12, "{modes:?}");
+    assert!(modes.windows(2).all(|w| w[1] > w[0]), "{modes:?}");
+    // 10 s holds the 10 period amplitudes both changes are taken over.
+    for key in ["potential_energy_change_last_10_max_rel", "amplitude_change_last_10_max_rel"] {
+        let change = m[key].as_f64().unwrap_or_else(|| panic!("{key}: {m:#}"));
+        assert!(change.is_finite() && change >= 0.0, "{key}: {m:#}");
+    }
+}

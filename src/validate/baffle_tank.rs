@@ -2,11 +2,18 @@
 //! case), for `duration` of forcing (30 s by default): the coupled solver must stay stable, the
 //! left-gauge amplitude must settle, and the baffle's elastic energy must stay bounded. Reports
 //! `eta_mean` and the tank's response frequency (the largest peak of η_l over the last 20 s).
+//!
+//! Beside the checks, it reports what shows whether an unsettled gauge is the water's own
+//! irregularity: the other peaks of η_l's spectrum over the last 20 s next to the linear natural
+//! frequencies of the open tank, and how much the fluid's potential energy (a bulk measure,
+//! blind to a splash at one gauge) changes period to period.
 
 use serde_json::json;
 
 use super::{ValidateError, ValidationReport};
-use crate::analysis::{dominant_frequency, eta_mean, period_amplitudes, settled};
+use crate::analysis::{
+    dominant_frequency, eta_mean, period_amplitudes, settled, sloshing_frequency, spectral_peaks,
+};
 use crate::case::Case;
 use crate::probes::ProbeLayout;
 use crate::simulate::ETA_MEAN_PERIODS;
@@ -19,6 +26,13 @@ pub const SETTLE_TOLERANCE: f64 = 0.10;
 /// The elastic energy is bounded when its peak over the last third of the run is at most this
 /// factor times its peak over the middle third (a growing instability fails it).
 pub const ENERGY_GROWTH_LIMIT: f64 = 2.0;
+/// Spectral peaks of η_l reported, largest first.
+pub const PEAKS: usize = 6;
+/// The smallest peak magnitude listed, relative to the largest: above the Hann window's side
+/// lobes (< 0.03), so every listed peak is a component of the signal.
+pub const PEAK_MIN_RELATIVE: f64 = 0.05;
+/// Linear sloshing modes of the open tank reported (n = 1 ..= MODES).
+pub const MODES: u32 = 8;
 
 pub fn run(
     case: &Case,
@@ -28,12 +42,14 @@ pub fn run(
     let mut sim = TankSimulation::new(case);
     let layout = ProbeLayout::from_case(case);
     let (mut t, mut eta_l, mut elastic, mut tip) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut potential = Vec::new();
     let mut next_sample = 0.0;
     loop {
         if sim.time() + 1e-9 >= next_sample {
             let s = layout.sample(&sim);
             t.push(s.t);
             eta_l.push(s.eta_left() as f64);
+            potential.push(sim.potential_energy());
             if let Some(b) = layout.sample_baffle(&sim) {
                 elastic.push(b.elastic_energy);
                 tip.push(b.deflection.last().copied().unwrap_or(0.0) as f64);
@@ -51,6 +67,12 @@ pub fn run(
     let (is_settled, change) = settled(&amplitudes, ETA_MEAN_PERIODS, SETTLE_TOLERANCE);
     let tail = t.iter().position(|&ti| ti >= t.last().unwrap_or(&0.0) - 20.0).unwrap_or(0);
     let response = dominant_frequency(&t[tail..], &eta_l[tail..]);
+    let peaks = spectral_peaks(&t[tail..], &eta_l[tail..], PEAKS, PEAK_MIN_RELATIVE);
+    let modes: Vec<f64> = (1..=MODES)
+        .map(|n| sloshing_frequency(n, case.tank.length, case.fluid.depth, case.gravity.g))
+        .collect();
+    let potential_amplitudes = period_amplitudes(&t, &potential, period, 0.0);
+    let (_, potential_change) = settled(&potential_amplitudes, ETA_MEAN_PERIODS, SETTLE_TOLERANCE);
     let third = |k: usize| {
         let (a, b) = (k * elastic.len() / 3, (k + 1) * elastic.len() / 3);
         elastic[a..b].iter().copied().fold(0.0f64, f64::max)
@@ -72,12 +94,16 @@ pub fn run(
             "period_amplitudes_m": amplitudes,
             "amplitude_change_last_10_max_rel": change,
             "response_frequency_hz": response,
+            "response_peaks": peaks,
+            "potential_energy_change_last_10_max_rel": potential_change,
             "elastic_energy_peak_middle_third_j": middle,
             "elastic_energy_peak_last_third_j": last,
             "tip_deflection_max_abs_m": max_tip,
         }),
         reference: json!({
             "excitation_frequency_hz": case.excitation.frequency,
+            "open_tank_modes_hz": modes,
+            "modes_formula": "f_n = sqrt(g k tanh(k d)) / (2 pi), k = n pi / L, n = 1, 2, ...",
             "note": "no published series; the checks are stability, settling and bounded energy",
         }),
         tolerance: json!({
