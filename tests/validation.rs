@@ -90,7 +90,11 @@ fn baffle_tank_reports_its_spectrum_and_the_tank_modes() {
         .collect();
     assert_eq!(modes.len(), slosh::validate::baffle_tank::MODES as usize);
     // The first mode is the standing-wave validation's linear period.
-    let first = slosh::validate::standing_wave::first_mode_period(1.0, 0.2, 9.81);
+    let first = slosh::validate::standing_wave::first_mode_period(
+        case.tank.length,
+        case.fluid.depth,
+        case.gravity.g,
+    );
     assert!((modes[0] * first - 1.0).abs() < 1e-12, "{modes:?}");
     assert!(modes.windows(2).all(|w| w[1] > w[0]), "{modes:?}");
     // 10 s holds the 10 period amplitudes both changes are taken over.
