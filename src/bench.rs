@@ -24,6 +24,13 @@ pub struct BenchReport {
     pub wall_time_s: f64,
     /// Fluid particles × acoustic steps per wall-clock second, whole schedule.
     pub particle_steps_per_s: f64,
+    /// Acoustic steps per advection step of the case (the fluid's, with the coupling's bound).
+    pub acoustic_steps_per_advection_step: u32,
+    /// Simulated time covered by the timed steps (s).
+    pub simulated_s: f64,
+    /// Wall seconds per simulated second of the case, every pass and the solid included: what
+    /// a run of the case costs, comparable with another code at the same dp.
+    pub wall_s_per_simulated_s: f64,
     /// Mean seconds per call of each pass.
     pub passes: BTreeMap<String, f64>,
     pub threads: usize,
@@ -66,6 +73,7 @@ pub fn bench_cpu(
     }
     let wall = start.elapsed().as_secs_f64();
     let acoustic_steps = advection_steps * sim.params.acoustic_steps as u64;
+    let simulated_s = advection_steps as f64 * sim.params.advection_dt as f64;
     let passes: BTreeMap<String, f64> =
         timings.per_call().into_iter().map(|(n, s)| (n.to_string(), s)).collect();
     let solid_sub_steps = sim.baffle.as_ref().map_or(0, |b| b.sub_steps);
@@ -79,6 +87,9 @@ pub fn bench_cpu(
         acoustic_steps,
         wall_time_s: wall,
         particle_steps_per_s: sim.fluid.len() as f64 * acoustic_steps as f64 / wall,
+        acoustic_steps_per_advection_step: sim.params.acoustic_steps,
+        simulated_s,
+        wall_s_per_simulated_s: wall / simulated_s,
         passes,
         threads: rayon::current_num_threads(),
         solid_particles: sim.baffle.as_ref().map_or(0, |b| b.solid.len()),

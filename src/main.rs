@@ -523,17 +523,20 @@ fn main() -> Result<()> {
                 } else {
                     let r = &report;
                     println!(
-                        "{} on {}: {} tanks, {} fluid particles, {} acoustic steps in {:.2} s: \
-                         {:.3} M particle-steps/s ({:.3} M per tank), {:.1} MB per tank",
+                        "{} on {}: {} tanks, {} fluid particles, {} acoustic steps ({} per \
+                         advection step) in {:.2} s: {:.3} M particle-steps/s ({:.3} M per \
+                         tank), {:.1} wall s per simulated s, {:.1} MB per tank",
                         r.case,
                         r.adapter,
                         r.envs,
                         r.fluid_particles,
                         r.acoustic_steps,
+                        r.acoustic_steps_per_advection_step,
                         r.wall_time_s,
                         r.particle_steps_per_s / 1e6,
-                        report.particle_steps_per_s_per_tank / 1e6,
-                        report.device_memory_per_tank_bytes as f64 / 1e6
+                        r.particle_steps_per_s_per_tank / 1e6,
+                        r.wall_s_per_simulated_s,
+                        r.device_memory_per_tank_bytes as f64 / 1e6
                     );
                     if let (Some(c), Some(ratio)) = (&cpu, ratio) {
                         println!(
@@ -555,11 +558,15 @@ fn main() -> Result<()> {
                 println!("{}", serde_json::to_string(&report)?);
             } else {
                 println!(
-                    "{} fluid particles, {} acoustic steps in {:.2} s: {:.3} M particle-steps/s",
+                    "{}: {} fluid particles, {} acoustic steps ({} per advection step) in \
+                     {:.2} s: {:.3} M particle-steps/s, {:.1} wall s per simulated s",
+                    report.case,
                     report.fluid_particles,
                     report.acoustic_steps,
+                    report.acoustic_steps_per_advection_step,
                     report.wall_time_s,
-                    report.particle_steps_per_s / 1e6
+                    report.particle_steps_per_s / 1e6,
+                    report.wall_s_per_simulated_s
                 );
                 for (pass, s) in &report.passes {
                     println!("  {pass:<22} {:.3} ms/call", s * 1e3);

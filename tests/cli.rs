@@ -122,6 +122,16 @@ fn bench_prints_json_with_throughput_and_passes() {
         assert!(v.get(key).is_some(), "missing {key}: {v}");
     }
     assert!(v["particle_steps_per_s"].as_f64().unwrap() > 0.0);
+    // The cost of a simulated second: the wall time over the steps' simulated time, and the
+    // step counts it follows from.
+    let per_advection = v["acoustic_steps_per_advection_step"].as_u64().unwrap();
+    assert!(per_advection >= 1, "{v}");
+    assert_eq!(v["acoustic_steps"].as_u64().unwrap(), 2 * per_advection, "{v}");
+    let (wall, simulated) =
+        (v["wall_time_s"].as_f64().unwrap(), v["simulated_s"].as_f64().unwrap());
+    assert!(simulated > 0.0 && simulated < 0.01, "2 advection steps: {v}");
+    let per_s = v["wall_s_per_simulated_s"].as_f64().unwrap();
+    assert!((per_s - wall / simulated).abs() <= 1e-9 * per_s, "{v}");
     // The bench case has the elastic baffle: every pass runs and is timed, the solid sub-step too.
     for pass in slosh::sph::passes::PASS_NAMES {
         assert!(v["passes"][pass].as_f64().unwrap() > 0.0, "pass {pass} not timed: {v}");

@@ -185,6 +185,9 @@ fn gpu_bench_json_has_the_cpu_fields_and_its_own() {
         "acoustic_steps",
         "wall_time_s",
         "particle_steps_per_s",
+        "acoustic_steps_per_advection_step",
+        "simulated_s",
+        "wall_s_per_simulated_s",
         "passes",
         "device_memory_per_tank_bytes",
     ] {

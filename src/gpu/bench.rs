@@ -30,6 +30,13 @@ pub struct GpuBenchReport {
     pub wall_time_s: f64,
     /// Fluid particles (all tanks) × acoustic steps per wall-clock second, whole schedule.
     pub particle_steps_per_s: f64,
+    /// Acoustic steps per advection step of the case.
+    pub acoustic_steps_per_advection_step: u32,
+    /// Simulated time covered by the timed steps, each tank (s).
+    pub simulated_s: f64,
+    /// Wall seconds per simulated second of the batch (all `envs` tanks advance that far in
+    /// that time), every pass and the solid included.
+    pub wall_s_per_simulated_s: f64,
     /// Mean seconds per call of each pass, over all tanks.
     pub passes: BTreeMap<String, f64>,
     /// Host threads driving the device.
@@ -69,6 +76,7 @@ pub fn bench_gpu(
     }
     let wall = start.elapsed().as_secs_f64();
     let acoustic_steps = advection_steps * sims[0].params.acoustic_steps as u64;
+    let simulated_s = advection_steps as f64 * sims[0].params.advection_dt as f64;
     let particles: usize = sims.iter().map(|s| s.fluid.len()).sum();
     let throughput = particles as f64 * acoustic_steps as f64 / wall;
 
@@ -92,6 +100,9 @@ pub fn bench_gpu(
         acoustic_steps,
         wall_time_s: wall,
         particle_steps_per_s: throughput,
+        acoustic_steps_per_advection_step: sims[0].params.acoustic_steps,
+        simulated_s,
+        wall_s_per_simulated_s: wall / simulated_s,
         passes,
         threads: 1,
         device_memory_per_tank_bytes: batch.device_memory_per_tank(),
