@@ -72,7 +72,7 @@ fn main() -> anyhow::Result<()> {
     );
     while sim.time() < t_end {
         let result = sim.step(None);
-        if sim.steps() % every.max(1) == 0 || result.is_err() {
+        if sim.steps().is_multiple_of(every.max(1)) || result.is_err() {
             print_line(&sim, rows_above);
         }
         if let Err(trip) = result {
@@ -135,7 +135,7 @@ fn dry(sim: &mut TankSimulation, factor: f32, t_end: f64) {
     for k in 1..=steps {
         b.solid.sub_step(dt, gravity, still, still);
         let finite = b.solid.is_finite();
-        if k % (steps / 20).max(1) == 0 || !finite {
+        if k.is_multiple_of((steps / 20).max(1)) || !finite {
             let (bk, be) = (b.solid.kinetic_energy(), b.solid.strain_energy());
             println!("t {:.5} s | BK {bk:.3e} J/m | BE {be:.3e} J/m", k as f64 * dt as f64);
         }

@@ -152,7 +152,7 @@ struct SolidNeighbor {
 // Boundary particles, shared by all tanks, and their (static) cell list over one tank's grid.
 @group(0) @binding(23) var<storage, read_write> boundary_pos: array<vec2<f32>>;
 @group(0) @binding(24) var<storage, read_write> boundary_normal: array<vec2<f32>>;
-@group(0) @binding(25) var<storage, read_write> boundary_vel_ave: array<vec2<f32>>;
+@group(0) @binding(25) var<storage, read_write> boundary_vel: array<vec2<f32>>;
 @group(0) @binding(26) var<storage, read_write> boundary_acc_ave: array<vec2<f32>>;
 @group(0) @binding(27) var<storage, read_write> boundary_volume: array<f32>;
 @group(0) @binding(28) var<storage, read_write> boundary_cell_start: array<u32>;
@@ -172,8 +172,9 @@ struct SolidNeighbor {
 @group(0) @binding(37) var<storage, read_write> baffle_stress: array<mat2x2<f32>>;
 @group(0) @binding(38) var<storage, read_write> baffle_elastic_force: array<vec2<f32>>;
 @group(0) @binding(39) var<storage, read_write> baffle_pos_step_start: array<vec2<f32>>;
-// Velocity averaged over the last acoustic step, and the acceleration the fluid sees (ā of the
-// prescribed particles, zero for the free ones, see solid_sub_cycle.rs).
+// Velocity averaged over the last acoustic step (for ā), and the acceleration the fluid sees (ā of
+// the prescribed particles, zero for the free ones). The fluid sees baffle_vel, the velocity at
+// the end of the acoustic step (see src/sph/passes/solid_sub_cycle.rs).
 @group(0) @binding(40) var<storage, read_write> baffle_vel_ave: array<vec2<f32>>;
 @group(0) @binding(41) var<storage, read_write> baffle_wall_acc: array<vec2<f32>>;
 // Positions the fluid sees during the advection step (frozen at its start) and current normals.

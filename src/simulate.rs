@@ -214,7 +214,7 @@ fn write_snapshot(dir: &Path, pvd: &mut PvdWriter, sim: &TankSimulation) -> std:
     let mut pos: Vec<[f32; 2]> = f.pos.iter().map(|p| [p.x, p.y]).collect();
     pos.extend(b.pos.iter().map(|p| [p.x, p.y]));
     let mut vel: Vec<[f32; 2]> = f.vel.iter().map(|v| [v.x, v.y]).collect();
-    vel.extend(b.vel_ave.iter().map(|v| [v.x, v.y]));
+    vel.extend(b.vel.iter().map(|v| [v.x, v.y]));
     let mut pressure = f.p.clone();
     pressure.resize(pos.len(), 0.0);
     let mut density = f.rho.clone();

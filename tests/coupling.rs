@@ -126,8 +126,8 @@ fn coupled_baffle_base_follows_its_command_exactly() {
 
 #[test]
 fn coupled_elastic_baffle_stays_stable_under_forcing() {
-    // The explicit coupling diverged within 30 advection steps before the added-mass step bound
-    // and the fluid-side ordering (solid between the fluid's halves, no ā_s feedback).
+    // The explicit coupling diverged within 30 advection steps before the fluid-side ordering
+    // (solid between the fluid's halves, its end-of-step velocity, no ā_s feedback).
     let case = Case::default_case();
     let mut sim = TankSimulation::new(&case);
     let mut max_tip = 0.0f32;

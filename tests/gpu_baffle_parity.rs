@@ -131,7 +131,7 @@ fn random_tank(case: &Case, n: usize, seed: u32, command: f64) -> TankSimulation
     let range = b.boundary_offset..b.boundary_offset + b.solid.len();
     sim.boundary.pos[range.clone()].copy_from_slice(&b.solid.body.pos);
     sim.boundary.normal[range.clone()].copy_from_slice(&b.solid.body.normal);
-    sim.boundary.vel_ave[range.clone()].copy_from_slice(&b.solid.body.vel_ave);
+    sim.boundary.vel[range.clone()].copy_from_slice(&b.solid.body.vel);
     let fixed = b.solid.reference.constrained.clone();
     for (k, acc) in sim.boundary.acc_ave[range].iter_mut().enumerate() {
         *acc = if fixed[k] { rng.vec(2.0) } else { Vec2::ZERO };
@@ -200,7 +200,8 @@ fn baffle_field(g: &GpuBaffleState, c: &TankSimulation, name: &str) -> (Vec<f32>
         "vel" => (flat2(&g.vel), flat2(&body.vel)),
         "deformation" => (flat4(&g.deformation), flat4(&body.deformation)),
         "deformation_rate" => (flat4(&g.deformation_rate), flat4(&body.deformation_rate)),
-        "vel_ave" => (flat2(&g.vel_ave), flat2(&c.boundary.vel_ave[range.clone()])),
+        "vel_ave" => (flat2(&g.vel_ave), flat2(&body.vel_ave)),
+        "wall_vel" => (flat2(&g.vel), flat2(&c.boundary.vel[range.clone()])),
         "wall_acc" => (flat2(&g.wall_acc), flat2(&c.boundary.acc_ave[range])),
         "normal" => (flat2(&g.normal), flat2(&body.normal)),
         "viscous_force" => (flat2(&g.viscous_force), flat2(&b.viscous_force)),
@@ -342,12 +343,13 @@ fn cpu_sub_cycle(s: &mut TankSimulation, k: usize) {
 }
 
 /// The sub-cycle's fields and tolerances (see the module doc).
-const SUB_CYCLE_FIELDS: [(&str, f32); 6] = [
+const SUB_CYCLE_FIELDS: [(&str, f32); 7] = [
     ("pos", 1e-6),
     ("vel", 1e-3),
     ("deformation", 1e-3),
     ("deformation_rate", 1e-3),
     ("vel_ave", 1e-3),
+    ("wall_vel", 1e-3),
     ("wall_acc", 1e-3),
 ];
 
@@ -451,8 +453,24 @@ fn tip_x(pos: &[Vec2], pos0: &[Vec2]) -> f32 {
     sum / n as f32
 }
 
+/// The largest distance from a point of `a` to the nearest point of `b`, both ways: the gap
+/// between two sets of fluid positions whatever their order.
+fn matched_gap(a: &[Vec2], b: &[Vec2]) -> f32 {
+    let one_way = |a: &[Vec2], b: &[Vec2]| {
+        a.iter()
+            .map(|p| b.iter().map(|q| (*p - *q).norm()).fold(f32::MAX, f32::min))
+            .fold(0.0, f32::max)
+    };
+    one_way(a, b).max(one_way(b, a))
+}
+
 /// After a trajectory: the tip displacement on both paths (gpu, cpu) and the largest position
-/// gaps (fluid, baffle), m.
+/// gaps (fluid, baffle), m. The fluid's gap matches particles by position: the reorder by cell
+/// of every advection step can order two particles of one cell differently on the two paths
+/// once one of them sat on the other side of a cell edge by a rounding in an earlier step
+/// (measured: after 40 advection steps of the coarse tank, particles 6102 and 6103 swapped, at
+/// 5.0e-3 m from each other's place; matched, the largest gap was 1.2e-6 m). The baffle's
+/// particles keep their order.
 fn trajectory_gaps(gpu: &GpuBatch, cpu: &TankSimulation) -> [f32; 4] {
     let g = &gpu.read_fluid()[0];
     let gb = &gpu.read_baffle()[0];
@@ -461,7 +479,8 @@ fn trajectory_gaps(gpu: &GpuBatch, cpu: &TankSimulation) -> [f32; 4] {
     let (tip_gpu, tip_cpu) = (tip_x(&gb.pos, pos0), tip_x(&b.solid.body.pos, pos0));
     let gap =
         |a: &[Vec2], c: &[Vec2]| a.iter().zip(c).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
-    [tip_gpu, tip_cpu, gap(&g.pos, &cpu.fluid.pos), gap(&gb.pos, &b.solid.body.pos)]
+    assert_eq!(g.pos.len(), cpu.fluid.pos.len());
+    [tip_gpu, tip_cpu, matched_gap(&g.pos, &cpu.fluid.pos), gap(&gb.pos, &b.solid.body.pos)]
 }
 
 /// The trajectory bounds: 1e-3 dp for positions, 1 % of the tip displacement (plus 1e-3 dp)
@@ -501,9 +520,10 @@ fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
     assert!(base.abs() > 1e-4, "the base moved");
     // Not bitwise, even on lavapipe: the solid's velocity update differs by an ulp (see the
     // header), and the stiff solid carries it through its elastic waves into the fluid.
-    // Measured after 209 acoustic steps: 7e-7 m in the fluid, 1.1e-6 m in the baffle, 5e-4 of
-    // the tip displacement. Bounds: 1e-3 dp for positions and
-    // gauges, 1 % of the tip displacement (plus 1e-3 dp), far below anything physical.
+    // Measured after 200 acoustic steps (40 advection steps): 1.2e-6 m in the fluid (matched
+    // by position), 1.9e-6 m in the baffle, 2.7e-4 of the tip displacement. Bounds: 1e-3 dp for
+    // positions and gauges, 1 % of the tip displacement (plus 1e-3 dp), far below anything
+    // physical.
     assert_trajectory_close(&cpu, gaps);
     let tol = 1e-3 * cpu.params.dp;
     let block = &gpu.probe().unwrap()[0];

@@ -34,10 +34,16 @@ const TOLERANCE: f32 = 1e-5;
 /// over the ~260 advection steps of 3 intervals. Measured (2 tanks × 3 steps): velocity 2.5e-2
 /// of the largest probe speed (1.1e-3 after the first interval: one probe near the baffle or
 /// the surface with few particles in its support), η 3.3e-5 of d (6.6 µm), deflection 7.4e-3 of
-/// 1 mm (7 µm), reward and gauges 5.2e-6, command and base 0. The bounds are about 2–3× those,
-/// set after measuring; the environment's own code (probes, order, ramp, clocks) is held to
-/// [`TOLERANCE`] by the rigid case and by the exact command/base part here.
-const ELASTIC_TOLERANCE: [f32; 5] = [5e-2, 1e-4, TOLERANCE, 2e-2, 1e-4];
+/// 1 mm (7 µm), reward and gauges 5.2e-6, command and base 0; with the coupling taking the
+/// baffle's end-of-step velocity (`solid_sub_cycle`), whose trajectories differ: velocity
+/// 8.1e-3, η 7.7e-5, deflection 2.4e-2 (24 µm of deflections up to 41 mm), reward and gauges
+/// 2.2e-6. The bounds are about 2–3× the first measurement, the deflection's 2× the second (it
+/// was 2e-2). None can be tighter than the flow allows: the CPU path itself, with the forcing
+/// amplitude changed by 1 or 2 parts per million, moves these deflections by 24–170 µm over the
+/// same 3 intervals (before and after the coupling change alike). The environment's own code
+/// (probes, order, ramp, clocks) is held to [`TOLERANCE`] by the rigid case and by the exact
+/// command/base part here.
+const ELASTIC_TOLERANCE: [f32; 5] = [5e-2, 1e-4, TOLERANCE, 5e-2, 1e-4];
 
 /// The tiny tank (moving rigid baffle) with a 2 s warm-up.
 fn tiny() -> Case {

@@ -86,7 +86,7 @@ fn random_boundary_motion(sims: &mut [TankSimulation], seed: u32) {
     let vel: Vec<Vec2> = (0..n).map(|_| rng.vec(0.2)).collect();
     let acc: Vec<Vec2> = (0..n).map(|_| rng.vec(2.0)).collect();
     for s in sims {
-        s.boundary.vel_ave.clone_from(&vel);
+        s.boundary.vel.clone_from(&vel);
         s.boundary.acc_ave.clone_from(&acc);
     }
 }

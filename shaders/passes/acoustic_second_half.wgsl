@@ -49,7 +49,7 @@ fn acoustic_second_half(@builtin(global_invocation_id) gid: vec3<u32>) {
                 if r2 < params.cutoff_sq {
                     let n = make_pair(d, r2);
                     let dw_vk = n.dw * boundary_volume[k];
-                    let dv = (vi - boundary_vel_ave[k]) * 2.0;
+                    let dv = (vi - boundary_vel[k]) * 2.0;
                     let normal = boundary_normal[k];
                     divergence += dot(dv, n.e) * dw_vk;
                     f += normal * (dissipation_of(dot(dv, normal)) * dw_vk);
@@ -63,7 +63,7 @@ fn acoustic_second_half(@builtin(global_invocation_id) gid: vec3<u32>) {
                 if r2 < params.cutoff_sq {
                     let n = make_pair(d, r2);
                     let dw_vk = n.dw * params.baffle_volume;
-                    let dv = (vi - baffle_vel_ave[k]) * 2.0;
+                    let dv = (vi - baffle_vel[k]) * 2.0;
                     let normal = baffle_normal[k];
                     divergence += dot(dv, n.e) * dw_vk;
                     f += normal * (dissipation_of(dot(dv, normal)) * dw_vk);

@@ -1,6 +1,6 @@
 // Riemann dissipation force of the fluid on the baffle, once per acoustic step right after the
 // fluid's second half (twin of src/sph/passes/fsi_dissipation_force.rs):
-// f_d,s = -V_s Σ_f D(u) n_s dW V_f, u = 2(v_f - v̄_s)·n_s, pair for pair the opposite of the
+// f_d,s = -V_s Σ_f D(u) n_s dW V_f, u = 2(v_f - v_s)·n_s, pair for pair the opposite of the
 // fluid's wall dissipation in acoustic_second_half; the baffle carries it into the next solid
 // sub-cycle.
 
@@ -17,7 +17,7 @@ fn fsi_dissipation_force(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let t = b / params.n_baffle;
     let xs = baffle_wall_pos[b];
-    let vs = baffle_vel_ave[b];
+    let vs = baffle_vel[b];
     let normal = baffle_normal[b];
     let win = cell_window(xs);
     var sum = vec2<f32>(0.0);

@@ -1,6 +1,6 @@
 // Viscous force of the fluid on the baffle, once per advection step (twin of
 // src/sph/passes/fsi_viscous_force.rs):
-// f_s = V_s Σ_f 2[e·B_f·e] μ 2(v̄_s - v_f)/(r + 0.01h) dW V_f, the exact opposite of the fluid's
+// f_s = V_s Σ_f 2[e·B_f·e] μ 2(v_s - v_f)/(r + 0.01h) dW V_f, the exact opposite of the fluid's
 // wall term in viscous_force. One thread per baffle particle of every tank; its fluid
 // neighbours are those of its tank within 2h of the frozen positions, in cell order (the CPU's
 // `fluid_neighbors` lists).
@@ -13,7 +13,7 @@ fn fsi_viscous_force(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let t = b / params.n_baffle;
     let xs = baffle_wall_pos[b];
-    let vs = baffle_vel_ave[b];
+    let vs = baffle_vel[b];
     let mu = params.mu;
     let eps = params.viscous_eps;
     let win = cell_window(xs);

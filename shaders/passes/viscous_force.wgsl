@@ -1,7 +1,7 @@
 // Viscous force with the kernel correction, plus the body forces, as the prior force of the
 // advection step (twin of src/sph/passes/viscous_force.rs):
 // f_i = V_i Σ_j [e·(B_i+B_j)·e] μ (v_i - v_j)/(r_ij + 0.01h) dW_ij V_j
-//     + V_i Σ_w 2[e·B_i·e] μ 2(v_i - v̄_w)/(r + 0.01h) dW V_w, then f_prior = f + m (g + a_e).
+//     + V_i Σ_w 2[e·B_i·e] μ 2(v_i - v_w)/(r + 0.01h) dW V_w, then f_prior = f + m (g + a_e).
 
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn viscous_force(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -42,7 +42,7 @@ fn viscous_force(@builtin(global_invocation_id) gid: vec3<u32>) {
                 if r2 < params.cutoff_sq {
                     let n = make_pair(d, r2);
                     let bie = dot(n.e, bi * n.e);
-                    let dv = (vi - boundary_vel_ave[k]) * 2.0;
+                    let dv = (vi - boundary_vel[k]) * 2.0;
                     sum += dv * (2.0 * bie * mu * n.dw * boundary_volume[k] / (n.r + eps));
                 }
             }
@@ -54,7 +54,7 @@ fn viscous_force(@builtin(global_invocation_id) gid: vec3<u32>) {
                 if r2 < params.cutoff_sq {
                     let n = make_pair(d, r2);
                     let bie = dot(n.e, bi * n.e);
-                    let dv = (vi - baffle_vel_ave[k]) * 2.0;
+                    let dv = (vi - baffle_vel[k]) * 2.0;
                     sum += dv * (2.0 * bie * mu * n.dw * params.baffle_volume / (n.r + eps));
                 }
             }

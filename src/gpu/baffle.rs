@@ -336,7 +336,7 @@ impl GpuBaffle {
             vel.extend(flat(&body.vel));
             f.extend(body.deformation.iter().map(mat4));
             df.extend(body.deformation_rate.iter().map(mat4));
-            vel_ave.extend(flat(&s.boundary.vel_ave[range.clone()]));
+            vel_ave.extend(flat(&body.vel_ave));
             wall_acc.extend(flat(&s.boundary.acc_ave[range.clone()]));
             wall_pos.extend(flat(&s.boundary.pos[range.clone()]));
             normal.extend(flat(&s.boundary.normal[range]));
@@ -461,7 +461,7 @@ impl GpuBaffle {
         let range = b.boundary_offset..b.boundary_offset + b.solid.len();
         sim.boundary.pos[range.clone()].copy_from_slice(&state.wall_pos);
         sim.boundary.normal[range.clone()].copy_from_slice(&state.normal);
-        sim.boundary.vel_ave[range.clone()].copy_from_slice(&state.vel_ave);
+        sim.boundary.vel[range.clone()].copy_from_slice(&state.vel);
         sim.boundary.acc_ave[range].copy_from_slice(&state.wall_acc);
     }
 

@@ -180,7 +180,7 @@ fn bound_buffers<'a>(
         &s.spare_force,
         &b.pos,
         &b.normal,
-        &b.vel_ave,
+        &b.vel,
         &b.acc_ave,
         &b.volume,
         &b.cell_start,
@@ -225,7 +225,7 @@ pub struct GpuFluid {
 pub struct GpuBoundary {
     pub pos: wgpu::Buffer,
     pub normal: wgpu::Buffer,
-    pub vel_ave: wgpu::Buffer,
+    pub vel: wgpu::Buffer,
     pub acc_ave: wgpu::Buffer,
     pub volume: wgpu::Buffer,
     pub cell_start: wgpu::Buffer,
@@ -365,7 +365,7 @@ impl GpuBatch {
         let walls = BoundaryParticles {
             pos: first.boundary.pos[..n_walls].to_vec(),
             normal: first.boundary.normal[..n_walls].to_vec(),
-            vel_ave: first.boundary.vel_ave[..n_walls].to_vec(),
+            vel: first.boundary.vel[..n_walls].to_vec(),
             acc_ave: first.boundary.acc_ave[..n_walls].to_vec(),
             volume: first.boundary.volume[..n_walls].to_vec(),
         };
@@ -393,7 +393,7 @@ impl GpuBatch {
         let gpu_boundary = GpuBoundary {
             pos: storage_buffer(device, "boundary_pos", vec2s(nb)),
             normal: storage_buffer(device, "boundary_normal", vec2s(nb)),
-            vel_ave: storage_buffer(device, "boundary_vel_ave", vec2s(nb)),
+            vel: storage_buffer(device, "boundary_vel", vec2s(nb)),
             acc_ave: storage_buffer(device, "boundary_acc_ave", vec2s(nb)),
             volume: storage_buffer(device, "boundary_volume", f32s(nb)),
             cell_start: storage_buffer(device, "boundary_cell_start", f32s(cells + 1)),

@@ -127,7 +127,7 @@ impl BatchShape {
         }
         add("correction", mat2s(nf));
         // Walls, stored once.
-        for name in ["boundary_pos", "boundary_normal", "boundary_vel_ave", "boundary_acc_ave"] {
+        for name in ["boundary_pos", "boundary_normal", "boundary_vel", "boundary_acc_ave"] {
             add(name, vec2s(nw));
         }
         add("boundary_volume", f32s(nw));

@@ -4,14 +4,6 @@
 use crate::case::Case;
 use crate::kernel::WendlandC2;
 
-/// Largest added-mass number `N = 2 ρ0 c0 dt / (ρ_s l)` the explicit fluid–baffle coupling is run
-/// at: the water on both faces that a pressure signal reaches within one acoustic step, over the
-/// baffle's mass per area. The coupling lags the fluid's response by a step, so a light baffle
-/// gains energy from every step it is struck; measured on the coarse elastic baffle, N = 0.43
-/// ran 1000 advection steps clean, N = 0.62 diverged after 446 and N = 0.87 (the SPEC step at
-/// dp = 5 mm) after 110. At the paper resolution the SPEC step gives N = 0.28 and is kept.
-pub const ADDED_MASS_NUMBER: f32 = 0.4;
-
 /// Derived simulation constants (SI units, `f32` as on the device).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimParams {
@@ -64,13 +56,10 @@ impl SimParams {
         let kernel = WendlandC2::new(h);
         // SPEC §3.6 with v_max := U_ref.
         let advection_dt = 0.25 * h / u_ref.max(mu / (rho0 * h));
-        let mut acoustic_cfl = 0.6 * h / (c0 + u_ref);
-        if let Some(b) = case.baffle.as_ref().filter(|b| b.is_elastic()) {
-            // A free elastic baffle loads itself through the water: ADDED_MASS_NUMBER bounds
-            // the step (ρ_s l is the same for the physical and the thickened baffle).
-            let mass_per_area = (b.density * b.thickness) as f32;
-            acoustic_cfl = acoustic_cfl.min(ADDED_MASS_NUMBER * mass_per_area / (2.0 * rho0 * c0));
-        }
+        // The fluid's own bound: a coupled elastic baffle needs none of its own (see
+        // `solid_sub_cycle` for the velocity the fluid sees, which made the added-mass bound
+        // `2 ρ0 c0 dt / (ρ_s l) ≤ 0.4` of earlier versions unnecessary).
+        let acoustic_cfl = 0.6 * h / (c0 + u_ref);
         let acoustic_steps = (advection_dt / acoustic_cfl).ceil().max(1.0) as u32;
         Self {
             dp,

@@ -55,16 +55,17 @@ impl FluidParticles {
 
 /// Particles the fluid sees as a wall: the tank's dummy walls and the baffle.
 ///
-/// Walls never move (`vel_ave = acc_ave = 0`); a moving baffle updates its own range with the
-/// velocity and acceleration averaged over the acoustic step (SPEC §3.4).
+/// Walls never move (`vel = acc_ave = 0`); a moving baffle updates its own range after each of
+/// its sub-cycles (see `solid_sub_cycle`): its velocity at the end of the acoustic step and the
+/// acceleration averaged over it.
 #[derive(Debug, Clone, Default)]
 pub struct BoundaryParticles {
     /// Position (m).
     pub pos: Vec<Vec2>,
     /// Unit normal pointing into the fluid.
     pub normal: Vec<Vec2>,
-    /// Velocity averaged over the last acoustic step (m/s).
-    pub vel_ave: Vec<Vec2>,
+    /// Velocity the fluid sees (m/s): the baffle's at the end of the last acoustic step.
+    pub vel: Vec<Vec2>,
     /// Acceleration averaged over the last acoustic step (m/s²).
     pub acc_ave: Vec<Vec2>,
     /// Volume (m²).
@@ -75,7 +76,7 @@ impl BoundaryParticles {
     pub fn push_static(&mut self, pos: &[Vec2], normal: &[Vec2], volume: f32) {
         self.pos.extend_from_slice(pos);
         self.normal.extend_from_slice(normal);
-        self.vel_ave.resize(self.pos.len(), Vec2::ZERO);
+        self.vel.resize(self.pos.len(), Vec2::ZERO);
         self.acc_ave.resize(self.pos.len(), Vec2::ZERO);
         self.volume.resize(self.pos.len(), volume);
     }

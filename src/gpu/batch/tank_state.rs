@@ -109,7 +109,7 @@ impl GpuBatch {
             for (buf, data) in [
                 (&g.pos, v2(&body.pos)),
                 (&g.vel, v2(&body.vel)),
-                (&g.vel_ave, v2(&sim.boundary.vel_ave[range.clone()])),
+                (&g.vel_ave, v2(&body.vel_ave)),
                 (&g.wall_acc, v2(&sim.boundary.acc_ave[range.clone()])),
                 (&g.wall_pos, v2(&sim.boundary.pos[range.clone()])),
                 (&g.normal, v2(&sim.boundary.normal[range])),

@@ -63,7 +63,7 @@ impl GpuBatch {
     /// Uploads the velocity and acceleration of the boundary particles (zero for walls).
     pub fn write_boundary_motion(&self, boundary: &BoundaryParticles) {
         let q = &self.runtime.ctx.queue;
-        write_vec2(q, &self.boundary.vel_ave, &boundary.vel_ave);
+        write_vec2(q, &self.boundary.vel, &boundary.vel);
         write_vec2(q, &self.boundary.acc_ave, &boundary.acc_ave);
     }
 

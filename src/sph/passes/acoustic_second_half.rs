@@ -42,7 +42,7 @@ pub fn acoustic_second_half(
             for n in contact.of(i) {
                 let k = n.j as usize;
                 let dw_vk = n.dw * boundary.volume[k];
-                let dv = (vi - boundary.vel_ave[k]) * 2.0;
+                let dv = (vi - boundary.vel[k]) * 2.0;
                 let normal = boundary.normal[k];
                 divergence += dv.dot(n.e) * dw_vk;
                 f += normal * (params.dissipation(dv.dot(normal)) * dw_vk);

@@ -1,8 +1,9 @@
 //! Riemann dissipation force of the fluid on the baffle (SPEC §3.4), once per acoustic step right
 //! after the fluid's second half, from the same state: `f_d,s = -V_s Σ_f D(u) n_s dW V_f`,
-//! `u = 2(v_f - v̄_s)·n_s`. Pair for pair it is the exact opposite of the wall dissipation the
-//! fluid feels in `acoustic_second_half`; the fluid carries its part into the next step's first
-//! half and the baffle into the next solid sub-cycle, so the exchange balances step by step.
+//! `u = 2(v_f - v_s)·n_s`, `v_s` the baffle's velocity at the end of the acoustic step. Pair for
+//! pair it is the exact opposite of the wall dissipation the fluid feels in
+//! `acoustic_second_half`; the fluid carries its part into the next step's first half and the
+//! baffle into the next solid sub-cycle, so the exchange balances step by step.
 
 use rayon::prelude::*;
 
@@ -21,7 +22,7 @@ pub fn fsi_dissipation_force(
     let lists = &baffle.fluid_neighbors;
     baffle.dissipation_force.par_iter_mut().enumerate().for_each(|(s, force)| {
         let k = offset + s;
-        let (vs, normal) = (boundary.vel_ave[k], boundary.normal[k]);
+        let (vs, normal) = (boundary.vel[k], boundary.normal[k]);
         let mut sum = Vec2::ZERO;
         for n in lists.of(s) {
             let f = n.j as usize;

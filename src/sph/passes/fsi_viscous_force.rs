@@ -1,5 +1,5 @@
 //! Viscous force of the fluid on the baffle, once per advection step (SPEC §3.4):
-//! `f_s = V_s Σ_f 2[e·B_f·e] μ 2(v̄_s - v_f)/(r + 0.01h) dW V_f`, the exact opposite of the
+//! `f_s = V_s Σ_f 2[e·B_f·e] μ 2(v_s - v_f)/(r + 0.01h) dW V_f`, the exact opposite of the
 //! fluid's wall term in `viscous_force` (SPEC writes it without the fluid's `B_f`; slosh keeps
 //! it so the exchange is equal and opposite).
 
@@ -21,7 +21,7 @@ pub fn fsi_viscous_force(
     let lists = &baffle.fluid_neighbors;
     baffle.viscous_force.par_iter_mut().enumerate().for_each(|(s, force)| {
         let k = offset + s;
-        let vs = boundary.vel_ave[k];
+        let vs = boundary.vel[k];
         let mut sum = Vec2::ZERO;
         for n in lists.of(s) {
             let f = n.j as usize;

@@ -1,7 +1,7 @@
 //! Viscous force with the kernel correction, plus the body forces, as the prior force kept for the
 //! whole advection step (SPEC §3.2 step 4):
 //! `f_i = V_i Σ_j [e·(B_i+B_j)·e] μ (v_i - v_j)/(r_ij + 0.01h) dW_ij V_j
-//!      + V_i Σ_w 2[e·B_i·e] μ 2(v_i - v̄_w)/(r + 0.01h) dW V_w`, then `f_prior = f + m (g + a_e)`.
+//!      + V_i Σ_w 2[e·B_i·e] μ 2(v_i - v_w)/(r + 0.01h) dW V_w`, then `f_prior = f + m (g + a_e)`.
 
 use rayon::prelude::*;
 
@@ -32,7 +32,7 @@ pub fn viscous_force(
         for n in contact.of(i) {
             let k = n.j as usize;
             let bie = n.e.dot(bi.mul_vec(n.e));
-            let dv = (vi - boundary.vel_ave[k]) * 2.0;
+            let dv = (vi - boundary.vel[k]) * 2.0;
             sum += dv * (2.0 * bie * mu * n.dw * boundary.volume[k] / (n.r + eps));
         }
         *f = sum * volume[i] + body_force;

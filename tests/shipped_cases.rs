@@ -1,0 +1,117 @@
+//! Every case file shipped in `assets/cases/` runs without a guard trip, on the CPU path and on
+//! the GPU path: as the file has it and, where its baffle is not the elastic one, with the
+//! moving elastic baffle too (the mode that loads the coupling most). Each case runs long enough
+//! to show the blow-up that a coupling fault causes at its resolution and no longer: before the
+//! coupling took the baffle's end-of-step velocity (`solid_sub_cycle`), the medium case tripped
+//! at t = 0.109 s and the coarse case without the added-mass step bound at t = 0.068 s.
+//!
+//! The simulated times are sized for CI (the finest cases run a few hundredths of a second, the
+//! GPU path's shorter, as lavapipe is several times slower than the CPU path): the CPU path's
+//! runs reach past those trip times, the GPU path's check that every case builds, couples and
+//! steps on the device (its passes are held to the CPU's by the parity tests). A case file added
+//! to `assets/cases/` fails the test until it is given its times here.
+//!
+//! Without an adapter the GPU test prints why and passes, unless `CI` is set: then it fails.
+
+use std::path::PathBuf;
+
+use slosh::case::{BaffleMode, Case};
+use slosh::gpu::GpuBatch;
+use slosh::probes::ProbeLayout;
+use slosh::sph::simulation::TankSimulation;
+
+mod common;
+use common::runtime;
+
+/// (case file stem, seconds on the CPU path, seconds on the GPU path).
+const DURATIONS: [(&str, f64, f64); 6] = [
+    ("test_tiny", 0.5, 0.2),
+    ("baseline_coarse", 0.3, 0.05),
+    ("baseline_coarse_rigid", 0.3, 0.05),
+    ("baseline_medium", 0.15, 0.03),
+    ("bench", 0.05, 0.01),
+    ("baseline", 0.03, 0.005),
+];
+
+/// Every shipped case with its times, as the file has it and (for a baffle that is not the
+/// moving elastic one) with the moving elastic baffle.
+fn shipped_cases() -> Vec<(String, Case, f64, f64)> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/cases");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), DURATIONS.len(), "case files in {}: {files:?}", dir.display());
+    let mut cases = Vec::new();
+    for path in files {
+        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let Some(&(_, cpu_s, gpu_s)) = DURATIONS.iter().find(|d| d.0 == stem) else {
+            panic!("{}: a shipped case without its times in DURATIONS", path.display());
+        };
+        let case = Case::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mode = case.baffle.as_ref().map(|b| b.mode);
+        if mode.is_some_and(|m| m != BaffleMode::MovingElastic) {
+            let mut elastic = case.clone();
+            elastic.baffle.as_mut().unwrap().mode = BaffleMode::MovingElastic;
+            cases.push((format!("{stem} (moving_elastic)"), elastic, cpu_s, gpu_s));
+        }
+        cases.push((stem, case, cpu_s, gpu_s));
+    }
+    cases
+}
+
+/// Advection steps covering `seconds` of `case`.
+fn steps_for(case: &Case, seconds: f64) -> u64 {
+    let dt = slosh::sph::params::SimParams::from_case(case).advection_dt as f64;
+    (seconds / dt).ceil() as u64
+}
+
+#[test]
+fn every_shipped_case_runs_on_the_cpu_path_without_a_trip() {
+    let cases = shipped_cases();
+    let failures: Vec<String> = std::thread::scope(|s| {
+        let runs: Vec<_> = cases
+            .iter()
+            .map(|(name, case, seconds, _)| {
+                s.spawn(move || {
+                    let mut sim = TankSimulation::new(case);
+                    let steps = steps_for(case, *seconds);
+                    for _ in 0..steps {
+                        if let Err(e) = sim.step(None) {
+                            return Some(format!("{name}: {e}"));
+                        }
+                    }
+                    let baffle_ok = sim.baffle.as_ref().is_none_or(|b| b.solid.is_finite());
+                    println!(
+                        "{name}: {steps} advection steps ({:.3} s) clean on the CPU",
+                        sim.time()
+                    );
+                    (!baffle_ok).then(|| format!("{name}: the baffle's state is not finite"))
+                })
+            })
+            .collect();
+        runs.into_iter().filter_map(|r| r.join().unwrap()).collect()
+    });
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn every_shipped_case_runs_on_the_gpu_path_without_a_trip() {
+    let Some(rt) = runtime("shipped cases on the GPU path") else { return };
+    let mut failures = Vec::new();
+    for (name, case, _, seconds) in shipped_cases() {
+        let layout = ProbeLayout::from_case(&case);
+        let steps = steps_for(&case, seconds);
+        let sims = [TankSimulation::new(&case)];
+        let mut batch = GpuBatch::new(rt.clone(), &sims, &layout, 64).unwrap();
+        match batch.advance(steps) {
+            Ok(()) => {
+                println!("{name}: {steps} advection steps ({:.3} s) clean on the GPU", batch.time())
+            }
+            Err(e) => failures.push(format!("{name}: {e}")),
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
