@@ -117,8 +117,9 @@ impl Solid {
         self.body.pos_step_start.clone_from(&self.body.pos);
     }
 
-    /// After the sub-steps of an acoustic step of `dt` (s): `v̄ = Δr/dt` and `ā = Δv̄/dt`, the
-    /// velocity and acceleration the fluid sees (SPEC §3.4).
+    /// After the sub-steps of an acoustic step of `dt` (s): `v̄ = Δr/dt` and `ā = Δv̄/dt` (SPEC
+    /// §3.4; the fluid sees `ā` of the prescribed particles and the velocity at the end of the
+    /// step, see `sph::passes::solid_sub_cycle`).
     pub fn end_acoustic_step(&mut self, dt: f32) {
         let b = &mut self.body;
         for i in 0..b.pos.len() {

@@ -21,9 +21,11 @@ pub struct SolidBody {
     /// Force from the fluid on each particle (N), held fixed over the solid sub-steps of an
     /// acoustic step.
     pub force_from_fluid: Vec<Vec2>,
-    /// Velocity averaged over the last acoustic step, `Δr/dt` (m/s), what the fluid sees.
+    /// Velocity averaged over the last acoustic step, `Δr/dt` (m/s), for `acc_ave` (the fluid
+    /// sees `vel`, the velocity at the end of the step: see `sph::passes::solid_sub_cycle`).
     pub vel_ave: Vec<Vec2>,
-    /// Acceleration averaged over the last acoustic step, `Δv̄/dt` (m/s²), what the fluid sees.
+    /// Acceleration averaged over the last acoustic step, `Δv̄/dt` (m/s²), what the fluid sees
+    /// of the prescribed particles.
     pub acc_ave: Vec<Vec2>,
     /// Position at the start of the current acoustic step (m), for `vel_ave`.
     pub pos_step_start: Vec<Vec2>,
