@@ -62,10 +62,9 @@ fn shipped_cases() -> Vec<(String, Case, f64, f64)> {
     cases
 }
 
-/// Advection steps covering `seconds` of `case`.
-fn steps_for(case: &Case, seconds: f64) -> u64 {
-    let dt = slosh::sph::params::SimParams::from_case(case).advection_dt as f64;
-    (seconds / dt).ceil() as u64
+/// Advection steps covering `seconds` of `sim`'s case.
+fn steps_for(sim: &TankSimulation, seconds: f64) -> u64 {
+    (seconds / sim.params.advection_dt as f64).ceil() as u64
 }
 
 #[test]
@@ -77,7 +76,7 @@ fn every_shipped_case_runs_on_the_cpu_path_without_a_trip() {
             .map(|(name, case, seconds, _)| {
                 s.spawn(move || {
                     let mut sim = TankSimulation::new(case);
-                    let steps = steps_for(case, *seconds);
+                    let steps = steps_for(&sim, *seconds);
                     for _ in 0..steps {
                         if let Err(e) = sim.step(None) {
                             return Some(format!("{name}: {e}"));
@@ -103,8 +102,8 @@ fn every_shipped_case_runs_on_the_gpu_path_without_a_trip() {
     let mut failures = Vec::new();
     for (name, case, _, seconds) in shipped_cases() {
         let layout = ProbeLayout::from_case(&case);
-        let steps = steps_for(&case, seconds);
         let sims = [TankSimulation::new(&case)];
+        let steps = steps_for(&sims[0], seconds);
         let mut batch = GpuBatch::new(rt.clone(), &sims, &layout, 64).unwrap();
         match batch.advance(steps) {
             Ok(()) => {
