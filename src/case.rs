@@ -11,6 +11,18 @@ use serde::{Deserialize, Serialize};
 /// The built-in default case (the coarse baseline), embedded in the binary.
 pub const DEFAULT_CASE_TOML: &str = include_str!("../assets/cases/baseline_coarse.toml");
 
+/// The shipped cases of `assets/cases/`, embedded in the binary, by file stem: a command given
+/// `NAME` where no file `NAME` exists runs the built-in `NAME` (so a bare machine with only the
+/// binary runs `slosh bench baseline`).
+pub const BUILTIN_CASES: [(&str, &str); 6] = [
+    ("baseline", include_str!("../assets/cases/baseline.toml")),
+    ("baseline_coarse", DEFAULT_CASE_TOML),
+    ("baseline_coarse_rigid", include_str!("../assets/cases/baseline_coarse_rigid.toml")),
+    ("baseline_medium", include_str!("../assets/cases/baseline_medium.toml")),
+    ("bench", include_str!("../assets/cases/bench.toml")),
+    ("test_tiny", include_str!("../assets/cases/test_tiny.toml")),
+];
+
 /// One simulation case. Units are SI throughout.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -436,6 +448,20 @@ impl Case {
         let case = parse_toml(&text, Some(path))?;
         case.validate()?;
         Ok(case)
+    }
+
+    /// The case file at `path`; where no file is there and `path` is the name of a shipped case
+    /// (`baseline`, `baseline_medium`, …, with or without `.toml`, see [`BUILTIN_CASES`]), that
+    /// built-in case.
+    pub fn load_or_builtin(path: &Path) -> Result<Case, CaseError> {
+        if !path.exists() {
+            let name = path.to_str().unwrap_or("");
+            let stem = name.strip_suffix(".toml").unwrap_or(name);
+            if let Some((_, text)) = BUILTIN_CASES.iter().find(|(n, _)| *n == stem) {
+                return Case::from_toml_str(text);
+            }
+        }
+        Case::load(path)
     }
 
     /// The built-in default case: the coarse baseline ([`DEFAULT_CASE_TOML`],

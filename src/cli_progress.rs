@@ -28,6 +28,7 @@ impl Progress {
     }
 
     /// No terminal: the bar draws nothing and lines come instead.
+    #[cfg_attr(not(feature = "learner"), allow(dead_code))] // only `train` asks
     pub fn is_hidden(&self) -> bool {
         self.bar.is_hidden()
     }

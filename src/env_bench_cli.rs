@@ -25,7 +25,7 @@ pub struct EnvBenchArgs {
 
 pub fn run(a: EnvBenchArgs) -> Result<()> {
     let case = match a.case {
-        Some(p) => Case::load(&p)?,
+        Some(p) => Case::load_or_builtin(&p)?,
         None => Case::default_case(),
     };
     let gpu = if a.gpu {

@@ -13,7 +13,8 @@ use crate::Backend;
 /// `slosh eval`'s arguments.
 #[derive(clap::Args)]
 pub struct EvalArgs {
-    /// Case file (default: the built-in coarse baseline).
+    /// Case file, or the name of a shipped case (baseline, baseline_medium, bench, …; default:
+    /// the built-in coarse baseline).
     pub case: Option<PathBuf>,
     /// `none`, `expert` or the path of a trained checkpoint.
     #[arg(long, default_value = "expert")]

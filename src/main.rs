@@ -11,6 +11,7 @@ use slosh::case::{BaffleMode, Case};
 mod cli_progress;
 mod env_bench_cli;
 mod eval_cli;
+#[cfg(feature = "learner")]
 mod train_cli;
 use cli_progress::Progress;
 use slosh::simulate::{simulate, SimulateOptions};
@@ -52,7 +53,8 @@ impl From<Mode> for BaffleMode {
 enum Command {
     /// Run a case and write probes.csv, energies.csv, summary.json (and VTK snapshots).
     Simulate {
-        /// Case file (default: the built-in coarse baseline).
+        /// Case file, or the name of a shipped case (baseline, baseline_medium, bench, …; default:
+        /// the built-in coarse baseline).
         case: Option<PathBuf>,
         /// Simulated duration in seconds (default: the case's output.duration).
         #[arg(long)]
@@ -104,7 +106,8 @@ enum Command {
     /// Compute the warm-start state of a case (SPEC §5: uncontrolled from rest to t = 20 s, the
     /// baffle fixed) into the cache, or check the cached one; prints its summary as JSON.
     Warmup {
-        /// Case file (default: the built-in coarse baseline).
+        /// Case file, or the name of a shipped case (baseline, baseline_medium, bench, …; default:
+        /// the built-in coarse baseline).
         case: Option<PathBuf>,
         /// Warm-start cache folder.
         #[arg(long, default_value = "cache")]
@@ -123,55 +126,11 @@ enum Command {
     /// Train a TD3 controller on N tanks of a case (SPEC §6), then evaluate the best policy
     /// against no control and the expert. Writes DIR/progress.csv, DIR/learning_curve.png,
     /// DIR/checkpoint.ckpt (resumable) and DIR/best/policy.ckpt.
-    Train {
-        /// Case file (default: the built-in coarse baseline; `scripts/main` uses the coarse
-        /// baseline with the moving rigid baffle, whose coupling is stable).
-        case: Option<PathBuf>,
-        /// Number of tanks stepped together (one transition each per step).
-        #[arg(long, default_value_t = 2)]
-        envs: usize,
-        #[arg(long, value_enum, default_value_t = Backend::Cpu)]
-        backend: Backend,
-        /// Use the GPU adapter whose name contains NAME (see `slosh info`).
-        #[arg(long, value_name = "NAME")]
-        adapter: Option<String>,
-        /// Training episodes in all, over every tank (default: train.episodes, 6).
-        #[arg(long)]
-        episodes: Option<u64>,
-        /// Seed of the run (network initialisation, exploration, replay, tank resets).
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Output folder.
-        #[arg(long, default_value = "out/train")]
-        out: PathBuf,
-        /// Resume the run in DIR from its last checkpoint (DIR replaces --out).
-        #[arg(long, value_name = "DIR")]
-        resume: Option<PathBuf>,
-        /// TOML file whose [train] section sets the learner (defaults: `slosh::rl::config`).
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Override one [train] field, e.g. `--set batch_size=128` (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Skip the final evaluation against no control and the expert.
-        #[arg(long)]
-        no_eval: bool,
-        /// Actions of the final evaluation runs.
-        #[arg(long, default_value_t = 400)]
-        eval_actions: usize,
-        /// Actions per training episode (SPEC §5: 200); shorter for quick checks.
-        #[arg(long, default_value_t = 200)]
-        episode_actions: usize,
-        /// Warm-start cache folder.
-        #[arg(long, default_value = "cache")]
-        cache: PathBuf,
-        /// Override the particle spacing dp (m).
-        #[arg(long)]
-        dp: Option<f64>,
-    },
+    Train(TrainCmd),
     /// Measure solver throughput (fluid particle-acoustic-steps per second) and time per pass.
     Bench {
-        /// Case file (default: the built-in bench case, baseline tank at dp = 2 mm).
+        /// Case file or shipped case name (default: the built-in bench case, baseline tank at
+        /// dp = 2 mm).
         case: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,
@@ -191,6 +150,15 @@ enum Command {
         /// GPU backend: also time the CPU path on the same case, in the same run.
         #[arg(long)]
         compare_cpu: bool,
+        /// GPU backend: time the --steps this many times; the report gives the median, each
+        /// sample and their spread.
+        #[arg(long, default_value_t = 1)]
+        repeats: usize,
+        /// GPU backend: instead of timing, run --steps advection steps of one tank on the device
+        /// and on the CPU path from the same state and print the largest gaps between their
+        /// fields (JSON).
+        #[arg(long)]
+        parity: bool,
         /// Measure the environment instead: env-steps/s (one env-step = 0.05 s simulated for one
         /// tank) for each --envs batch size, on the case (default: the coarse baseline).
         #[arg(long)]
@@ -220,9 +188,58 @@ enum Command {
     },
 }
 
+/// The arguments of `slosh train` (parsed in every build; run only with the `learner` feature).
+#[derive(clap::Args)]
+struct TrainCmd {
+    /// Case file or shipped case name (default: the built-in coarse baseline; `scripts/main`
+    /// uses the coarse baseline with the moving rigid baffle, whose coupling is stable).
+    case: Option<PathBuf>,
+    /// Number of tanks stepped together (one transition each per step).
+    #[arg(long, default_value_t = 2)]
+    envs: usize,
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    backend: Backend,
+    /// Use the GPU adapter whose name contains NAME (see `slosh info`).
+    #[arg(long, value_name = "NAME")]
+    adapter: Option<String>,
+    /// Training episodes in all, over every tank (default: train.episodes, 6).
+    #[arg(long)]
+    episodes: Option<u64>,
+    /// Seed of the run (network initialisation, exploration, replay, tank resets).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "out/train")]
+    out: PathBuf,
+    /// Resume the run in DIR from its last checkpoint (DIR replaces --out).
+    #[arg(long, value_name = "DIR")]
+    resume: Option<PathBuf>,
+    /// TOML file whose [train] section sets the learner (defaults: `slosh::rl::config`).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one [train] field, e.g. `--set batch_size=128` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Skip the final evaluation against no control and the expert.
+    #[arg(long)]
+    no_eval: bool,
+    /// Actions of the final evaluation runs.
+    #[arg(long, default_value_t = 400)]
+    eval_actions: usize,
+    /// Actions per training episode (SPEC §5: 200); shorter for quick checks.
+    #[arg(long, default_value_t = 200)]
+    episode_actions: usize,
+    /// Warm-start cache folder.
+    #[arg(long, default_value = "cache")]
+    cache: PathBuf,
+    /// Override the particle spacing dp (m).
+    #[arg(long)]
+    dp: Option<f64>,
+}
+
 fn load_case(path: Option<&PathBuf>, dp: Option<f64>) -> Result<Case> {
     let case = match path {
-        Some(p) => Case::load(p)?,
+        Some(p) => Case::load_or_builtin(p)?,
         None => Case::default_case(),
     };
     let case = match dp {
@@ -244,6 +261,7 @@ fn main() -> Result<()> {
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
         .init();
+    #[cfg(feature = "learner")]
     slosh::rl::policy::register_loader();
     let cli = Cli::parse();
     match cli.command {
@@ -335,19 +353,13 @@ fn main() -> Result<()> {
         }
         Command::Info { json } => {
             let report = slosh::gpu::device::info_report();
-            let torch = slosh::rl::torch::torch_info();
+            let (torch_json, torch_line) = torch_info()?;
             if json {
                 let mut v = serde_json::to_value(&report)?;
-                v["torch"] = serde_json::to_value(&torch)?;
+                v["torch"] = torch_json;
                 println!("{}", serde_json::to_string(&v)?);
             } else {
-                println!(
-                    "torch {} from {} (CUDA {}; {} CPU threads)",
-                    torch.version,
-                    torch.lib_dir,
-                    if torch.cuda_available { "available" } else { "not available" },
-                    torch.cpu_threads
-                );
+                println!("{torch_line}");
                 println!("backends built in: {}", report.backends.join(", "));
                 if report.adapters.is_empty() {
                     println!(
@@ -404,64 +416,8 @@ fn main() -> Result<()> {
             let case = load_case(args.case.as_ref(), args.dp)?;
             eval_cli::run(&case, args)?;
         }
-        Command::Train {
-            case,
-            envs,
-            backend,
-            adapter,
-            episodes,
-            seed,
-            out,
-            resume,
-            config,
-            set,
-            no_eval,
-            eval_actions,
-            episode_actions,
-            cache,
-            dp,
-        } => {
-            let case = load_case(case.as_ref(), dp)?;
-            let args = train_cli::TrainArgs {
-                envs,
-                episodes,
-                seed,
-                out,
-                resume,
-                config,
-                set,
-                no_eval,
-                eval_actions,
-                episode_actions,
-                cache,
-                gpu: backend == Backend::Gpu,
-                adapter,
-            };
-            train_cli::run(&case, &args)?;
-        }
-        Command::Bench { json, learner: true, updates, .. } => {
-            let r = slosh::rl::bench::bench_learner(
-                &slosh::rl::config::TrainConfig::default(),
-                slosh::env::tank::OBS_LEN_ELASTIC,
-                updates,
-            );
-            if json {
-                println!("{}", serde_json::to_string(&r)?);
-            } else {
-                println!(
-                    "{} TD3 updates (batch {}, hidden {:?}, {} replay) on {} with {} threads in \
-                     {:.2} s: {:.1} updates/s",
-                    r.updates,
-                    r.batch_size,
-                    r.hidden,
-                    r.replay,
-                    r.device,
-                    r.torch_threads,
-                    r.seconds,
-                    r.updates_per_s
-                );
-            }
-        }
+        Command::Train(cmd) => train(cmd)?,
+        Command::Bench { json, learner: true, updates, .. } => bench_learner(json, updates)?,
         Command::Bench {
             case,
             backend,
@@ -487,7 +443,20 @@ fn main() -> Result<()> {
                 episode_actions,
             })?;
         }
-        Command::Bench { case, backend, steps, json, envs, adapter, compare_cpu, .. } => {
+        Command::Bench { case, backend, steps, adapter, parity: true, .. } => {
+            anyhow::ensure!(backend == Backend::Gpu, "--parity needs --backend gpu");
+            anyhow::ensure!(steps > 0, "--steps must be at least 1");
+            let case = match case {
+                Some(p) => Case::load_or_builtin(&p)?,
+                None => Case::default_case(),
+            };
+            let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
+            let report = slosh::gpu::parity::parity_check(runtime, &case, steps)?;
+            println!("{}", serde_json::to_string(&report)?);
+        }
+        Command::Bench {
+            case, backend, steps, json, envs, adapter, compare_cpu, repeats, ..
+        } => {
             let envs = match envs.as_deref() {
                 None => 1,
                 Some(&[n]) => n,
@@ -495,16 +464,19 @@ fn main() -> Result<()> {
             };
             anyhow::ensure!(steps > 0, "--steps must be at least 1");
             let case = match case {
-                Some(p) => Case::load(&p)?,
+                Some(p) => Case::load_or_builtin(&p)?,
                 None => slosh::bench::bench_case(),
             };
             if backend == Backend::Gpu {
                 anyhow::ensure!(envs >= 1, "--envs must be at least 1");
                 let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
                 let bar = ProgressBar::new(steps);
-                let report = slosh::gpu::bench::bench_gpu(runtime, &case, envs, 5, steps, |k| {
-                    bar.set_position(k)
-                })?;
+                anyhow::ensure!(repeats >= 1, "--repeats must be at least 1");
+                bar.set_length(steps * repeats as u64);
+                let report =
+                    slosh::gpu::bench::bench_gpu(runtime, &case, envs, 5, steps, repeats, |k| {
+                        bar.set_position(k)
+                    })?;
                 bar.finish_and_clear();
                 let cpu = if compare_cpu {
                     Some(slosh::bench::bench_cpu(&case, 5, steps, |_| {})?)
@@ -544,6 +516,21 @@ fn main() -> Result<()> {
                             c.particle_steps_per_s / 1e6
                         );
                     }
+                    if r.repeats > 1 {
+                        println!(
+                            "median of {} repeats, spread {:.1} %",
+                            r.repeats,
+                            100.0 * r.particle_steps_per_s_spread
+                        );
+                    }
+                    println!(
+                        "{:.1} commands per acoustic step ({} dispatches, {} compute passes, {} \
+                         copies per advection step)",
+                        r.commands_per_acoustic_step,
+                        r.commands_per_advection_step.dispatches,
+                        r.commands_per_advection_step.compute_passes,
+                        r.commands_per_advection_step.copies
+                    );
                     for (pass, s) in &r.passes {
                         println!("  {pass:<22} {:.3} ms/call", s * 1e3);
                     }
@@ -584,4 +571,93 @@ fn main() -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `slosh train` (the `learner` feature).
+#[cfg(feature = "learner")]
+fn train(cmd: TrainCmd) -> Result<()> {
+    let case = load_case(cmd.case.as_ref(), cmd.dp)?;
+    let args = train_cli::TrainArgs {
+        envs: cmd.envs,
+        episodes: cmd.episodes,
+        seed: cmd.seed,
+        out: cmd.out,
+        resume: cmd.resume,
+        config: cmd.config,
+        set: cmd.set,
+        no_eval: cmd.no_eval,
+        eval_actions: cmd.eval_actions,
+        episode_actions: cmd.episode_actions,
+        cache: cmd.cache,
+        gpu: cmd.backend == Backend::Gpu,
+        adapter: cmd.adapter,
+    };
+    train_cli::run(&case, &args)
+}
+
+#[cfg(not(feature = "learner"))]
+fn train(_: TrainCmd) -> Result<()> {
+    Err(no_learner("slosh train"))
+}
+
+/// The torch the learner links, as `info` reports it: JSON and a line of text.
+#[cfg(feature = "learner")]
+fn torch_info() -> Result<(serde_json::Value, String)> {
+    let torch = slosh::rl::torch::torch_info();
+    let line = format!(
+        "torch {} from {} (CUDA {}; {} CPU threads)",
+        torch.version,
+        torch.lib_dir,
+        if torch.cuda_available { "available" } else { "not available" },
+        torch.cpu_threads
+    );
+    Ok((serde_json::to_value(&torch)?, line))
+}
+
+#[cfg(not(feature = "learner"))]
+fn torch_info() -> Result<(serde_json::Value, String)> {
+    let line = "torch: none (built without the `learner` feature; `train` is not available)";
+    Ok((serde_json::Value::Null, line.to_string()))
+}
+
+/// `slosh bench --learner` (the `learner` feature).
+#[cfg(feature = "learner")]
+fn bench_learner(json: bool, updates: u64) -> Result<()> {
+    let r = slosh::rl::bench::bench_learner(
+        &slosh::rl::config::TrainConfig::default(),
+        slosh::env::tank::OBS_LEN_ELASTIC,
+        updates,
+    );
+    if json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        println!(
+            "{} TD3 updates (batch {}, hidden {:?}, {} replay) on {} with {} threads in \
+             {:.2} s: {:.1} updates/s",
+            r.updates,
+            r.batch_size,
+            r.hidden,
+            r.replay,
+            r.device,
+            r.torch_threads,
+            r.seconds,
+            r.updates_per_s
+        );
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "learner"))]
+fn bench_learner(_: bool, _: u64) -> Result<()> {
+    Err(no_learner("slosh bench --learner"))
+}
+
+/// The error of a learner command in a build without the learner.
+#[cfg(not(feature = "learner"))]
+fn no_learner(what: &str) -> anyhow::Error {
+    anyhow::anyhow!(
+        "`{what}` needs the learner, and this slosh was built without it (no libtorch: \
+         `--no-default-features`). Build the default features for it: ./scripts/setup-torch, \
+         then cargo build --release"
+    )
 }

@@ -29,6 +29,7 @@ use slosh::case::{BaffleMode, Case};
 use slosh::control;
 use slosh::gpu::baffle::GpuBaffleState;
 use slosh::gpu::batch::GpuBatch;
+use slosh::gpu::parity::matched_gap;
 use slosh::gpu::{GpuPass, GpuRuntime, GpuTripKind};
 use slosh::math::{Mat2, Vec2};
 use slosh::probes::ProbeLayout;
@@ -453,17 +454,6 @@ fn tip_x(pos: &[Vec2], pos0: &[Vec2]) -> f32 {
     sum / n as f32
 }
 
-/// The largest distance from a point of `a` to the nearest point of `b`, both ways: the gap
-/// between two sets of fluid positions whatever their order.
-fn matched_gap(a: &[Vec2], b: &[Vec2]) -> f32 {
-    let one_way = |a: &[Vec2], b: &[Vec2]| {
-        a.iter()
-            .map(|p| b.iter().map(|q| (*p - *q).norm()).fold(f32::MAX, f32::min))
-            .fold(0.0, f32::max)
-    };
-    one_way(a, b).max(one_way(b, a))
-}
-
 /// After a trajectory: the tip displacement on both paths (gpu, cpu) and the largest position
 /// gaps (fluid, baffle), m. The fluid's gap matches particles by position: the reorder by cell
 /// of every advection step can order two particles of one cell differently on the two paths
@@ -480,7 +470,12 @@ fn trajectory_gaps(gpu: &GpuBatch, cpu: &TankSimulation) -> [f32; 4] {
     let gap =
         |a: &[Vec2], c: &[Vec2]| a.iter().zip(c).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
     assert_eq!(g.pos.len(), cpu.fluid.pos.len());
-    [tip_gpu, tip_cpu, matched_gap(&g.pos, &cpu.fluid.pos), gap(&gb.pos, &b.solid.body.pos)]
+    [
+        tip_gpu,
+        tip_cpu,
+        matched_gap(&g.pos, &cpu.fluid.pos, cpu.params.dp),
+        gap(&gb.pos, &b.solid.body.pos),
+    ]
 }
 
 /// The trajectory bounds: 1e-3 dp for positions, 1 % of the tip displacement (plus 1e-3 dp)

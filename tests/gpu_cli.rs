@@ -1,6 +1,7 @@
 //! The GPU path from the command line: `slosh info --json` lists adapters; `simulate --backend
 //! gpu --envs 2` writes, for each env, the files the CPU path writes, with the same rows; `bench
-//! --backend gpu --json` has the CPU bench's fields and the GPU's own. Skipped with a printed
+//! --backend gpu --json` has the CPU bench's fields and the GPU's own (repeats, commands); `bench
+//! --parity` compares the two paths on a built-in case. Skipped with a printed
 //! reason where no adapter exists, unless `CI` is set.
 
 use std::path::Path;
@@ -196,4 +197,70 @@ fn gpu_bench_json_has_the_cpu_fields_and_its_own() {
     assert_eq!(v["envs"], 3);
     assert_eq!(v["backend"], "gpu");
     assert!(v["passes"]["density_summation"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn gpu_bench_repeats_report_their_median_and_the_commands_the_encoder_counted() {
+    if !have_adapter() {
+        return;
+    }
+    let o = slosh()
+        .args(["bench", CASE, "--backend", "gpu", "--steps", "1", "--repeats", "3", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut samples: Vec<f64> = v["particle_steps_per_s_samples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(samples.len(), 3, "{v}");
+    samples.sort_by(f64::total_cmp);
+    let median = v["particle_steps_per_s"].as_f64().unwrap();
+    assert!((median - samples[1]).abs() <= 1e-9 * median, "median {median} of {samples:?}");
+    let spread = v["particle_steps_per_s_spread"].as_f64().unwrap();
+    assert!((spread - (samples[2] - samples[0]) / samples[1]).abs() < 1e-9, "{v}");
+
+    // The small tank's baffle is fixed (a wall), so an advection step of A acoustic steps
+    // records: the step's tank-table copy; cell binning (a clear, 5 dispatches in one compute
+    // pass, 6 copy-backs); neighbour search, density, kernel correction and viscous force (one
+    // pass, one dispatch each); per acoustic step the first half (2 dispatches) and the second
+    // half (1), each its own pass; the guards (1).
+    let a = v["acoustic_steps_per_advection_step"].as_u64().unwrap();
+    let c = &v["commands_per_advection_step"];
+    assert_eq!(c["copies"], 1 + 1 + 6, "{c}");
+    assert_eq!(c["compute_passes"], 1 + 4 + 2 * a + 1, "{c}");
+    assert_eq!(c["dispatches"], 5 + 4 + 3 * a + 1, "{c}");
+    let total = (8 + (6 + 2 * a) + (10 + 3 * a)) as f64;
+    let per_acoustic = v["commands_per_acoustic_step"].as_f64().unwrap();
+    assert!((per_acoustic - total / a as f64).abs() < 1e-12, "{per_acoustic} vs {total}/{a}");
+}
+
+#[test]
+fn gpu_parity_check_reports_small_gaps_for_a_shipped_case_named_without_a_file() {
+    if !have_adapter() {
+        return;
+    }
+    // `test_tiny` is no file in the working folder: the built-in case of that name runs.
+    let o = slosh()
+        .args(["bench", "test_tiny", "--backend", "gpu", "--parity", "--steps", "3"])
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["case"], "test_tiny");
+    assert_eq!(v["advection_steps"], 3);
+    assert!(v["fluid_particles"].as_u64().unwrap() > 0, "{v}");
+    assert!(v["baffle_particles"].as_u64().unwrap() > 0, "the tiny tank's baffle is coupled: {v}");
+    // The parity tests bound a trajectory's positions by 1e-3 dp; three steps are far inside.
+    let gap = v["fluid_position_gap_dp"].as_f64().unwrap();
+    assert!(gap < 1e-3, "fluid positions differ by {gap} dp: {v}");
+    let density = v["fluid_density_rel_gap"].as_f64().unwrap();
+    assert!(density < 1e-4, "densities differ by {density}: {v}");
+    let o = slosh().args(["bench", "test_tiny", "--parity"]).output().unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--parity needs --backend gpu"));
 }

@@ -2,14 +2,8 @@
 
 use super::*;
 
-/// Every case file under `assets/cases`, by its path there.
-const ASSET_CASES: &[(&str, &str)] = &[
-    ("baseline.toml", include_str!("../../assets/cases/baseline.toml")),
-    ("baseline_coarse.toml", include_str!("../../assets/cases/baseline_coarse.toml")),
-    ("baseline_medium.toml", include_str!("../../assets/cases/baseline_medium.toml")),
-    ("bench.toml", include_str!("../../assets/cases/bench.toml")),
-    ("baseline_coarse_rigid.toml", include_str!("../../assets/cases/baseline_coarse_rigid.toml")),
-    ("test_tiny.toml", include_str!("../../assets/cases/test_tiny.toml")),
+/// The validation cases under `assets/cases/validation`, by their path under `assets/cases`.
+const VALIDATION_CASES: &[(&str, &str)] = &[
     ("validation/hydrostatic.toml", include_str!("../../assets/cases/validation/hydrostatic.toml")),
     ("validation/dam_break.toml", include_str!("../../assets/cases/validation/dam_break.toml")),
     (
@@ -18,12 +12,20 @@ const ASSET_CASES: &[(&str, &str)] = &[
     ),
 ];
 
+/// Every case file under `assets/cases`, by its path there: the built-in ones and the
+/// validation cases.
+fn asset_cases() -> Vec<(String, &'static str)> {
+    let builtin = BUILTIN_CASES.iter().map(|(n, t)| (format!("{n}.toml"), *t));
+    builtin.chain(VALIDATION_CASES.iter().map(|(n, t)| (n.to_string(), *t))).collect()
+}
+
 /// The smallest valid case: a 1.0 × 0.7 tank, 0.2 m of water, dp = 5 mm. Tests append to it.
 const MINIMAL: &str = "[tank]\nlength = 1.0\nheight = 0.7\n\n[fluid]\ndepth = 0.2\n\n\
                        [resolution]\ndp = 0.005\n";
 
 fn asset(name: &str) -> Case {
-    let (_, text) = ASSET_CASES.iter().find(|(n, _)| *n == name).expect("listed asset");
+    let cases = asset_cases();
+    let (_, text) = cases.iter().find(|(n, _)| n == name).expect("listed asset");
     Case::from_toml_str(text).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
@@ -57,9 +59,9 @@ fn default_case_parses_and_validates() {
 
 #[test]
 fn every_asset_case_parses_and_validates() {
-    for (name, text) in ASSET_CASES {
+    for (name, text) in asset_cases() {
         let case = Case::from_toml_str(text).unwrap_or_else(|e| panic!("{name}: {e}"));
-        let stem = Path::new(name).file_stem().and_then(|s| s.to_str()).unwrap();
+        let stem = Path::new(&name).file_stem().and_then(|s| s.to_str()).unwrap();
         assert_eq!(case.name, stem, "{name}: `name` should be the file stem");
     }
 }
@@ -86,9 +88,10 @@ fn every_case_file_on_disk_is_listed_and_loads() {
     }
     let mut found = Vec::new();
     walk(dir, "", &mut found);
-    assert_eq!(found.len(), ASSET_CASES.len(), "case files on disk: {found:?}");
+    let cases = asset_cases();
+    assert_eq!(found.len(), cases.len(), "case files on disk: {found:?}");
     for (name, path) in &found {
-        assert!(ASSET_CASES.iter().any(|(n, _)| n == name), "{name} is not in ASSET_CASES");
+        assert!(cases.iter().any(|(n, _)| n == name), "{name} is not built in or listed");
         Case::load(path).unwrap_or_else(|e| panic!("{e}"));
     }
 }
@@ -233,7 +236,7 @@ fn with_dp_thickens_only_when_needed() {
 
 #[test]
 fn cases_round_trip_through_toml_and_json() {
-    for (name, text) in ASSET_CASES {
+    for (name, text) in asset_cases() {
         let case = Case::from_toml_str(text).unwrap();
         let toml_text = toml::to_string(&case).unwrap();
         assert_eq!(Case::from_toml_str(&toml_text).unwrap(), case, "{name} via TOML");
@@ -480,4 +483,21 @@ fn sweep_variants_default_to_the_case_and_leave_the_warm_start_key_alone() {
     assert_eq!(case.reference_speed(), plain.reference_speed());
     assert!(toml::to_string(&case).unwrap().contains("[[sweep.variants]]"));
     assert!(!toml::to_string(&plain).unwrap().contains("sweep"));
+}
+
+#[test]
+fn a_shipped_case_is_found_by_name_where_no_file_is() {
+    for (name, text) in BUILTIN_CASES {
+        let want = Case::from_toml_str(text).unwrap();
+        assert_eq!(Case::load_or_builtin(Path::new(name)).unwrap(), want, "{name}");
+        let with_ext = format!("{name}.toml");
+        assert_eq!(Case::load_or_builtin(Path::new(&with_ext)).unwrap(), want, "{with_ext}");
+    }
+    // A path that exists is that file; an unknown name is the missing file's error.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bench");
+    std::fs::write(&file, MINIMAL).unwrap();
+    assert_eq!(Case::load_or_builtin(&file).unwrap(), Case::from_toml_str(MINIMAL).unwrap());
+    let err = Case::load_or_builtin(Path::new("no_such_case")).unwrap_err();
+    assert!(matches!(err, CaseError::Io { .. }), "{err}");
 }

@@ -134,7 +134,7 @@ pub fn from_arg(
             let loader = CHECKPOINT_LOADER.get().ok_or_else(|| {
                 anyhow::anyhow!(
                     "{} looks like a checkpoint, but this build has no checkpoint loader \
-                     (the learner registers one)",
+                     (the learner registers one: build slosh with its default `learner` feature)",
                     path.display()
                 )
             })?;

@@ -26,7 +26,7 @@ use crate::sph::passes::cell_binning::cell_binning;
 use crate::sph::simulation::{TankSimulation, BOUNDARY_NEIGHBOR_CAPACITY, FLUID_NEIGHBOR_CAPACITY};
 use crate::sph::state::{BoundaryParticles, FluidParticles};
 
-mod encode;
+pub mod encode;
 mod step;
 pub mod tank_state;
 mod transfer;
@@ -309,6 +309,8 @@ pub struct GpuBatch {
     step_offset: Vec<i64>,
     /// Steps each submission holds at most (the size of the step table).
     pub max_steps_per_submission: usize,
+    /// What the encoder functions recorded so far.
+    commands: encode::CommandCounter,
 }
 
 /// `SimParams` with the per-tank fields (excitation) cleared, to compare tanks of a batch.
@@ -511,6 +513,7 @@ impl GpuBatch {
             steps: first.steps(),
             step_offset: sims.iter().map(|s| s.steps() as i64 - first.steps() as i64).collect(),
             max_steps_per_submission: max_steps,
+            commands: Default::default(),
         };
         batch.reset_guards();
         batch.write_boundary_motion(boundary);

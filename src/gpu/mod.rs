@@ -7,7 +7,8 @@
 //! - [`layout`]: the parameter structs shared with WGSL;
 //! - [`pipelines`]: the compiled passes (`WgPasses`);
 //! - [`baffle`]: the coupled baffle's buffers and host clocks (`GpuBaffle`);
-//! - [`batch`]: the buffers of N tanks and the advection step on the device (`GpuBatch`).
+//! - [`batch`]: the buffers of N tanks and the advection step on the device (`GpuBatch`);
+//! - [`bench`], [`parity`]: throughput per pass, and a device-against-CPU check for any adapter.
 
 pub mod baffle;
 pub mod batch;
@@ -15,6 +16,7 @@ pub mod bench;
 pub mod device;
 pub mod layout;
 pub mod limits;
+pub mod parity;
 pub mod pipelines;
 pub mod shaders;
 pub mod simulate;

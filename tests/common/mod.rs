@@ -2,7 +2,6 @@
 //! `progress.csv` without its wall times.
 #![allow(dead_code)] // each test file uses its own part
 
-use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
 use slosh::gpu::{DeviceError, GpuError, GpuRuntime};
@@ -50,7 +49,8 @@ impl Rng {
 
 /// `progress.csv` in `dir` without its wall-time column (the only one that differs between two
 /// runs that do the same work).
-pub fn progress_without_time(dir: &Path) -> Vec<String> {
+#[cfg(feature = "learner")]
+pub fn progress_without_time(dir: &std::path::Path) -> Vec<String> {
     std::fs::read_to_string(dir.join(slosh::rl::train::PROGRESS_FILE))
         .unwrap()
         .lines()

@@ -1,11 +1,54 @@
 //! Command encoding of a [`GpuBatch`]: one pass over all tanks, one advection step in schedule
 //! order (SPEC §7), and single passes run for the parity tests.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use serde::Serialize;
+
 use super::{GpuBatch, GpuPass, WORKGROUP_SIZE};
 use crate::gpu::layout::GpuTankParams;
 
+/// Commands recorded into encoders: the encoder functions count as they record.
+#[derive(Debug, Default)]
+pub struct CommandCounter {
+    dispatches: AtomicU64,
+    compute_passes: AtomicU64,
+    copies: AtomicU64,
+}
+
+/// What one stretch of encoding recorded.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct CommandCount {
+    pub dispatches: u64,
+    /// Compute passes begun (each a pass boundary).
+    pub compute_passes: u64,
+    /// Buffer copies and clears.
+    pub copies: u64,
+}
+
+impl CommandCount {
+    pub fn total(&self) -> u64 {
+        self.dispatches + self.compute_passes + self.copies
+    }
+}
+
+impl CommandCounter {
+    fn add(counter: &AtomicU64, n: u64) {
+        counter.fetch_add(n, Ordering::Relaxed);
+    }
+
+    pub fn read(&self) -> CommandCount {
+        CommandCount {
+            dispatches: self.dispatches.load(Ordering::Relaxed),
+            compute_passes: self.compute_passes.load(Ordering::Relaxed),
+            copies: self.copies.load(Ordering::Relaxed),
+        }
+    }
+}
+
 impl GpuBatch {
     fn dispatch(&self, pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32)) {
+        CommandCounter::add(&self.commands.dispatches, 1);
         pass.set_pipeline(&self.runtime.passes.entry(entry).pipeline);
         let group = self.bind_groups.get(entry).expect("every entry point has its bind group");
         pass.set_bind_group(0, group, &[]);
@@ -35,7 +78,9 @@ impl GpuBatch {
         let s = &self.scratch;
         if which == GpuPass::CellBinning {
             encoder.clear_buffer(&s.cell_count, 0, None);
+            CommandCounter::add(&self.commands.copies, 1);
         }
+        CommandCounter::add(&self.commands.compute_passes, 1);
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(which.name()),
@@ -101,6 +146,7 @@ impl GpuBatch {
                 (&s.spare_force, &f.force),
             ] {
                 encoder.copy_buffer_to_buffer(from, 0, to, 0, None);
+                CommandCounter::add(&self.commands.copies, 1);
             }
         }
     }
@@ -116,6 +162,7 @@ impl GpuBatch {
             0,
             size,
         );
+        CommandCounter::add(&self.commands.copies, 1);
         for pass in GpuPass::ADVECTION {
             self.encode_pass(encoder, pass);
         }
@@ -125,6 +172,26 @@ impl GpuBatch {
             }
         }
         self.encode_pass(encoder, GpuPass::Guards);
+    }
+
+    /// The commands one advection step records (dispatches, compute passes, copies), counted
+    /// by encoding one into an encoder that is dropped unsubmitted.
+    pub fn commands_per_advection_step(&self) -> CommandCount {
+        let mut encoder = self.runtime.ctx.device.create_command_encoder(&Default::default());
+        let before = self.commands.read();
+        self.encode_advection_step(&mut encoder, 0);
+        let after = self.commands.read();
+        CommandCount {
+            dispatches: after.dispatches - before.dispatches,
+            compute_passes: after.compute_passes - before.compute_passes,
+            copies: after.copies - before.copies,
+        }
+    }
+
+    /// Commands per acoustic step: those of one advection step over its acoustic steps.
+    pub fn commands_per_acoustic_step(&self) -> f64 {
+        let n = self.commands_per_advection_step().total();
+        n as f64 / self.tank_params[0].acoustic_steps as f64
     }
 
     /// Runs one pass over all tanks and waits for it.
