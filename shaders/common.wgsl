@@ -213,6 +213,26 @@ struct SolidNeighbor {
 // deformation probes, then per reference particle the index of its row (particles of one
 // reference height, ascending), then per deformation probe the row it reads.
 @group(0) @binding(61) var<storage, read_write> baffle_row: array<u32>;
+// The frozen pairs of the advection step, written by `neighbor_search` in the order the CPU's
+// neighbour lists hold them and read by every interaction pass of the step instead of walking
+// cells. Slot-major: pair slot s of fluid particle i at s · n_fluid + i (a warp reading slot s
+// of consecutive particles reads consecutive words). Inner pairs hold the fluid neighbour's
+// index; contact pairs a wall particle's index, or a baffle particle's global index with
+// CONTACT_BAFFLE set (see `contact_at`).
+@group(0) @binding(62) var<storage, read_write> inner_pairs: array<u32>;
+@group(0) @binding(63) var<storage, read_write> contact_pairs: array<u32>;
+// Pairs found per fluid particle (inner, contact), also past the capacities (then the overflow
+// guard trips, as on the CPU; the passes read at most a capacity of them).
+@group(0) @binding(64) var<storage, read_write> pair_count: array<vec2<u32>>;
+
+// The same pairs seen from each baffle particle (the CPU's `fluid_neighbors`): the fluid
+// particles within 2h of its frozen position, slot-major (slot s of baffle particle b at
+// s · n_baffle · n_tanks + b), written by `neighbor_search_baffle`, and their counts.
+@group(0) @binding(65) var<storage, read_write> fsi_pairs: array<u32>;
+@group(0) @binding(66) var<storage, read_write> fsi_count: array<u32>;
+
+// A contact entry with this bit names a baffle particle.
+const CONTACT_BAFFLE: u32 = 0x80000000u;
 
 fn is_finite_f32(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
@@ -302,6 +322,71 @@ fn make_pair(d: vec2<f32>, r2: f32) -> Pair {
 
 fn squared(d: vec2<f32>) -> f32 {
     return d.x * d.x + d.y * d.y;
+}
+
+// The equation of state p = ρ0 c0² (ρ/ρ0 - 1) (Pa).
+fn pressure_of(density: f32) -> f32 {
+    return params.rho0 * params.c0 * params.c0 * (density / params.rho0 - 1.0);
+}
+
+// Riemann dissipation D(u) = ρ0 c0 u min(3 max(u, 0)/c0, 1) (Pa), of the fluid's second half and
+// the baffle's dissipation force alike.
+fn riemann_dissipation(u: f32) -> f32 {
+    return params.rho0 * params.c0 * u * min(3.0 * max(u, 0.0) / params.c0, 1.0);
+}
+
+// The frozen pairs of fluid particle i: how many of each list to read, and entry s.
+fn inner_count(i: u32) -> u32 {
+    return min(pair_count[i].x, params.inner_capacity);
+}
+
+fn contact_count(i: u32) -> u32 {
+    return min(pair_count[i].y, params.contact_capacity);
+}
+
+fn inner_at(i: u32, s: u32) -> u32 {
+    return inner_pairs[s * params.n_fluid + i];
+}
+
+// The fluid pairs of baffle particle b: how many to read, and entry s.
+fn fsi_pair_count(b: u32) -> u32 {
+    return min(fsi_count[b], params.fsi_capacity);
+}
+
+fn fsi_at(b: u32, s: u32) -> u32 {
+    return fsi_pairs[s * params.n_baffle * params.n_tanks + b];
+}
+
+// A particle of the contact space (SPEC §3.3), a wall or the tank's baffle: what the fluid sees of
+// it during the advection step.
+struct Contact {
+    // Position frozen at the step's start (m).
+    x: vec2<f32>,
+    volume: f32,
+    vel: vec2<f32>,
+    // The acceleration of the wall-pressure extrapolation (ā).
+    acc: vec2<f32>,
+    normal: vec2<f32>,
+}
+
+fn contact_at(i: u32, s: u32) -> Contact {
+    let entry = contact_pairs[s * params.n_fluid + i];
+    var c: Contact;
+    if (entry & CONTACT_BAFFLE) != 0u {
+        let k = entry & ~CONTACT_BAFFLE;
+        c.x = baffle_wall_pos[k];
+        c.volume = params.baffle_volume;
+        c.vel = baffle_vel[k];
+        c.acc = baffle_wall_acc[k];
+        c.normal = baffle_normal[k];
+    } else {
+        c.x = boundary_pos[entry];
+        c.volume = boundary_volume[entry];
+        c.vel = boundary_vel[entry];
+        c.acc = boundary_acc_ave[entry];
+        c.normal = boundary_normal[entry];
+    }
+    return c;
 }
 
 fn record_trip(tank: u32, word: u32, local_particle: u32) {

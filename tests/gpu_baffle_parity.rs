@@ -212,7 +212,8 @@ fn baffle_field(g: &GpuBaffleState, c: &TankSimulation, name: &str) -> (Vec<f32>
     }
 }
 
-/// Three random tanks with their baffles on both paths, binned and searched; the batch holds
+/// Three random tanks with their baffles on both paths, binned and searched (the device's
+/// frozen pairs written by its neighbour search); the batch holds
 /// the CPU's reordered state and the step table of the tanks' next advection step.
 fn random_batch(
     rt: Arc<GpuRuntime>,
@@ -238,6 +239,7 @@ fn random_batch(
     assert_eq!(gpu.steps(), CLOCK);
     gpu.write_step_tables(1, None);
     gpu.run_pass(GpuPass::CellBinning);
+    gpu.run_pass(GpuPass::NeighborSearch);
     for s in &mut cpu {
         cpu_bin_and_search(s);
     }
@@ -387,6 +389,61 @@ fn solid_normal_matches_cpu() {
         &[],
         &[("normal", 1e-6)],
     );
+}
+
+#[test]
+fn neighbor_search_stores_contacts_and_the_baffles_fluid_pairs_in_the_cpu_order() {
+    let Some(rt) = runtime("GPU baffle parity") else { return };
+    let (cpu, gpu) = random_batch(rt, 0x51de, BaffleMode::MovingElastic);
+    let s = &gpu.scratch;
+    let counts: Vec<[u32; 2]> = gpu.read(&s.pair_count);
+    let contact: Vec<u32> = gpu.read(&s.contact_pairs);
+    let n_fluid = counts.len();
+    // A baffle particle is `t · n_baffle + s | CONTACT_BAFFLE` on the device and
+    // `boundary_offset + s` in the CPU's contact space.
+    const CONTACT_BAFFLE: u32 = 0x8000_0000;
+    let (mut offset, mut baffle_pairs) = (0, 0);
+    for (t, c) in cpu.iter().enumerate() {
+        let b = c.baffle.as_ref().unwrap();
+        let (first, n_baffle) = (b.boundary_offset as u32, b.solid.len() as u32);
+        for i in 0..c.fluid.len() {
+            let g = offset + i;
+            let list = c.scratch.contact.of(i);
+            assert_eq!(counts[g][1], list.len() as u32, "tank {t} particle {i}: contacts");
+            let want: Vec<u32> = list
+                .iter()
+                .map(|n| match n.j.checked_sub(first) {
+                    Some(s) => (t as u32 * n_baffle + s) | CONTACT_BAFFLE,
+                    None => n.j,
+                })
+                .collect();
+            let got: Vec<u32> = (0..list.len()).map(|k| contact[k * n_fluid + g]).collect();
+            assert_eq!(got, want, "tank {t} particle {i}: contact pairs");
+            baffle_pairs += want.iter().filter(|&&e| e & CONTACT_BAFFLE != 0).count();
+        }
+        offset += c.fluid.len();
+    }
+    assert!(baffle_pairs > 0, "fluid particles along the baffle's faces have baffle pairs");
+
+    // Seen from the baffle: each particle's fluid pairs, as the CPU's `fluid_neighbors`.
+    let fsi_count: Vec<u32> = gpu.read(&gpu.baffle.fsi_count);
+    let fsi: Vec<u32> = gpu.read(&gpu.baffle.fsi_pairs);
+    let n_all = fsi_count.len();
+    let (mut offset, mut fsi_pairs) = (0u32, 0);
+    for (t, c) in cpu.iter().enumerate() {
+        let b = c.baffle.as_ref().unwrap();
+        for s in 0..b.solid.len() {
+            let g = t * b.solid.len() + s;
+            let list = b.fluid_neighbors.of(s);
+            assert_eq!(fsi_count[g], list.len() as u32, "tank {t} baffle particle {s}: count");
+            let want: Vec<u32> = list.iter().map(|n| n.j + offset).collect();
+            let got: Vec<u32> = (0..list.len()).map(|k| fsi[k * n_all + g]).collect();
+            assert_eq!(got, want, "tank {t} baffle particle {s}: fluid pairs");
+            fsi_pairs += list.len();
+        }
+        offset += c.fluid.len() as u32;
+    }
+    assert!(fsi_pairs > 0, "the baffles have fluid pairs");
 }
 
 #[test]

@@ -167,6 +167,7 @@ fn random_batch(rt: Arc<GpuRuntime>, seed: u32) -> RandomBatch {
         .collect();
     gpu.write_tank_params(&tanks);
     gpu.run_pass(GpuPass::CellBinning);
+    gpu.run_pass(GpuPass::NeighborSearch);
     let orders = cpu.iter_mut().map(cpu_bin_and_search).collect();
     RandomBatch { cpu, gpu, orders }
 }
@@ -230,6 +231,38 @@ fn cell_binning_sorts_and_reorders_like_the_cpu_stable_counting_sort() {
             assert_eq!(field(g, name), field(&c.fluid, name), "tank {t}: reordered {name}");
         }
     }
+}
+
+#[test]
+fn neighbor_search_stores_the_cpu_lists_pair_for_pair_in_order() {
+    let Some(rt) = runtime("GPU parity") else { return };
+    let b = random_batch(rt, 4242);
+    let s = &b.gpu.scratch;
+    let counts: Vec<[u32; 2]> = b.gpu.read(&s.pair_count);
+    let inner: Vec<u32> = b.gpu.read(&s.inner_pairs);
+    let contact: Vec<u32> = b.gpu.read(&s.contact_pairs);
+    let n_fluid = counts.len();
+    let mut offset = 0;
+    let mut pairs = [0usize; 2];
+    for (t, c) in b.cpu.iter().enumerate() {
+        let (ci, cc) = (&c.scratch.inner, &c.scratch.contact);
+        for i in 0..c.fluid.len() {
+            let g = offset + i;
+            assert_eq!(counts[g], [ci.count[i], cc.count[i]], "tank {t} particle {i}: counts");
+            let slots = |list: &[u32], n: u32| -> Vec<u32> {
+                (0..n as usize).map(|k| list[k * n_fluid + g]).collect()
+            };
+            let cpu_inner: Vec<u32> = ci.of(i).iter().map(|n| n.j + offset as u32).collect();
+            assert_eq!(slots(&inner, ci.count[i]), cpu_inner, "tank {t} particle {i}: fluid pairs");
+            let cpu_contact: Vec<u32> = cc.of(i).iter().map(|n| n.j).collect();
+            assert_eq!(slots(&contact, cc.count[i]), cpu_contact, "tank {t} particle {i}: walls");
+            pairs[0] += ci.count[i] as usize;
+            pairs[1] += cc.count[i] as usize;
+        }
+        offset += c.fluid.len();
+    }
+    eprintln!("{} fluid and {} wall pairs, every one in the CPU's order", pairs[0], pairs[1]);
+    assert!(pairs[0] > 0 && pairs[1] > 0, "the random tanks have both kinds of pairs");
 }
 
 #[test]

@@ -10,28 +10,21 @@ fn fsi_pressure_force(@builtin(global_invocation_id) gid: vec3<u32>) {
     if b >= params.n_baffle * params.n_tanks {
         return;
     }
-    let t = b / params.n_baffle;
     let xs = baffle_wall_pos[b];
     let acc_s = baffle_wall_acc[b];
-    let win = cell_window(xs);
     var sum = vec2<f32>(0.0);
-    for (var y = win.y0; y <= win.y1; y++) {
-        let fluid_row = tanks[t].cell_offset + y * params.grid_nx;
-        for (var f = cell_start[fluid_row + win.x0]; f < cell_start[fluid_row + win.x1 + 1u]; f++) {
-            let d = xs - pos_frozen[f];
-            let r2 = squared(d);
-            if r2 < params.cutoff_sq {
-                let n = make_pair(d, r2);
-                // n.e = e_sf; the fluid's pair direction is e_fs = -e_sf.
-                var face_acc = dot(force_prior[f] / params.mass - acc_s, n.e);
-                if params.clip_wall_pressure != 0u {
-                    face_acc = max(face_acc, 0.0);
-                }
-                let p_wall = p[f] + rho[f] * n.r * face_acc;
-                let pressure = (correction[f] * n.e) * (p[f] + p_wall);
-                sum -= pressure * (n.dw * volume[f]);
-            }
+    for (var s = 0u; s < fsi_pair_count(b); s++) {
+        let f = fsi_at(b, s);
+        let d = xs - pos_frozen[f];
+        let n = make_pair(d, squared(d));
+        // n.e = e_sf; the fluid's pair direction is e_fs = -e_sf.
+        var face_acc = dot(force_prior[f] / params.mass - acc_s, n.e);
+        if params.clip_wall_pressure != 0u {
+            face_acc = max(face_acc, 0.0);
         }
+        let p_wall = p[f] + rho[f] * n.r * face_acc;
+        let pressure = (correction[f] * n.e) * (p[f] + p_wall);
+        sum -= pressure * (n.dw * volume[f]);
     }
     baffle_pressure_force[b] = sum * params.baffle_volume;
 }

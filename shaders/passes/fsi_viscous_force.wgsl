@@ -11,24 +11,17 @@ fn fsi_viscous_force(@builtin(global_invocation_id) gid: vec3<u32>) {
     if b >= params.n_baffle * params.n_tanks {
         return;
     }
-    let t = b / params.n_baffle;
     let xs = baffle_wall_pos[b];
     let vs = baffle_vel[b];
     let mu = params.mu;
     let eps = params.viscous_eps;
-    let win = cell_window(xs);
     var sum = vec2<f32>(0.0);
-    for (var y = win.y0; y <= win.y1; y++) {
-        let fluid_row = tanks[t].cell_offset + y * params.grid_nx;
-        for (var f = cell_start[fluid_row + win.x0]; f < cell_start[fluid_row + win.x1 + 1u]; f++) {
-            let d = xs - pos_frozen[f];
-            let r2 = squared(d);
-            if r2 < params.cutoff_sq {
-                let n = make_pair(d, r2);
-                let bfe = dot(n.e, correction[f] * n.e);
-                sum += (vs - vel[f]) * (2.0 * bfe * mu * 2.0 * n.dw * volume[f] / (n.r + eps));
-            }
-        }
+    for (var s = 0u; s < fsi_pair_count(b); s++) {
+        let f = fsi_at(b, s);
+        let d = xs - pos_frozen[f];
+        let n = make_pair(d, squared(d));
+        let bfe = dot(n.e, correction[f] * n.e);
+        sum += (vs - vel[f]) * (2.0 * bfe * mu * 2.0 * n.dw * volume[f] / (n.r + eps));
     }
     baffle_viscous_force[b] = sum * params.baffle_volume;
 }

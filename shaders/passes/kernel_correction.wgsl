@@ -29,48 +29,20 @@ fn kernel_correction(@builtin(global_invocation_id) gid: vec3<u32>) {
     if i >= params.n_fluid {
         return;
     }
-    let t = particle_tank[i];
     let xi = pos_frozen[i];
-    let win = cell_window(xi);
     var a = mat2x2<f32>(0.0, 0.0, 0.0, 0.0);
-    // Fluid neighbours first, then boundary ones, as the CPU sums them.
-    for (var y = win.y0; y <= win.y1; y++) {
-        let fluid_row = tanks[t].cell_offset + y * params.grid_nx;
-        for (var j = cell_start[fluid_row + win.x0]; j < cell_start[fluid_row + win.x1 + 1u]; j++) {
-            let d = xi - pos_frozen[j];
-            let r2 = squared(d);
-            if j != i && r2 < params.cutoff_sq {
-                let n = make_pair(d, r2);
-                a += outer(n.e, n.e) * (-n.r * n.dw * volume[j]);
-            }
-        }
+    // Fluid neighbours first, then contact ones (walls and the tank's baffle), as the CPU sums.
+    for (var s = 0u; s < inner_count(i); s++) {
+        let j = inner_at(i, s);
+        let d = xi - pos_frozen[j];
+        let n = make_pair(d, squared(d));
+        a += outer(n.e, n.e) * (-n.r * n.dw * volume[j]);
     }
-    // Walls, then the tank's own baffle particles (the same terms with the baffle's volume,
-    // velocity, acceleration and normal), cell by cell: the order of the CPU's boundary list.
-    for (var y = win.y0; y <= win.y1; y++) {
-        let row = y * params.grid_nx;
-        for (var x = win.x0; x <= win.x1; x++) {
-            let c = row + x;
-            for (var s = boundary_cell_start[c]; s < boundary_cell_start[c + 1u]; s++) {
-                let k = boundary_sorted[s];
-                let d = xi - boundary_pos[k];
-                let r2 = squared(d);
-                if r2 < params.cutoff_sq {
-                    let n = make_pair(d, r2);
-                    a += outer(n.e, n.e) * (-n.r * n.dw * boundary_volume[k]);
-                }
-            }
-            let bc = tanks[t].cell_offset + c;
-            for (var s = baffle_cell_start[bc]; s < baffle_cell_start[bc + 1u]; s++) {
-                let k = baffle_sorted[s];
-                let d = xi - baffle_wall_pos[k];
-                let r2 = squared(d);
-                if r2 < params.cutoff_sq {
-                    let n = make_pair(d, r2);
-                    a += outer(n.e, n.e) * (-n.r * n.dw * params.baffle_volume);
-                }
-            }
-        }
+    for (var s = 0u; s < contact_count(i); s++) {
+        let k = contact_at(i, s);
+        let d = xi - k.x;
+        let n = make_pair(d, squared(d));
+        a += outer(n.e, n.e) * (-n.r * n.dw * k.volume);
     }
     correction[i] = weighted_inverse(a);
 }

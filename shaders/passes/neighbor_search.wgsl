@@ -1,9 +1,10 @@
-// Neighbour search (twin of src/sph/passes/neighbor_search.rs). The CPU path stores, per fluid
-// particle, the fluid and boundary particles within 2h of the positions at the start of the
-// advection step. The device keeps only those frozen positions and the cell list, and every pass
-// walks the same cells in the same order, so the pairs, their kernel values and the order of
-// every sum are the CPU's. This pass counts the pairs and raises the overflow guard where the
-// CPU lists would overflow.
+// Neighbour search (twin of src/sph/passes/neighbor_search.rs): per fluid particle, the fluid
+// and contact (wall and baffle) particles within 2h of the positions at the start of the advection
+// step, stored as the step's frozen pairs (`inner_pairs`, `contact_pairs` in common.wgsl) in the
+// CPU lists' order: fluid neighbours row by row of the 3 × 3 cells; contact neighbours cell by
+// cell, each cell's walls before the tank's baffle particles. Every interaction pass of the step
+// reads these lists, so the pairs and the order of every sum are the CPU's. Past a capacity the
+// pairs are counted but not stored, and the overflow guard trips where the CPU lists overflow.
 
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn neighbor_search(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -14,6 +15,7 @@ fn neighbor_search(@builtin(global_invocation_id) gid: vec3<u32>) {
     let t = particle_tank[i];
     let xi = pos_frozen[i];
     let win = cell_window(xi);
+    let stride = params.n_fluid;
     var inner = 0u;
     var contact = 0u;
     for (var y = win.y0; y <= win.y1; y++) {
@@ -21,35 +23,53 @@ fn neighbor_search(@builtin(global_invocation_id) gid: vec3<u32>) {
         let fluid_row = tanks[t].cell_offset + row;
         for (var j = cell_start[fluid_row + win.x0]; j < cell_start[fluid_row + win.x1 + 1u]; j++) {
             if j != i && squared(xi - pos_frozen[j]) < params.cutoff_sq {
+                if inner < params.inner_capacity {
+                    inner_pairs[inner * stride + i] = j;
+                }
                 inner += 1u;
             }
         }
-        let b0 = boundary_cell_start[row + win.x0];
-        let b1 = boundary_cell_start[row + win.x1 + 1u];
-        for (var s = b0; s < b1; s++) {
-            if squared(xi - boundary_pos[boundary_sorted[s]]) < params.cutoff_sq {
-                contact += 1u;
+    }
+    for (var y = win.y0; y <= win.y1; y++) {
+        let row = y * params.grid_nx;
+        for (var x = win.x0; x <= win.x1; x++) {
+            let c = row + x;
+            for (var s = boundary_cell_start[c]; s < boundary_cell_start[c + 1u]; s++) {
+                let k = boundary_sorted[s];
+                if squared(xi - boundary_pos[k]) < params.cutoff_sq {
+                    if contact < params.contact_capacity {
+                        contact_pairs[contact * stride + i] = k;
+                    }
+                    contact += 1u;
+                }
             }
-        }
-        let bc = tanks[t].cell_offset + row;
-        for (var s = baffle_cell_start[bc + win.x0]; s < baffle_cell_start[bc + win.x1 + 1u]; s++) {
-            if squared(xi - baffle_wall_pos[baffle_sorted[s]]) < params.cutoff_sq {
-                contact += 1u;
+            let bc = tanks[t].cell_offset + c;
+            for (var s = baffle_cell_start[bc]; s < baffle_cell_start[bc + 1u]; s++) {
+                let k = baffle_sorted[s];
+                if squared(xi - baffle_wall_pos[k]) < params.cutoff_sq {
+                    if contact < params.contact_capacity {
+                        contact_pairs[contact * stride + i] = k | CONTACT_BAFFLE;
+                    }
+                    contact += 1u;
+                }
             }
         }
     }
+    pair_count[i] = vec2<u32>(inner, contact);
     if inner > params.inner_capacity || contact > params.contact_capacity {
         record_trip(t, GUARD_NEIGHBOR_OVERFLOW, i - tanks[t].fluid_offset);
     }
 }
 
-// The same pairs seen from the baffle (the CPU's `fluid_neighbors` of every baffle particle):
-// a baffle particle with more fluid neighbours than its list holds raises the overflow guard,
-// recorded as particle fluid_count + s of its tank (past the fluid: a baffle particle).
+// The same pairs seen from the baffle (the CPU's `fluid_neighbors` of every baffle particle),
+// stored in `fsi_pairs` row by row of the 3 × 3 cells as the CPU walks them; a baffle particle
+// with more fluid neighbours than its list holds raises the overflow guard, recorded as particle
+// fluid_count + s of its tank (past the fluid: a baffle particle).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn neighbor_search_baffle(@builtin(global_invocation_id) gid: vec3<u32>) {
     let b = gid.x;
-    if b >= params.n_baffle * params.n_tanks {
+    let n_all = params.n_baffle * params.n_tanks;
+    if b >= n_all {
         return;
     }
     let t = b / params.n_baffle;
@@ -60,10 +80,14 @@ fn neighbor_search_baffle(@builtin(global_invocation_id) gid: vec3<u32>) {
         let fluid_row = tanks[t].cell_offset + y * params.grid_nx;
         for (var f = cell_start[fluid_row + win.x0]; f < cell_start[fluid_row + win.x1 + 1u]; f++) {
             if squared(xs - pos_frozen[f]) < params.cutoff_sq {
+                if count < params.fsi_capacity {
+                    fsi_pairs[count * n_all + b] = f;
+                }
                 count += 1u;
             }
         }
     }
+    fsi_count[b] = count;
     if count > params.fsi_capacity {
         record_trip(t, GUARD_NEIGHBOR_OVERFLOW, tanks[t].fluid_count + b % params.n_baffle);
     }

@@ -15,7 +15,7 @@ use crate::gpu::GpuError;
 use crate::math::{Mat2, Vec2};
 use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
 use crate::sph::active_strain::{layer_strains, ActiveStrainProfile};
-use crate::sph::baffle::TankBaffle;
+use crate::sph::baffle::{TankBaffle, FSI_NEIGHBOR_CAPACITY};
 use crate::sph::simulation::TankSimulation;
 
 /// Baffle buffers of a batch (empty buffers for a batch without a coupled baffle).
@@ -48,6 +48,10 @@ pub struct GpuBaffle {
     pub cell_count: wgpu::Buffer,
     pub sorted: wgpu::Buffer,
     pub cell_of: wgpu::Buffer,
+    /// The fluid pairs of every baffle particle for the advection step (slot-major, see
+    /// `shaders/common.wgsl`) and their counts.
+    pub fsi_pairs: wgpu::Buffer,
+    pub fsi_count: wgpu::Buffer,
     pub clock: wgpu::Buffer,
     pub base_table: wgpu::Buffer,
     /// Per reference particle, `(layer, (b² - y0²)/b²)` of the active strain (zeros without).
@@ -191,6 +195,8 @@ impl GpuBaffle {
             cell_count: buf("baffle_cell_count", u32s(n_tanks * cells_per_tank + 1)),
             sorted: buf("baffle_sorted", u32s(all)),
             cell_of: buf("baffle_cell_of", u32s(all)),
+            fsi_pairs: buf("fsi_pairs", u32s(all * FSI_NEIGHBOR_CAPACITY)),
+            fsi_count: buf("fsi_count", u32s(all)),
             clock: buf("baffle_clock", u32s(n_tanks)),
             base_table: buf("base_table", vec2s(max_steps * n_tanks * per_step)),
             active_profile: buf("baffle_active_profile", vec2s(n)),
@@ -239,7 +245,7 @@ impl GpuBaffle {
     }
 
     /// Every buffer with its binding index in `shaders/common.wgsl`.
-    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 29] {
+    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 31] {
         [
             (33, &self.pos),
             (34, &self.vel),
@@ -270,6 +276,8 @@ impl GpuBaffle {
             (59, &self.active_profile),
             (60, &self.active_table),
             (61, &self.row),
+            (65, &self.fsi_pairs),
+            (66, &self.fsi_count),
         ]
     }
 

@@ -191,6 +191,11 @@ fn bound_buffers<'a>(
     ]
 }
 
+/// The frozen pairs with their bindings in `shaders/common.wgsl` (after the baffle's).
+fn pair_buffers(s: &GpuScratch) -> [(u32, &wgpu::Buffer); 3] {
+    [(62, &s.inner_pairs), (63, &s.contact_pairs), (64, &s.pair_count)]
+}
+
 pub(crate) fn storage_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
@@ -252,6 +257,11 @@ pub struct GpuScratch {
     pub guard: wgpu::Buffer,
     pub probe: wgpu::Buffer,
     pub probe_points: wgpu::Buffer,
+    /// The advection step's frozen pairs (slot-major; see `shaders/common.wgsl`) and their
+    /// counts per fluid particle.
+    pub inner_pairs: wgpu::Buffer,
+    pub contact_pairs: wgpu::Buffer,
+    pub pair_count: wgpu::Buffer,
 }
 
 /// The baffle's part of a tank's probe block (SPEC §4), reduced on the device.
@@ -440,6 +450,17 @@ impl GpuBatch {
             guard: storage_buffer(device, "guard", f32s(n_tanks * GUARD_WORDS)),
             probe: storage_buffer(device, "probe", f32s(n_tanks * probe_words)),
             probe_points: storage_buffer(device, "probe_points", vec2s(n_gauges + n_velocity)),
+            inner_pairs: storage_buffer(
+                device,
+                "inner_pairs",
+                f32s(n_fluid * FLUID_NEIGHBOR_CAPACITY),
+            ),
+            contact_pairs: storage_buffer(
+                device,
+                "contact_pairs",
+                f32s(n_fluid * BOUNDARY_NEIGHBOR_CAPACITY),
+            ),
+            pair_count: storage_buffer(device, "pair_count", vec2s(n_fluid)),
         };
         let bind_groups = Self::bind_groups(&runtime, &fluid, &gpu_boundary, &baffle, &scratch);
 
@@ -540,6 +561,9 @@ impl GpuBatch {
         for (k, buf) in baffle.bindings() {
             table[k as usize] = Some(buf);
         }
+        for (k, buf) in pair_buffers(s) {
+            table[k as usize] = Some(buf);
+        }
         runtime
             .passes
             .entries()
@@ -601,7 +625,8 @@ impl GpuBatch {
     pub fn device_bytes(&self) -> u64 {
         let bound = bound_buffers(&self.fluid, &self.boundary, &self.scratch);
         let bound: u64 = bound.iter().map(|b| b.size()).sum();
-        bound + self.scratch.tank_table.size() + self.baffle.bytes()
+        let pairs: u64 = pair_buffers(&self.scratch).iter().map(|(_, b)| b.size()).sum();
+        bound + pairs + self.scratch.tank_table.size() + self.baffle.bytes()
     }
 
     /// `TankParams` of every tank for the advection step `steps + k`, step slot `k`.

@@ -12,7 +12,8 @@ use crate::gpu::batch::{GUARD_WORDS, MAX_STEPS_PER_SUBMISSION};
 use crate::gpu::layout::{GpuParams, GpuSolidNeighbor, GpuTankParams};
 use crate::probes::ProbeLayout;
 use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
-use crate::sph::simulation::TankSimulation;
+use crate::sph::baffle::FSI_NEIGHBOR_CAPACITY;
+use crate::sph::simulation::{TankSimulation, BOUNDARY_NEIGHBOR_CAPACITY, FLUID_NEIGHBOR_CAPACITY};
 
 use super::{GpuError, GpuRuntime};
 
@@ -126,6 +127,10 @@ impl BatchShape {
             add(name, vec2s(nf));
         }
         add("correction", mat2s(nf));
+        // The frozen pairs of an advection step.
+        add("inner_pairs", f32s(nf * FLUID_NEIGHBOR_CAPACITY));
+        add("contact_pairs", f32s(nf * BOUNDARY_NEIGHBOR_CAPACITY));
+        add("pair_count", vec2s(nf));
         // Walls, stored once.
         for name in ["boundary_pos", "boundary_normal", "boundary_vel", "boundary_acc_ave"] {
             add(name, vec2s(nw));
@@ -162,6 +167,8 @@ impl BatchShape {
         }
         add("baffle_sorted", f32s(all_b));
         add("baffle_cell_of", f32s(all_b));
+        add("fsi_pairs", f32s(all_b * FSI_NEIGHBOR_CAPACITY));
+        add("fsi_count", f32s(all_b));
         add("baffle_pos0", vec2s(nb));
         add("baffle_normal0", vec2s(nb));
         add("baffle_correction0", mat2s(nb));

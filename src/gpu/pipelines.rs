@@ -12,7 +12,7 @@ use crate::gpu::shaders::all_files;
 use crate::gpu::GpuError;
 
 /// Highest binding index of `shaders/common.wgsl`.
-pub const LAST_BINDING: u32 = 61;
+pub const LAST_BINDING: u32 = 66;
 
 /// One entry point: its pipeline, its bind group layout and the bindings in it.
 #[derive(Debug)]
