@@ -234,6 +234,13 @@ struct SolidNeighbor {
 // A contact entry with this bit names a baffle particle.
 const CONTACT_BAFFLE: u32 = 0x80000000u;
 
+// The thread index of a one-dimensional pass dispatched as a grid of workgroups (x, y, 1): a
+// batch past the adapter's workgroups per dimension (65,535: 8.4 M particles at 128 threads)
+// spreads its workgroups over rows (see `GpuBatch::workgroups`).
+fn flat_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
+    return gid.x + gid.y * groups.x * WORKGROUP_SIZE;
+}
+
 fn is_finite_f32(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
 }

@@ -708,3 +708,29 @@ fn baffle_probes_match_cpu() {
         }
     }
 }
+
+#[test]
+fn a_batch_spread_over_rows_of_workgroups_steps_exactly_as_in_one_row() {
+    // Past 65,535 workgroups in x (8.4 M particles) the passes run on a grid of rows; here two
+    // workgroups per row stand in for that on a small batch, every pass (fluid, cells, baffle).
+    let Some(rt) = runtime("GPU baffle parity") else { return };
+    let case = coarse_case();
+    let sims: Vec<TankSimulation> = (0..3).map(|_| TankSimulation::new(&case)).collect();
+    let layout = ProbeLayout::from_case(&case);
+    let mut one_row = GpuBatch::new(rt.clone(), &sims, &layout, 8).unwrap();
+    let mut rows = GpuBatch::new(rt, &sims, &layout, 8).unwrap();
+    rows.set_workgroup_row_max(2);
+    let n = one_row.fluid_count(0) as u32 * 3;
+    assert_eq!(one_row.workgroups(n).1, 1, "the batch fits one row");
+    assert!(rows.workgroups(n).1 > 1, "spread over rows");
+    let mut expert = control::by_name("expert", &case).unwrap();
+    one_row.advance_commanded(6, &mut |_, t| expert.command(t)).unwrap();
+    let mut expert = control::by_name("expert", &case).unwrap();
+    rows.advance_commanded(6, &mut |_, t| expert.command(t)).unwrap();
+    for (a, b) in rows.read_fluid().iter().zip(&one_row.read_fluid()) {
+        assert_eq!(a.pos, b.pos, "fluid positions");
+        assert_eq!(a.vel, b.vel, "fluid velocities");
+        assert_eq!(a.rho, b.rho, "fluid densities");
+    }
+    assert_eq!(rows.read_baffle(), one_row.read_baffle(), "baffle");
+}

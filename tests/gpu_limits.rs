@@ -88,3 +88,28 @@ fn a_batch_within_the_limits_is_planned_and_built() {
     let batch = GpuBatch::new(rt, &sims, &layout, 8).unwrap();
     assert_eq!(planned, batch.device_bytes());
 }
+
+#[test]
+fn a_batch_past_the_adapters_workgroup_grid_is_refused_with_the_largest_that_fits() {
+    // No adapter needed: the check is arithmetic on the plan and the limits.
+    let case = case();
+    let layout = ProbeLayout::from_case(&case);
+    let one = BatchShape::of(&[TankSimulation::new(&case)], &layout, 1);
+    let limits = wgpu::Limits { max_compute_workgroups_per_dimension: 16, ..Default::default() };
+    // One workgroup per tank in the per-tank passes: 16 tanks fit, 17 do not.
+    assert_eq!(one.with_tanks(16).dispatch_too_large(&limits), None);
+    assert_eq!(one.with_tanks(17).dispatch_too_large(&limits), Some(("the per-tank passes", 17)));
+    match one.with_tanks(17).check(&limits) {
+        Err(GpuError::TooManyWorkgroups {
+            tanks: 17, workgroups: 17, limit: 16, largest, ..
+        }) => {
+            assert_eq!(largest, 16)
+        }
+        other => panic!("17 tanks on a grid of 16: {other:?}"),
+    }
+    // Per-particle passes spread over rows: at most 2 × 2 workgroups of 128 threads.
+    let tiny = wgpu::Limits { max_compute_workgroups_per_dimension: 2, ..Default::default() };
+    let groups = (one.fluid as u64).div_ceil(128);
+    assert!(groups > 4, "the case has more than 2 × 2 workgroups of fluid");
+    assert_eq!(one.dispatch_too_large(&tiny), Some(("the per-particle passes", groups)));
+}

@@ -5,8 +5,11 @@
 //                                       pressure, the pressure part of Dρ, v += (F_prior + F)/m dt
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn acoustic_first_half_initialization(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn acoustic_first_half_initialization(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }
@@ -19,8 +22,11 @@ fn acoustic_first_half_initialization(@builtin(global_invocation_id) gid: vec3<u
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn acoustic_first_half(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn acoustic_first_half(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }

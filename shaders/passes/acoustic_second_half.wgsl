@@ -4,8 +4,11 @@
 // velocity and volume, which this pass does not change.
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn acoustic_second_half(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn acoustic_second_half(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }

@@ -10,8 +10,11 @@
 //                         frozen positions of this advection step
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn cell_binning_count(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn cell_binning_count(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }
@@ -71,8 +74,11 @@ fn cell_binning_scan(
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn cell_binning_scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn cell_binning_scatter(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }
@@ -81,8 +87,11 @@ fn cell_binning_scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn cell_binning_sort(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let c = gid.x;
+fn cell_binning_sort(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let c = flat_index(gid, groups);
     if c >= params.cells_per_tank * params.n_tanks {
         return;
     }
@@ -101,8 +110,11 @@ fn cell_binning_sort(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn cell_binning(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let k = gid.x;
+fn cell_binning(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let k = flat_index(gid, groups);
     if k >= params.n_fluid {
         return;
     }

@@ -4,8 +4,11 @@
 // ρ_i = max(ρ_sum,i, ρ0), V_i = m/ρ_i.
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn density_summation(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn density_summation(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }

@@ -5,8 +5,11 @@
 // pressure term in acoustic_first_half.
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn fsi_pressure_force(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let b = gid.x;
+fn fsi_pressure_force(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let b = flat_index(gid, groups);
     if b >= params.n_baffle * params.n_tanks {
         return;
     }

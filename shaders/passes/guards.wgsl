@@ -3,8 +3,11 @@
 // host reads the flags with the probe block and stops the run with the first trip.
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn guards(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn guards(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }
@@ -27,8 +30,11 @@ fn is_finite_mat2(m: mat2x2<f32>) -> bool {
 // The baffle's guard (the CPU's `Trip::BaffleNonFinite`): a non-finite position, velocity or
 // deformation gradient raises the non-finite flag as particle fluid_count + s of its tank.
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn guards_baffle(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let b = gid.x;
+fn guards_baffle(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let b = flat_index(gid, groups);
     if b >= params.n_baffle * params.n_tanks {
         return;
     }

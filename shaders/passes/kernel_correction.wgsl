@@ -24,8 +24,11 @@ fn weighted_inverse(a: mat2x2<f32>) -> mat2x2<f32> {
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn kernel_correction(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn kernel_correction(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }

@@ -7,8 +7,11 @@
 // pairs are counted but not stored, and the overflow guard trips where the CPU lists overflow.
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn neighbor_search(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn neighbor_search(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }
@@ -66,8 +69,11 @@ fn neighbor_search(@builtin(global_invocation_id) gid: vec3<u32>) {
 // with more fluid neighbours than its list holds raises the overflow guard, recorded as particle
 // fluid_count + s of its tank (past the fluid: a baffle particle).
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn neighbor_search_baffle(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let b = gid.x;
+fn neighbor_search_baffle(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let b = flat_index(gid, groups);
     let n_all = params.n_baffle * params.n_tanks;
     if b >= n_all {
         return;

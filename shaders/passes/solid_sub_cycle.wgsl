@@ -27,8 +27,11 @@ fn polar_rotation(f: mat2x2<f32>) -> mat2x2<f32> {
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn solid_normal(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let b = gid.x;
+fn solid_normal(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let b = flat_index(gid, groups);
     if b >= params.n_baffle * params.n_tanks {
         return;
     }

@@ -4,8 +4,11 @@
 //     + V_i Σ_w 2[e·B_i·e] μ 2(v_i - v_w)/(r + 0.01h) dW V_w, then f_prior = f + m (g + a_e).
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn viscous_force(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn viscous_force(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
     if i >= params.n_fluid {
         return;
     }

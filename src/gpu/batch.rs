@@ -34,7 +34,7 @@ mod transfer;
 use transfer::{map_read, write_vec2};
 
 /// Threads per workgroup of the per-particle passes (`WORKGROUP_SIZE` in common.wgsl).
-const WORKGROUP_SIZE: u32 = 128;
+pub const WORKGROUP_SIZE: u32 = 128;
 /// Guard words per tank (`GUARD_WORDS`).
 pub(crate) const GUARD_WORDS: usize = 4;
 /// Bits of the particle index in a guard word (`GUARD_PARTICLE_BITS`).
@@ -321,6 +321,8 @@ pub struct GpuBatch {
     pub max_steps_per_submission: usize,
     /// What the encoder functions recorded so far.
     commands: encode::CommandCounter,
+    /// Workgroups per row of a one-dimensional pass (the adapter's per-dimension limit).
+    workgroup_row_max: u32,
 }
 
 /// `SimParams` with the per-tank fields (excitation) cleared, to compare tanks of a batch.
@@ -367,6 +369,7 @@ impl GpuBatch {
         }
         let ctx = &runtime.ctx;
         let device = &ctx.device;
+        let workgroup_row_max = device.limits().max_compute_workgroups_per_dimension;
         let n_tanks = sims.len();
         let n_fluid: usize = sims.iter().map(|s| s.fluid.len()).sum();
         let grid = first.grid;
@@ -535,6 +538,7 @@ impl GpuBatch {
             step_offset: sims.iter().map(|s| s.steps() as i64 - first.steps() as i64).collect(),
             max_steps_per_submission: max_steps,
             commands: Default::default(),
+            workgroup_row_max,
         };
         batch.reset_guards();
         batch.write_boundary_motion(boundary);

@@ -1,14 +1,16 @@
 //! Device limits, checked before a batch allocates anything: the bytes of every buffer a batch
 //! of N tanks creates, against the adapter's limits on one storage binding
 //! (`max_storage_buffer_binding_size`, 128 MiB on lavapipe) and on one buffer
-//! (`max_buffer_size`). A batch that does not fit is refused with the largest N that does, and
+//! (`max_buffer_size`), and the workgroups of every dispatch against the adapter's grid
+//! (`max_compute_workgroups_per_dimension`). A batch that does not fit is refused with the
+//! largest N that does, and
 //! the total device memory of a batch is known before it exists.
 //!
 //! [`BatchShape::buffers`] lists what [`super::GpuBatch::new`] and [`super::baffle::GpuBaffle`]
 //! allocate, buffer by buffer; `tests/gpu_limits.rs` checks the list against a real batch, so the
 //! two cannot drift apart unnoticed.
 
-use crate::gpu::batch::{GUARD_WORDS, MAX_STEPS_PER_SUBMISSION};
+use crate::gpu::batch::{GUARD_WORDS, MAX_STEPS_PER_SUBMISSION, WORKGROUP_SIZE};
 use crate::gpu::layout::{GpuParams, GpuSolidNeighbor, GpuTankParams};
 use crate::probes::ProbeLayout;
 use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
@@ -205,10 +207,36 @@ impl BatchShape {
             .expect("a batch has buffers")
     }
 
-    /// Whether every storage buffer fits the limits.
+    /// The first dispatch of the batch whose workgroups do not fit the adapter's grid: its
+    /// passes and the workgroups they need. Per-tank passes (cell binning's scan, the solid
+    /// sub-cycle, the probes) put one workgroup per tank in one dimension; per-item passes spread
+    /// theirs over rows of at most the per-dimension limit (`workgroup_grid`).
+    pub fn dispatch_too_large(&self, limits: &wgpu::Limits) -> Option<(&'static str, u64)> {
+        let max = limits.max_compute_workgroups_per_dimension as u64;
+        let per_item = |items: usize| (items as u64).div_ceil(WORKGROUP_SIZE as u64);
+        let checks = [
+            ("the per-tank passes", self.tanks as u64, max),
+            ("the per-particle passes", per_item(self.fluid), max * max),
+            ("the per-cell passes", per_item(self.tanks * self.cells_per_tank), max * max),
+            (
+                "the per-baffle-particle passes",
+                per_item(self.tanks * self.baffle_per_tank),
+                max * max,
+            ),
+        ];
+        let index_limit = u32::MAX as u64;
+        checks
+            .into_iter()
+            .find(|&(_, groups, limit)| {
+                groups > limit || groups * WORKGROUP_SIZE as u64 > index_limit
+            })
+            .map(|(what, groups, _)| (what, groups))
+    }
+
+    /// Whether every storage buffer and every dispatch fits the limits.
     fn fits(&self, limits: &wgpu::Limits) -> bool {
         let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-        self.largest_storage_buffer().1 <= limit
+        self.largest_storage_buffer().1 <= limit && self.dispatch_too_large(limits).is_none()
     }
 
     /// The most tanks like this batch's largest that fit (0 when not even one does).
@@ -237,10 +265,19 @@ impl BatchShape {
     }
 
     /// `Ok(total device bytes)` when the batch fits `limits`; otherwise a refusal that names the
-    /// buffer, its size, the limit and the largest number of tanks that fits.
+    /// buffer (or the dispatch), its size, the limit and the largest number of tanks that fits.
     pub fn check(&self, limits: &wgpu::Limits) -> Result<u64, GpuError> {
         if self.fits(limits) {
             return Ok(self.total_bytes());
+        }
+        if let Some((passes, workgroups)) = self.dispatch_too_large(limits) {
+            return Err(GpuError::TooManyWorkgroups {
+                tanks: self.tanks,
+                passes,
+                workgroups,
+                limit: limits.max_compute_workgroups_per_dimension,
+                largest: self.largest_batch(limits),
+            });
         }
         let (buffer, bytes) = self.largest_storage_buffer();
         Err(GpuError::DoesNotFit {

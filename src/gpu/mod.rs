@@ -108,6 +108,18 @@ pub enum GpuError {
         largest: usize,
         steps_per_submission: usize,
     },
+    #[error(
+        "{tanks} tanks do not fit on this adapter: {passes} need {workgroups} workgroups, more \
+         than its grid of {limit} per dimension holds; the largest batch of these tanks that fits \
+         is {largest}"
+    )]
+    TooManyWorkgroups {
+        tanks: usize,
+        passes: &'static str,
+        workgroups: u64,
+        limit: u32,
+        largest: usize,
+    },
     #[error(transparent)]
     Guard(#[from] GpuGuardError),
 }

@@ -46,6 +46,15 @@ impl CommandCounter {
     }
 }
 
+/// `groups` workgroups as a grid (x, y) with x ≤ `max` (one row when they fit).
+pub fn workgroup_grid(groups: u32, max: u32) -> (u32, u32) {
+    if groups <= max {
+        return (groups, 1);
+    }
+    let rows = groups.div_ceil(max);
+    (groups.div_ceil(rows), rows)
+}
+
 impl GpuBatch {
     fn dispatch(&self, pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32)) {
         CommandCounter::add(&self.commands.dispatches, 1);
@@ -53,6 +62,19 @@ impl GpuBatch {
         let group = self.bind_groups.get(entry).expect("every entry point has its bind group");
         pass.set_bind_group(0, group, &[]);
         pass.dispatch_workgroups(groups.0, groups.1, 1);
+    }
+
+    /// The workgroups of a one-thread-per-item pass over `items` (`flat_index` in
+    /// `shaders/common.wgsl`): one row while they fit the adapter's workgroups per dimension,
+    /// else rows of equal length.
+    pub fn workgroups(&self, items: u32) -> (u32, u32) {
+        workgroup_grid(items.div_ceil(WORKGROUP_SIZE), self.workgroup_row_max)
+    }
+
+    /// Spreads every one-dimensional pass over rows of at most `max` workgroups, as a batch past
+    /// the adapter's grid is (for tests of that path on a small batch).
+    pub fn set_workgroup_row_max(&mut self, max: u32) {
+        self.workgroup_row_max = max.max(1);
     }
 
     /// Encodes one pass over all tanks.
@@ -68,13 +90,13 @@ impl GpuBatch {
         which: GpuPass,
         timestamp_writes: Option<wgpu::ComputePassTimestampWrites<'_>>,
     ) {
-        let per_particle = (self.gpu_params.n_fluid.div_ceil(WORKGROUP_SIZE), 1);
+        let per_particle = self.workgroups(self.gpu_params.n_fluid);
         let n_tanks = self.tanks.len() as u32;
         let coupled = self.baffle.is_coupled();
         if which.is_baffle_pass() && !coupled {
             return;
         }
-        let per_baffle_particle = ((self.baffle.n as u32 * n_tanks).div_ceil(WORKGROUP_SIZE), 1);
+        let per_baffle_particle = self.workgroups(self.baffle.n as u32 * n_tanks);
         let s = &self.scratch;
         if which == GpuPass::CellBinning {
             encoder.clear_buffer(&s.cell_count, 0, None);
@@ -88,11 +110,11 @@ impl GpuBatch {
             });
             match which {
                 GpuPass::CellBinning => {
-                    let cells = (n_tanks * self.gpu_params.cells_per_tank).div_ceil(WORKGROUP_SIZE);
+                    let cells = self.workgroups(n_tanks * self.gpu_params.cells_per_tank);
                     self.dispatch(&mut pass, "cell_binning_count", per_particle);
                     self.dispatch(&mut pass, "cell_binning_scan", (n_tanks, 1));
                     self.dispatch(&mut pass, "cell_binning_scatter", per_particle);
-                    self.dispatch(&mut pass, "cell_binning_sort", (cells, 1));
+                    self.dispatch(&mut pass, "cell_binning_sort", cells);
                     self.dispatch(&mut pass, "cell_binning", per_particle);
                     if coupled {
                         self.dispatch(&mut pass, "cell_binning_baffle", (n_tanks, 1));
@@ -202,6 +224,23 @@ impl GpuBatch {
         ctx.queue.submit([encoder.finish()]);
         if let Err(e) = ctx.wait() {
             panic!("running {}: {e}", which.name());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::workgroup_grid;
+
+    #[test]
+    fn a_workgroup_grid_covers_every_group_within_the_per_dimension_limit() {
+        assert_eq!(workgroup_grid(7, 65_535), (7, 1));
+        assert_eq!(workgroup_grid(65_535, 65_535), (65_535, 1));
+        for (groups, max) in [(65_536u32, 65_535u32), (10, 4), (9, 3), (999_999, 1000)] {
+            let (x, y) = workgroup_grid(groups, max);
+            assert!(x <= max && y <= max, "{groups} over {max}: ({x}, {y})");
+            assert!(x as u64 * y as u64 >= groups as u64, "{groups}: ({x}, {y}) covers them");
+            assert!((x as u64) * (y as u64 - 1) < groups as u64, "{groups}: no empty row");
         }
     }
 }
