@@ -2,12 +2,16 @@
 // particles into that tank's cells, then the fluid data reordered by cell. Cells are indexed per
 // tank (tank t owns cells cell_offset .. cell_offset + cells_per_tank), so no cell holds
 // particles of two tanks. Entry points run in this order:
-//   cell_binning_count    count per cell (cell_count cleared by the host)
+//   cell_binning_count    count per cell (cell_count is zero: the sort of the last binning
+//                         cleared it, and a new batch's buffers are zero)
 //   cell_binning_scan     exclusive prefix scan per tank (one workgroup per tank)
 //   cell_binning_scatter  particles into their cells' slots
-//   cell_binning_sort     each cell's slots by particle index: the stable order of the CPU's scatter
+//   cell_binning_sort     each cell's slots by particle index: the stable order of the CPU's
+//                         scatter; clears the cell's count for the next binning
 //   cell_binning          reorder (gather) of the fluid fields into the spare buffers, and the
 //                         frozen positions of this advection step
+//   cell_binning_commit   the spare buffers copied back into the fluid fields (a dispatch in
+//                         the advection step's compute pass, not six buffer copies outside it)
 
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn cell_binning_count(
@@ -95,6 +99,8 @@ fn cell_binning_sort(
     if c >= params.cells_per_tank * params.n_tanks {
         return;
     }
+    // The scatter cursors are spent: zero for the next binning's count.
+    atomicStore(&cell_count[c], 0u);
     let start = cell_start[c];
     let end = cell_start[c + 1u];
     // Insertion sort: a cell holds a handful of particles.
@@ -126,6 +132,23 @@ fn cell_binning(
     spare_p[k] = p[i];
     spare_drho_dt[k] = drho_dt[i];
     spare_force[k] = force[i];
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn cell_binning_commit(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let k = flat_index(gid, groups);
+    if k >= params.n_fluid {
+        return;
+    }
+    pos[k] = spare_pos[k];
+    vel[k] = spare_vel[k];
+    rho[k] = spare_rho[k];
+    p[k] = spare_p[k];
+    drho_dt[k] = spare_drho_dt[k];
+    force[k] = spare_force[k];
 }
 
 // The boundary side of the binning: every tank's baffle particles (at the positions the fluid

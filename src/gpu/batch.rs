@@ -16,7 +16,7 @@ use std::sync::Arc;
 use crate::gpu::baffle::{GpuBaffle, GpuBaffleState};
 use crate::gpu::device::{DeviceError, GpuContext};
 use crate::gpu::layout::{GpuParams, GpuTankParams};
-use crate::gpu::pipelines::{WgPasses, LAST_BINDING};
+use crate::gpu::pipelines::{WgPasses, LAST_BINDING, TANK_PARAMS_BINDING};
 use crate::gpu::GpuError;
 use crate::math::Vec2;
 use crate::probes::ProbeLayout;
@@ -156,7 +156,7 @@ fn bound_buffers<'a>(
 ) -> [&'a wgpu::Buffer; 33] {
     [
         &s.params,
-        &s.tanks,
+        &s.tank_table,
         &f.particle_tank,
         &f.pos,
         &f.vel,
@@ -189,6 +189,15 @@ fn bound_buffers<'a>(
         &s.probe,
         &s.probe_points,
     ]
+}
+
+/// Alignment of a step slot in the step table: 256 bytes, the largest
+/// `min_storage_buffer_offset_alignment` an adapter may ask for, so every adapter takes it.
+pub const TANK_SLOT_ALIGNMENT: usize = 256;
+
+/// Bytes of one step slot of the step table for `n_tanks` tanks.
+pub fn tank_slot_stride(n_tanks: usize) -> usize {
+    (n_tanks * std::mem::size_of::<GpuTankParams>()).next_multiple_of(TANK_SLOT_ALIGNMENT)
 }
 
 /// The frozen pairs with their bindings in `shaders/common.wgsl` (after the baffle's).
@@ -241,8 +250,8 @@ pub struct GpuBoundary {
 #[derive(Debug)]
 pub struct GpuScratch {
     pub params: wgpu::Buffer,
-    pub tanks: wgpu::Buffer,
-    /// `TankParams` of every tank for every step of a submission, copied into `tanks` per step.
+    /// `TankParams` of every tank for every step of a submission, one slot of
+    /// [`TANK_SLOT_ALIGNMENT`]-aligned bytes per step, bound as `tanks` at the step's offset.
     pub tank_table: wgpu::Buffer,
     pub cell_of: wgpu::Buffer,
     pub cell_start: wgpu::Buffer,
@@ -323,6 +332,8 @@ pub struct GpuBatch {
     commands: encode::CommandCounter,
     /// Workgroups per row of a one-dimensional pass (the adapter's per-dimension limit).
     workgroup_row_max: u32,
+    /// The step slot of the last advection step submitted (the probes read its parameters).
+    last_slot: usize,
 }
 
 /// `SimParams` with the per-tank fields (excitation) cleared, to compare tanks of a batch.
@@ -426,7 +437,6 @@ impl GpuBatch {
             &probe_layout.deformation,
         )?;
         let probe_words = n_gauges + 2 * n_velocity + 2 + baffle.probe_words();
-        let tank_size = std::mem::size_of::<GpuTankParams>();
         let scratch = GpuScratch {
             params: device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("params"),
@@ -434,11 +444,10 @@ impl GpuBatch {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }),
-            tanks: storage_buffer(device, "tanks", (n_tanks * tank_size) as u64),
             tank_table: storage_buffer(
                 device,
                 "tank_table",
-                (max_steps * n_tanks * tank_size) as u64,
+                (max_steps * tank_slot_stride(n_tanks)) as u64,
             ),
             cell_of: storage_buffer(device, "cell_of", f32s(n_fluid)),
             cell_start: storage_buffer(device, "cell_start", f32s(n_tanks * cells + 1)),
@@ -465,7 +474,8 @@ impl GpuBatch {
             ),
             pair_count: storage_buffer(device, "pair_count", vec2s(n_fluid)),
         };
-        let bind_groups = Self::bind_groups(&runtime, &fluid, &gpu_boundary, &baffle, &scratch);
+        let bind_groups =
+            Self::bind_groups(&runtime, &fluid, &gpu_boundary, &baffle, &scratch, n_tanks);
 
         let mut tanks = Vec::with_capacity(n_tanks);
         let mut offset = 0u32;
@@ -539,6 +549,7 @@ impl GpuBatch {
             max_steps_per_submission: max_steps,
             commands: Default::default(),
             workgroup_row_max,
+            last_slot: 0,
         };
         batch.reset_guards();
         batch.write_boundary_motion(boundary);
@@ -556,12 +567,19 @@ impl GpuBatch {
         b: &GpuBoundary,
         baffle: &GpuBaffle,
         s: &GpuScratch,
+        n_tanks: usize,
     ) -> HashMap<&'static str, wgpu::BindGroup> {
         let fluid = bound_buffers(f, b, s);
         let mut table: Vec<Option<&wgpu::Buffer>> = vec![None; LAST_BINDING as usize + 1];
         for (k, buf) in fluid.into_iter().enumerate() {
             table[k] = Some(buf);
         }
+        // One step slot of the step table, the rest reached by dynamic offsets.
+        let slot = wgpu::BufferBinding {
+            buffer: &s.tank_table,
+            offset: 0,
+            size: wgpu::BufferSize::new((n_tanks * std::mem::size_of::<GpuTankParams>()) as u64),
+        };
         for (k, buf) in baffle.bindings() {
             table[k as usize] = Some(buf);
         }
@@ -577,9 +595,13 @@ impl GpuBatch {
                     .iter()
                     .map(|&k| wgpu::BindGroupEntry {
                         binding: k,
-                        resource: table[k as usize]
-                            .unwrap_or_else(|| panic!("{name}: no buffer for binding {k}"))
-                            .as_entire_binding(),
+                        resource: if k == TANK_PARAMS_BINDING {
+                            wgpu::BindingResource::Buffer(slot.clone())
+                        } else {
+                            table[k as usize]
+                                .unwrap_or_else(|| panic!("{name}: no buffer for binding {k}"))
+                                .as_entire_binding()
+                        },
                     })
                     .collect();
                 let group = runtime.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -630,7 +652,12 @@ impl GpuBatch {
         let bound = bound_buffers(&self.fluid, &self.boundary, &self.scratch);
         let bound: u64 = bound.iter().map(|b| b.size()).sum();
         let pairs: u64 = pair_buffers(&self.scratch).iter().map(|(_, b)| b.size()).sum();
-        bound + pairs + self.scratch.tank_table.size() + self.baffle.bytes()
+        bound + pairs + self.baffle.bytes()
+    }
+
+    /// The dynamic offset of step slot `slot` in the step table.
+    pub(super) fn tank_slot_offset(&self, slot: usize) -> u32 {
+        (slot * tank_slot_stride(self.tanks.len())) as u32
     }
 
     /// `TankParams` of every tank for the advection step `steps + k`, step slot `k`.

@@ -10,8 +10,8 @@
 //! allocate, buffer by buffer; `tests/gpu_limits.rs` checks the list against a real batch, so the
 //! two cannot drift apart unnoticed.
 
-use crate::gpu::batch::{GUARD_WORDS, MAX_STEPS_PER_SUBMISSION, WORKGROUP_SIZE};
-use crate::gpu::layout::{GpuParams, GpuSolidNeighbor, GpuTankParams};
+use crate::gpu::batch::{tank_slot_stride, GUARD_WORDS, MAX_STEPS_PER_SUBMISSION, WORKGROUP_SIZE};
+use crate::gpu::layout::{GpuParams, GpuSolidNeighbor};
 use crate::probes::ProbeLayout;
 use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
 use crate::sph::baffle::FSI_NEIGHBOR_CAPACITY;
@@ -107,7 +107,6 @@ impl BatchShape {
         let nb = self.baffle_per_tank;
         let all_b = nb * n;
         let (f32s, vec2s, mat2s) = (|k: usize| k * 4, |k: usize| k * 8, |k: usize| k * 16);
-        let tank = std::mem::size_of::<GpuTankParams>();
         let baffle_words = match nb {
             0 => 0,
             _ => 4 + self.baffle_rows + self.deformation_probes,
@@ -141,8 +140,7 @@ impl BatchShape {
         add("boundary_sorted", f32s(nw));
         add("boundary_cell_start", f32s(cells + 1));
         // Per-tank tables and blocks.
-        add("tanks", n * tank);
-        add("tank_table", self.steps_per_submission * n * tank);
+        add("tank_table", self.steps_per_submission * tank_slot_stride(n));
         add("cell_start", f32s(n * cells + 1));
         add("cell_count", f32s(n * cells + 1));
         add("guard", f32s(n * GUARD_WORDS));

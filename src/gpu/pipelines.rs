@@ -14,6 +14,10 @@ use crate::gpu::GpuError;
 /// Highest binding index of `shaders/common.wgsl`.
 pub const LAST_BINDING: u32 = 66;
 
+/// The binding of the per-tank parameters (`tanks` in `shaders/common.wgsl`), bound with a
+/// dynamic offset into the step table.
+pub const TANK_PARAMS_BINDING: u32 = 1;
+
 /// One entry point: its pipeline, its bind group layout and the bindings in it.
 #[derive(Debug)]
 pub struct WgEntry {
@@ -21,6 +25,13 @@ pub struct WgEntry {
     pub bind_group_layout: wgpu::BindGroupLayout,
     /// Binding indices of group 0 the entry point uses, ascending.
     pub bindings: Vec<u32>,
+}
+
+impl WgEntry {
+    /// Whether the entry point reads the tank parameters (and so takes a dynamic offset).
+    pub fn reads_tank_params(&self) -> bool {
+        self.bindings.contains(&TANK_PARAMS_BINDING)
+    }
 }
 
 /// Every pipeline of the GPU path, by entry-point name.
@@ -84,7 +95,9 @@ impl WgPasses {
                             } else {
                                 wgpu::BufferBindingType::Storage { read_only: false }
                             },
-                            has_dynamic_offset: false,
+                            // The tank parameters: one step slot of the step table per
+                            // advection step, chosen by offset when the bind group is set.
+                            has_dynamic_offset: binding == TANK_PARAMS_BINDING,
                             min_binding_size: None,
                         },
                         count: None,

@@ -6,7 +6,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use serde::Serialize;
 
 use super::{GpuBatch, GpuPass, WORKGROUP_SIZE};
-use crate::gpu::layout::GpuTankParams;
 
 /// Commands recorded into encoders: the encoder functions count as they record.
 #[derive(Debug, Default)]
@@ -56,11 +55,18 @@ pub fn workgroup_grid(groups: u32, max: u32) -> (u32, u32) {
 }
 
 impl GpuBatch {
-    fn dispatch(&self, pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32)) {
+    /// One dispatch of `entry`, its bind group set with step slot `slot`'s block of the step
+    /// table where the entry reads the tank parameters (binding 1, a dynamic offset).
+    fn dispatch(&self, pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32), slot: usize) {
         CommandCounter::add(&self.commands.dispatches, 1);
-        pass.set_pipeline(&self.runtime.passes.entry(entry).pipeline);
+        let e = self.runtime.passes.entry(entry);
+        pass.set_pipeline(&e.pipeline);
         let group = self.bind_groups.get(entry).expect("every entry point has its bind group");
-        pass.set_bind_group(0, group, &[]);
+        if e.reads_tank_params() {
+            pass.set_bind_group(0, group, &[self.tank_slot_offset(slot)]);
+        } else {
+            pass.set_bind_group(0, group, &[]);
+        }
         pass.dispatch_workgroups(groups.0, groups.1, 1);
     }
 
@@ -77,19 +83,50 @@ impl GpuBatch {
         self.workgroup_row_max = max.max(1);
     }
 
-    /// Encodes one pass over all tanks.
+    /// Encodes one pass over all tanks, in its own compute pass, with step slot 0's tank
+    /// parameters (as [`Self::write_tank_params`] writes them).
     pub fn encode_pass(&self, encoder: &mut wgpu::CommandEncoder, which: GpuPass) {
         self.encode_pass_timed(encoder, which, None);
     }
 
     /// [`Self::encode_pass`] with timestamps written at the beginning and end of its compute
-    /// pass (the clears and copies of `cell_binning` around it are not inside).
+    /// pass.
     pub fn encode_pass_timed(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         which: GpuPass,
         timestamp_writes: Option<wgpu::ComputePassTimestampWrites<'_>>,
     ) {
+        self.encode_pass_in(encoder, which, 0, timestamp_writes);
+    }
+
+    /// [`Self::encode_pass`] with the tank parameters of step slot `slot`.
+    pub fn encode_pass_at(&self, encoder: &mut wgpu::CommandEncoder, which: GpuPass, slot: usize) {
+        self.encode_pass_in(encoder, which, slot, None);
+    }
+
+    fn encode_pass_in(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        which: GpuPass,
+        slot: usize,
+        timestamp_writes: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) {
+        if which.is_baffle_pass() && !self.baffle.is_coupled() {
+            return;
+        }
+        CommandCounter::add(&self.commands.compute_passes, 1);
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(which.name()),
+            timestamp_writes,
+        });
+        self.record(&mut pass, which, slot);
+    }
+
+    /// Records the dispatches of one pass over all tanks into `pass`, reading the tank
+    /// parameters of step slot `slot`. Within a compute pass each dispatch sees the writes of
+    /// the ones before it, so the schedule's order is the only synchronisation.
+    fn record(&self, pass: &mut wgpu::ComputePass, which: GpuPass, slot: usize) {
         let per_particle = self.workgroups(self.gpu_params.n_fluid);
         let n_tanks = self.tanks.len() as u32;
         let coupled = self.baffle.is_coupled();
@@ -97,103 +134,73 @@ impl GpuBatch {
             return;
         }
         let per_baffle_particle = self.workgroups(self.baffle.n as u32 * n_tanks);
-        let s = &self.scratch;
-        if which == GpuPass::CellBinning {
-            encoder.clear_buffer(&s.cell_count, 0, None);
-            CommandCounter::add(&self.commands.copies, 1);
-        }
-        CommandCounter::add(&self.commands.compute_passes, 1);
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(which.name()),
-                timestamp_writes,
-            });
-            match which {
-                GpuPass::CellBinning => {
-                    let cells = self.workgroups(n_tanks * self.gpu_params.cells_per_tank);
-                    self.dispatch(&mut pass, "cell_binning_count", per_particle);
-                    self.dispatch(&mut pass, "cell_binning_scan", (n_tanks, 1));
-                    self.dispatch(&mut pass, "cell_binning_scatter", per_particle);
-                    self.dispatch(&mut pass, "cell_binning_sort", cells);
-                    self.dispatch(&mut pass, "cell_binning", per_particle);
-                    if coupled {
-                        self.dispatch(&mut pass, "cell_binning_baffle", (n_tanks, 1));
-                    }
+        let mut dispatch = |entry: &str, groups: (u32, u32)| {
+            self.dispatch(pass, entry, groups, slot);
+        };
+        match which {
+            GpuPass::CellBinning => {
+                let cells = self.workgroups(n_tanks * self.gpu_params.cells_per_tank);
+                dispatch("cell_binning_count", per_particle);
+                dispatch("cell_binning_scan", (n_tanks, 1));
+                dispatch("cell_binning_scatter", per_particle);
+                dispatch("cell_binning_sort", cells);
+                dispatch("cell_binning", per_particle);
+                dispatch("cell_binning_commit", per_particle);
+                if coupled {
+                    dispatch("cell_binning_baffle", (n_tanks, 1));
                 }
-                GpuPass::NeighborSearch => {
-                    self.dispatch(&mut pass, "neighbor_search", per_particle);
-                    if coupled {
-                        self.dispatch(&mut pass, "neighbor_search_baffle", per_baffle_particle);
-                    }
-                }
-                GpuPass::Guards => {
-                    self.dispatch(&mut pass, "guards", per_particle);
-                    if coupled {
-                        self.dispatch(&mut pass, "guards_baffle", per_baffle_particle);
-                    }
-                }
-                GpuPass::SolidSubCycle => {
-                    self.dispatch(&mut pass, "solid_sub_cycle", (n_tanks, 1));
-                }
-                GpuPass::SolidNormal
-                | GpuPass::FsiViscousForce
-                | GpuPass::FsiPressureForce
-                | GpuPass::FsiDissipationForce => {
-                    self.dispatch(&mut pass, which.name(), per_baffle_particle);
-                }
-                GpuPass::AcousticFirstHalf => {
-                    self.dispatch(&mut pass, "acoustic_first_half_initialization", per_particle);
-                    self.dispatch(&mut pass, "acoustic_first_half", per_particle);
-                }
-                GpuPass::Probes => {
-                    let items =
-                        self.probe_layout.gauges.len() + self.probe_layout.velocity.len() + 1;
-                    self.dispatch(&mut pass, "probes", (items as u32, n_tanks));
-                    if coupled {
-                        let groups = self.baffle.probe_items().div_ceil(64);
-                        self.dispatch(&mut pass, "baffle_probes", (groups, n_tanks));
-                    }
-                }
-                other => self.dispatch(&mut pass, other.name(), per_particle),
             }
-        }
-        if which == GpuPass::CellBinning {
-            let f = &self.fluid;
-            for (from, to) in [
-                (&s.spare_pos, &f.pos),
-                (&s.spare_vel, &f.vel),
-                (&s.spare_rho, &f.rho),
-                (&s.spare_p, &f.p),
-                (&s.spare_drho_dt, &f.drho_dt),
-                (&s.spare_force, &f.force),
-            ] {
-                encoder.copy_buffer_to_buffer(from, 0, to, 0, None);
-                CommandCounter::add(&self.commands.copies, 1);
+            GpuPass::NeighborSearch => {
+                dispatch("neighbor_search", per_particle);
+                if coupled {
+                    dispatch("neighbor_search_baffle", per_baffle_particle);
+                }
             }
+            GpuPass::Guards => {
+                dispatch("guards", per_particle);
+                if coupled {
+                    dispatch("guards_baffle", per_baffle_particle);
+                }
+            }
+            GpuPass::SolidSubCycle => dispatch("solid_sub_cycle", (n_tanks, 1)),
+            GpuPass::SolidNormal
+            | GpuPass::FsiViscousForce
+            | GpuPass::FsiPressureForce
+            | GpuPass::FsiDissipationForce => dispatch(which.name(), per_baffle_particle),
+            GpuPass::AcousticFirstHalf => {
+                dispatch("acoustic_first_half_initialization", per_particle);
+                dispatch("acoustic_first_half", per_particle);
+            }
+            GpuPass::Probes => {
+                let items = self.probe_layout.gauges.len() + self.probe_layout.velocity.len() + 1;
+                dispatch("probes", (items as u32, n_tanks));
+                if coupled {
+                    let groups = self.baffle.probe_items().div_ceil(64);
+                    dispatch("baffle_probes", (groups, n_tanks));
+                }
+            }
+            other => dispatch(other.name(), per_particle),
         }
     }
 
     /// Encodes advection step slot `k` of a submission: the schedule of SPEC §3.2 in the order
-    /// of `sph::schedule::advection_step`.
+    /// of `sph::schedule::advection_step`, all of it one compute pass (the step's tank
+    /// parameters are slot k of the step table, bound at an offset: no copy).
     pub fn encode_advection_step(&self, encoder: &mut wgpu::CommandEncoder, k: usize) {
-        let size = (self.tanks.len() * std::mem::size_of::<GpuTankParams>()) as u64;
-        encoder.copy_buffer_to_buffer(
-            &self.scratch.tank_table,
-            k as u64 * size,
-            &self.scratch.tanks,
-            0,
-            size,
-        );
-        CommandCounter::add(&self.commands.copies, 1);
-        for pass in GpuPass::ADVECTION {
-            self.encode_pass(encoder, pass);
+        CommandCounter::add(&self.commands.compute_passes, 1);
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("advection step"),
+            timestamp_writes: None,
+        });
+        for which in GpuPass::ADVECTION {
+            self.record(&mut pass, which, k);
         }
         for _ in 0..self.tank_params[0].acoustic_steps {
-            for pass in GpuPass::ACOUSTIC {
-                self.encode_pass(encoder, pass);
+            for which in GpuPass::ACOUSTIC {
+                self.record(&mut pass, which, k);
             }
         }
-        self.encode_pass(encoder, GpuPass::Guards);
+        self.record(&mut pass, GpuPass::Guards, k);
     }
 
     /// The commands one advection step records (dispatches, compute passes, copies), counted

@@ -8,6 +8,10 @@ use crate::gpu::{GpuError, GpuGuardError, GpuTripKind};
 use crate::math::Vec2;
 use crate::probes::{BaffleSample, ProbeSample};
 
+/// Advection steps encoded into one command buffer before it is submitted: small enough that
+/// the device starts early, large enough that a submission's overhead is spread.
+const STEPS_PER_CHUNK: usize = 4;
+
 impl GpuBatch {
     /// Clears the guard block (before a submission).
     pub fn reset_guards(&self) {
@@ -136,17 +140,8 @@ impl GpuBatch {
         command: Option<&mut dyn FnMut(usize, f64) -> f64>,
     ) -> Result<Option<Vec<GpuProbeBlock>>, GpuError> {
         self.write_step_tables(n, command);
+        let mut encoder = self.submit_advection_steps(n, with_probes);
         let ctx = &self.runtime.ctx;
-        self.reset_guards();
-        let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("advection steps"),
-        });
-        for k in 0..n {
-            self.encode_advection_step(&mut encoder, k);
-        }
-        if with_probes {
-            self.encode_pass(&mut encoder, GpuPass::Probes);
-        }
         // One staging buffer for the guard block and (optionally) the probe block.
         let guard_bytes = self.scratch.guard.size();
         let probe_bytes = if with_probes { self.scratch.probe.size() } else { 0 };
@@ -176,6 +171,42 @@ impl GpuBatch {
         }
         let values: &[f32] = bytemuck::cast_slice(&words[guard_bytes as usize / 4..]);
         Ok(Some(self.probe_blocks(values)))
+    }
+
+    /// Clears the guards and submits advection steps `0..n` of the step table (written before)
+    /// in chunks, each as soon as it is encoded, so the host encodes the next chunk while the
+    /// device runs this one (the guards accumulate over all of them). Returns the encoder for the
+    /// read-back, holding the probe block's pass when `with_probes`, with the last step's
+    /// parameters (the baffle's active strain).
+    pub(super) fn submit_advection_steps(
+        &mut self,
+        n: usize,
+        with_probes: bool,
+    ) -> wgpu::CommandEncoder {
+        let ctx = &self.runtime.ctx;
+        self.reset_guards();
+        let mut k = 0;
+        while k < n {
+            let chunk = (n - k).min(STEPS_PER_CHUNK);
+            let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("advection steps"),
+            });
+            for slot in k..k + chunk {
+                self.encode_advection_step(&mut encoder, slot);
+            }
+            ctx.queue.submit([encoder.finish()]);
+            k += chunk;
+        }
+        if n > 0 {
+            self.last_slot = n - 1;
+        }
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("read-back") });
+        if with_probes {
+            self.encode_pass_at(&mut encoder, GpuPass::Probes, self.last_slot);
+        }
+        encoder
     }
 
     /// Every tank's probe block from the probe buffer's words as read back (per tank: the

@@ -3,7 +3,7 @@
 //! with per-step commands in one submission whose only read-back is the guard words, the probe
 //! block and a few baffle positions per tank (SPEC §7).
 
-use super::{map_read, shared_part, GpuBatch, GpuPass, GpuProbeBlock, GUARD_WORDS};
+use super::{map_read, shared_part, GpuBatch, GpuProbeBlock, GUARD_WORDS};
 use crate::gpu::{GpuError, GpuGuardError};
 use crate::math::Vec2;
 use crate::sph::simulation::TankSimulation;
@@ -159,15 +159,8 @@ impl GpuBatch {
             )));
         }
         self.write_step_tables(steps, Some(command));
-        self.reset_guards();
+        let mut encoder = self.submit_advection_steps(steps, true);
         let ctx = &self.runtime.ctx;
-        let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("action interval"),
-        });
-        for k in 0..steps {
-            self.encode_advection_step(&mut encoder, k);
-        }
-        self.encode_pass(&mut encoder, GpuPass::Probes);
         let guard_bytes = self.scratch.guard.size();
         let probe_bytes = self.scratch.probe.size();
         let point_bytes = (n_tanks * baffle_points.len() * 8) as u64;

@@ -3,7 +3,7 @@
 
 use bytemuck::Pod;
 
-use super::GpuBatch;
+use super::{tank_slot_stride, GpuBatch};
 use crate::gpu::device::{DeviceError, GpuContext};
 use crate::gpu::layout::GpuTankParams;
 use crate::math::{Mat2, Vec2};
@@ -13,8 +13,8 @@ impl GpuBatch {
     /// Writes the step table (`TankParams` of every tank for the next `n` advection steps) and
     /// the base table (and, in the active-strain mode, the layer strains) of a coupled baffle,
     /// advancing the host's baffle clocks by `n` steps;
-    /// `command(t, s)`, if given, sets tank t's command for the step starting at time s. The
-    /// `tanks` buffer gets the first step's parameters (for running single passes).
+    /// `command(t, s)`, if given, sets tank t's command for the step starting at time s. Single
+    /// passes run with slot 0, the first step's parameters.
     pub fn write_step_tables(
         &mut self,
         n: usize,
@@ -44,8 +44,13 @@ impl GpuBatch {
         }
         let queue = &self.runtime.ctx.queue;
         if !table.is_empty() {
-            queue.write_buffer(&self.scratch.tank_table, 0, bytemuck::cast_slice(&table));
-            self.write_tank_params(&table[..self.tanks.len()]);
+            let stride = tank_slot_stride(self.tanks.len());
+            let mut bytes = vec![0u8; n * stride];
+            for (k, slot) in table.chunks(self.tanks.len()).enumerate() {
+                let b: &[u8] = bytemuck::cast_slice(slot);
+                bytes[k * stride..k * stride + b.len()].copy_from_slice(b);
+            }
+            queue.write_buffer(&self.scratch.tank_table, 0, &bytes);
         }
         if !base.is_empty() {
             queue.write_buffer(&self.baffle.base_table, 0, bytemuck::cast_slice(&base));
@@ -55,9 +60,10 @@ impl GpuBatch {
         }
     }
 
-    /// Writes the `tanks` buffer directly (for running single passes).
+    /// Writes step slot 0 of the step table directly (single passes run with it).
     pub fn write_tank_params(&self, tanks: &[GpuTankParams]) {
-        self.runtime.ctx.queue.write_buffer(&self.scratch.tanks, 0, bytemuck::cast_slice(tanks));
+        let q = &self.runtime.ctx.queue;
+        q.write_buffer(&self.scratch.tank_table, 0, bytemuck::cast_slice(tanks));
     }
 
     /// Uploads the velocity and acceleration of the boundary particles (zero for walls).
