@@ -6,6 +6,7 @@ use std::collections::BTreeSet;
 
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use slosh::gpu::layout::shared_layouts;
+use slosh::gpu::pipelines::{used_bindings, with_read_only_bindings};
 use slosh::gpu::shaders::{all_files, COMMON, PASSES_WITHOUT_KERNEL, PASS_FILES};
 use slosh::sph::passes::PASS_NAMES;
 
@@ -29,6 +30,48 @@ fn every_wgsl_file_parses_and_validates() {
         assert_eq!(defined, dispatched, "{}: entry points", file.path);
         assert!(defined.contains(file.name), "{}: an entry point named like the file", file.path);
     }
+}
+
+#[test]
+fn every_file_validates_with_the_buffers_it_never_writes_declared_read_only() {
+    let mut read_only_somewhere = 0;
+    for file in all_files() {
+        let uses = used_bindings(&file.module_source()).unwrap();
+        let (source, written) = with_read_only_bindings(&file.module_source(), &uses);
+        let module = parse(file.path, &source);
+        Validator::new(ValidationFlags::all(), Capabilities::default())
+            .validate(&module)
+            .unwrap_or_else(|e| {
+                panic!("{} read-only does not validate:\n{}", file.path, e.emit_to_string(&source))
+            });
+        // Every storage binding an entry point uses is declared as the layout will say.
+        for var in module.global_variables.iter().map(|(_, v)| v) {
+            let (Some(rb), naga::AddressSpace::Storage { access }) = (&var.binding, var.space)
+            else {
+                continue;
+            };
+            let writable = access.contains(naga::StorageAccess::STORE);
+            assert_eq!(
+                writable,
+                written.contains(&rb.binding),
+                "{}: binding {}",
+                file.path,
+                rb.binding
+            );
+            read_only_somewhere += usize::from(!writable);
+        }
+    }
+    // Spot checks: density summation reads the frozen positions and writes ρ and V; the guard
+    // words are atomics, read_write wherever used.
+    let density = all_files().into_iter().find(|f| f.name == "density_summation").unwrap();
+    let uses = used_bindings(&density.module_source()).unwrap();
+    let (_, written) = with_read_only_bindings(&density.module_source(), &uses);
+    assert!(!written.contains(&12), "pos_frozen is read-only in density_summation");
+    assert!(written.contains(&5) && written.contains(&11), "rho and volume are written");
+    let guards = all_files().into_iter().find(|f| f.name == "guards").unwrap();
+    let uses = used_bindings(&guards.module_source()).unwrap();
+    assert!(with_read_only_bindings(&guards.module_source(), &uses).1.contains(&30), "guard");
+    assert!(read_only_somewhere > 0);
 }
 
 #[test]

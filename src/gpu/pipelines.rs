@@ -4,9 +4,11 @@
 //! others storage buffers), more than an adapter lets one stage bind (lavapipe: 32). Each entry
 //! point therefore gets its own bind group layout with only the bindings it uses, found by naga's
 //! analysis of the module, and a batch builds one bind group per entry point from its buffer
-//! table (`GpuBatch::bind_groups`).
+//! table (`GpuBatch::bind_groups`). A buffer that no entry point of a file writes is declared
+//! read-only in that file's module and its layouts ([`with_read_only_bindings`]), so a driver may
+//! read it through its read-only caches.
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 
 use crate::gpu::shaders::all_files;
 use crate::gpu::GpuError;
@@ -40,9 +42,19 @@ pub struct WgPasses {
     entries: HashMap<&'static str, WgEntry>,
 }
 
-/// The group-0 bindings each entry point of `source` uses (by entry-point name), with whether
-/// each is the uniform buffer.
-pub fn used_bindings(source: &str) -> Result<HashMap<String, Vec<(u32, bool)>>, String> {
+/// A group-0 binding an entry point uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UsedBinding {
+    pub binding: u32,
+    /// The uniform block (binding 0); otherwise a storage buffer.
+    pub uniform: bool,
+    /// Whether the entry point writes it (atomics count as written: WGSL declares them
+    /// `read_write` whatever the access).
+    pub written: bool,
+}
+
+/// The group-0 bindings each entry point of `source` uses (by entry-point name), ascending.
+pub fn used_bindings(source: &str) -> Result<HashMap<String, Vec<UsedBinding>>, String> {
     let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string(source))?;
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
@@ -50,23 +62,63 @@ pub fn used_bindings(source: &str) -> Result<HashMap<String, Vec<(u32, bool)>>, 
     )
     .validate(&module)
     .map_err(|e| e.emit_to_string(source))?;
+    let is_atomic = |ty: naga::Handle<naga::Type>| match module.types[ty].inner {
+        naga::TypeInner::Array { base, .. } => {
+            matches!(module.types[base].inner, naga::TypeInner::Atomic(_))
+        }
+        naga::TypeInner::Atomic(_) => true,
+        _ => false,
+    };
     let mut out = HashMap::new();
     for (index, ep) in module.entry_points.iter().enumerate() {
         let fi = info.get_entry_point(index);
-        let mut used: Vec<(u32, bool)> = module
+        let mut used: Vec<UsedBinding> = module
             .global_variables
             .iter()
             .filter(|(handle, _)| !fi[*handle].is_empty())
-            .filter_map(|(_, var)| {
+            .filter_map(|(handle, var)| {
                 let rb = var.binding.as_ref()?;
-                (rb.group == 0)
-                    .then_some((rb.binding, matches!(var.space, naga::AddressSpace::Uniform)))
+                (rb.group == 0).then_some(UsedBinding {
+                    binding: rb.binding,
+                    uniform: matches!(var.space, naga::AddressSpace::Uniform),
+                    written: fi[handle].contains(naga::valid::GlobalUse::WRITE)
+                        || is_atomic(var.ty),
+                })
             })
             .collect();
-        used.sort_unstable();
+        used.sort_unstable_by_key(|u| u.binding);
         out.insert(ep.name.clone(), used);
     }
     Ok(out)
+}
+
+/// `source` with every storage binding that no entry point of it writes declared
+/// `var<storage, read>` (the prelude declares them all `read_write`), and the bindings left
+/// `read_write`. A module's entry points share its declarations, so a binding is read-only for
+/// all of a file's entry points or for none.
+pub fn with_read_only_bindings(
+    source: &str,
+    uses: &HashMap<String, Vec<UsedBinding>>,
+) -> (String, BTreeSet<u32>) {
+    let written: BTreeSet<u32> =
+        uses.values().flatten().filter(|u| u.written).map(|u| u.binding).collect();
+    let declared = source
+        .lines()
+        .map(|line| {
+            let binding = line
+                .strip_prefix("@group(0) @binding(")
+                .and_then(|rest| rest.split(')').next())
+                .and_then(|b| b.parse::<u32>().ok());
+            match binding {
+                Some(b) if !written.contains(&b) => {
+                    line.replacen("var<storage, read_write>", "var<storage, read>", 1)
+                }
+                _ => line.to_string(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    (declared, written)
 }
 
 impl WgPasses {
@@ -74,9 +126,9 @@ impl WgPasses {
     pub fn new(device: &wgpu::Device) -> Result<Self, GpuError> {
         let mut entries = HashMap::new();
         for file in all_files() {
-            let source = file.module_source();
-            let uses = used_bindings(&source)
+            let uses = used_bindings(&file.module_source())
                 .map_err(|message| GpuError::Shader { file: file.path, message })?;
+            let (source, written) = with_read_only_bindings(&file.module_source(), &uses);
             let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(file.name),
@@ -86,14 +138,16 @@ impl WgPasses {
                 let used = uses.get(entry).cloned().unwrap_or_default();
                 let layout_entries: Vec<wgpu::BindGroupLayoutEntry> = used
                     .iter()
-                    .map(|&(binding, uniform)| wgpu::BindGroupLayoutEntry {
+                    .map(|&UsedBinding { binding, uniform, .. }| wgpu::BindGroupLayoutEntry {
                         binding,
                         visibility: wgpu::ShaderStages::COMPUTE,
                         ty: wgpu::BindingType::Buffer {
                             ty: if uniform {
                                 wgpu::BufferBindingType::Uniform
                             } else {
-                                wgpu::BufferBindingType::Storage { read_only: false }
+                                wgpu::BufferBindingType::Storage {
+                                    read_only: !written.contains(&binding),
+                                }
                             },
                             // The tank parameters: one step slot of the step table per
                             // advection step, chosen by offset when the bind group is set.
@@ -121,7 +175,7 @@ impl WgPasses {
                     compilation_options: Default::default(),
                     cache: None,
                 });
-                let bindings = used.iter().map(|&(b, _)| b).collect();
+                let bindings = used.iter().map(|u| u.binding).collect();
                 entries.insert(entry, WgEntry { pipeline, bind_group_layout, bindings });
             }
             if let Some(err) = pollster::block_on(scope.pop()) {
