@@ -268,7 +268,9 @@ impl BatchShape {
         if self.fits(limits) {
             return Ok(self.total_bytes());
         }
-        if let Some((passes, workgroups)) = self.dispatch_too_large(limits) {
+        let buffer_limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        let buffers_fit = self.largest_storage_buffer().1 <= buffer_limit;
+        if let (true, Some((passes, workgroups))) = (buffers_fit, self.dispatch_too_large(limits)) {
             return Err(GpuError::TooManyWorkgroups {
                 tanks: self.tanks,
                 passes,
