@@ -107,14 +107,22 @@ else
   coarse_envs="1 16 64 256"; paper_envs="1 8 64"; steps=20; repeats=3
 fi
 
+failed=0
 bench_case() {
   local case=$1 envs_list=$2 first=1
   for envs in $envs_list; do
     extra=()
     if [ "$first" = 1 ]; then extra=(--compare-cpu); first=0; fi
     say "bench $case, $envs tanks"
-    "$bin" bench "$case" --backend gpu --envs "$envs" --steps "$steps" --repeats "$repeats" \
-      --json "${adapter_args[@]}" "${extra[@]}" | tee -a "$jsonl"
+    # A point that fails (a batch the adapter refuses, a lost device) is reported and skipped,
+    # so the run still reaches its summary.
+    if line=$("$bin" bench "$case" --backend gpu --envs "$envs" --steps "$steps" \
+      --repeats "$repeats" --json "${adapter_args[@]}" "${extra[@]}"); then
+      echo "$line" | tee -a "$jsonl"
+    else
+      echo "gpu_bench: $case at $envs tanks failed (its error is above); going on" >&2
+      failed=$((failed + 1))
+    fi
   done
 }
 bench_case baseline_coarse "$coarse_envs"
@@ -137,4 +145,4 @@ while IFS= read -r line; do
     'BEGIN { printf "%-16s %5d %9d %14.3e %7.1f%% %9.1f %9.2f %9s\n", c, e, n, r, 100 * s, k, w, q }'
 done <"$jsonl"
 echo "GPU/CPU: the batch's aggregate particle-steps/s over the CPU path's on one tank of the same case."
-echo "done in $(( $(date +%s) - started )) s; every JSON line is in $jsonl"
+echo "done in $(( $(date +%s) - started )) s; every JSON line is in $jsonl; $failed point(s) failed"
