@@ -142,7 +142,7 @@ pub fn bench_gpu(
         repeats,
         particle_steps_per_s_samples: samples,
         particle_steps_per_s_spread: spread,
-        commands_per_acoustic_step: batch.commands_per_acoustic_step(),
+        commands_per_acoustic_step: commands.total() as f64 / sims[0].params.acoustic_steps as f64,
         commands_per_advection_step: commands,
     })
 }

@@ -136,7 +136,12 @@ pub fn parity_check(
     let vector = |a: &[Vec2], b: &[Vec2]| {
         rel_gap(a, &matched_vec(b), |x: Vec2| x.norm(), |x: Vec2, y: Vec2| x - y)
     };
-    let position_gap = matched_gap(&g.pos, &c.pos, dp) as f64;
+    // Both ways: a device particle's nearest CPU particle (m), and a CPU particle's nearest.
+    let back = nearest_match(&c.pos, &g.pos, dp);
+    let one_way = |a: &[Vec2], b: &[Vec2], m: &[usize]| {
+        a.iter().zip(m).map(|(p, &j)| (*p - b[j]).norm()).fold(0.0, f32::max)
+    };
+    let position_gap = one_way(&g.pos, &c.pos, &m).max(one_way(&c.pos, &g.pos, &back)) as f64;
 
     let (baffle_particles, baffle_position_gap_m, baffle_velocity_rel_gap, baffle_speed_max_m_s) =
         match (gpu.read_baffle().first(), cpu.baffle.as_ref()) {

@@ -217,12 +217,6 @@ impl GpuBatch {
         }
     }
 
-    /// Commands per acoustic step: those of one advection step over its acoustic steps.
-    pub fn commands_per_acoustic_step(&self) -> f64 {
-        let n = self.commands_per_advection_step().total();
-        n as f64 / self.tank_params[0].acoustic_steps as f64
-    }
-
     /// Runs one pass over all tanks and waits for it.
     pub fn run_pass(&self, which: GpuPass) {
         let ctx = &self.runtime.ctx;
