@@ -163,15 +163,18 @@ struct SolidNeighbor {
 @group(0) @binding(31) var<storage, read_write> probe: array<f32>;
 @group(0) @binding(32) var<storage, read_write> probe_points: array<vec2<f32>>;
 // The coupled baffle (SPEC §3.3–3.4), params.n_baffle particles per tank, tank t at
-// t · n_baffle: the solid's state, its scratch, and what the fluid sees of it.
-@group(0) @binding(33) var<storage, read_write> baffle_pos: array<vec2<f32>>;
+// t · n_baffle: the solid's state, its scratch, and what the fluid sees of it. The state is
+// integrated as the displacement u = r - r0 and H = F - I, not r and F: a sub-step's v dt_s/2 is
+// below the f32 spacing of a coordinate near 0.5 m at the paper's resolution (SolidBody in
+// src/solid/state.rs); r = r0 + u and F = I + H are formed where they are used.
+@group(0) @binding(33) var<storage, read_write> baffle_displacement: array<vec2<f32>>;
 @group(0) @binding(34) var<storage, read_write> baffle_vel: array<vec2<f32>>;
-@group(0) @binding(35) var<storage, read_write> baffle_deformation: array<mat2x2<f32>>;
+@group(0) @binding(35) var<storage, read_write> baffle_displacement_gradient: array<mat2x2<f32>>;
 @group(0) @binding(36) var<storage, read_write> baffle_deformation_rate: array<mat2x2<f32>>;
 // Corrected first Piola–Kirchhoff stress P̃ = P B0ᵀ and the internal force of a sub-step.
 @group(0) @binding(37) var<storage, read_write> baffle_stress: array<mat2x2<f32>>;
 @group(0) @binding(38) var<storage, read_write> baffle_elastic_force: array<vec2<f32>>;
-@group(0) @binding(39) var<storage, read_write> baffle_pos_step_start: array<vec2<f32>>;
+@group(0) @binding(39) var<storage, read_write> baffle_displacement_step_start: array<vec2<f32>>;
 // Velocity averaged over the last acoustic step (for ā), and the acceleration the fluid sees (ā of
 // the prescribed particles, zero for the free ones). The fluid sees baffle_vel, the velocity at
 // the end of the acoustic step (see src/sph/passes/solid_sub_cycle.rs).
@@ -403,6 +406,15 @@ fn record_trip(tank: u32, word: u32, local_particle: u32) {
 
 fn identity2() -> mat2x2<f32> {
     return mat2x2<f32>(1.0, 0.0, 0.0, 1.0);
+}
+
+// Baffle particle b (index s within its tank): current position r0 + u and F = I + H.
+fn baffle_position(b: u32, s: u32) -> vec2<f32> {
+    return baffle_pos0[s] + baffle_displacement[b];
+}
+
+fn baffle_deformation(b: u32) -> mat2x2<f32> {
+    return identity2() + baffle_displacement_gradient[b];
 }
 
 // Matrix products written out as `math::Mat2` computes them (each product rounded, then the

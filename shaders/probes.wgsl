@@ -135,7 +135,7 @@ fn baffle_probes(@builtin(global_invocation_id) gid: vec3<u32>) {
             force += baffle_pressure_force[i] + baffle_dissipation_force[i] + baffle_viscous_force[i];
             kinetic += 0.5 * params.baffle_mass * squared(baffle_vel[i]);
             let stretch = active_stretch(s, strains);
-            let fe = mat_mul(baffle_deformation[i], mat2x2<f32>(1.0, 0.0, 0.0, 1.0 / stretch));
+            let fe = mat_mul(baffle_deformation(i), mat2x2<f32>(1.0, 0.0, 0.0, 1.0 / stretch));
             elastic += strain_energy_density(fe) * params.baffle_volume;
         }
         probe[slot] = force.x;
@@ -147,7 +147,7 @@ fn baffle_probes(@builtin(global_invocation_id) gid: vec3<u32>) {
         var largest = 0.0;
         for (var s = 0u; s < n; s++) {
             if baffle_row[2u + s] == row {
-                largest = max(largest, von_mises_strain(baffle_deformation[first + s]));
+                largest = max(largest, von_mises_strain(baffle_deformation(first + s)));
             }
         }
         probe[slot + 3u + item] = largest;
@@ -157,7 +157,7 @@ fn baffle_probes(@builtin(global_invocation_id) gid: vec3<u32>) {
         var count = 0u;
         for (var s = 0u; s < n; s++) {
             if baffle_row[2u + s] == row {
-                sum += baffle_pos[first + s].x - baffle_pos0[s].x;
+                sum += baffle_displacement[first + s].x;
                 count++;
             }
         }

@@ -16,9 +16,10 @@
 //! relative to the largest magnitude of the compared field:
 //! - FSI forces: sums of ~10–20 pair terms with cancellation (pressure from both faces), one ulp
 //!   per term on a device that fuses: 1e-4;
-//! - solid sub-cycle (two acoustic steps, ~8 sub-steps): positions 1e-6 (small increments onto
-//!   ~0.1 m; measured 1.9e-7), velocities, F, Ḟ and the averages 1e-3 (measured at most
-//!   2.2e-5, 4.1e-7, 2.5e-5 and 4.1e-4; v̄ = Δr/dt divides a position rounding by dt);
+//! - solid sub-cycle (two acoustic steps, ~8 sub-steps): positions `r0 + u` 1e-6 (as before
+//!   the state became `u` and `H`; measured 1.9e-7 then), the displacement `u` itself,
+//!   velocities, F, Ḟ and the averages 1e-3 (measured at most 2.2e-5, 4.1e-7, 2.5e-5 and
+//!   4.1e-4 with r and F as the state);
 //! - fluid passes: as in `gpu_parity.rs`.
 //!
 //! Without an adapter the tests print why and pass, unless `CI` is set: then they fail.
@@ -119,9 +120,10 @@ fn random_tank(case: &Case, n: usize, seed: u32, command: f64) -> TankSimulation
     b.base_displacement = rng.range(-0.002, 0.002) as f64;
     let body = &mut b.solid.body;
     for i in 0..body.len() {
-        body.pos[i] = b.solid.reference.pos0[i] + rng.vec(0.05 * p.dp);
+        let pos0 = b.solid.reference.pos0[i];
+        let u = rng.vec(0.05 * p.dp);
         body.vel[i] = rng.vec(0.05);
-        body.deformation[i] = Mat2::IDENTITY + rng.mat(0.01);
+        body.place(i, pos0, pos0 + u, Mat2::IDENTITY + rng.mat(0.01));
         body.deformation_rate[i] = rng.mat(0.5);
         body.vel_ave[i] = rng.vec(0.05);
         b.viscous_force[i] = rng.vec(1e-4);
@@ -191,15 +193,26 @@ fn fluid_field(f: &FluidParticles, name: &str) -> Vec<f32> {
     }
 }
 
+/// The device's baffle positions `r0 + u`, formed as the CPU forms them.
+fn positions(g: &GpuBaffleState, pos0: &[Vec2]) -> Vec<Vec2> {
+    g.displacement.iter().zip(pos0).map(|(u, p0)| *p0 + *u).collect()
+}
+
+/// The device's deformation gradients `I + H`, formed as the CPU forms them.
+fn deformations(g: &GpuBaffleState) -> Vec<Mat2> {
+    g.displacement_gradient.iter().map(|h| Mat2::IDENTITY + *h).collect()
+}
+
 /// A baffle field of the device state and the same field of a CPU tank.
 fn baffle_field(g: &GpuBaffleState, c: &TankSimulation, name: &str) -> (Vec<f32>, Vec<f32>) {
     let b = c.baffle.as_ref().unwrap();
     let body = &b.solid.body;
     let range = b.boundary_offset..b.boundary_offset + b.solid.len();
     match name {
-        "pos" => (flat2(&g.pos), flat2(&body.pos)),
+        "pos" => (flat2(&positions(g, &b.solid.reference.pos0)), flat2(&body.pos)),
+        "displacement" => (flat2(&g.displacement), flat2(&body.displacement)),
         "vel" => (flat2(&g.vel), flat2(&body.vel)),
-        "deformation" => (flat4(&g.deformation), flat4(&body.deformation)),
+        "deformation" => (flat4(&deformations(g)), flat4(&body.deformation)),
         "deformation_rate" => (flat4(&g.deformation_rate), flat4(&body.deformation_rate)),
         "vel_ave" => (flat2(&g.vel_ave), flat2(&body.vel_ave)),
         "wall_vel" => (flat2(&g.vel), flat2(&c.boundary.vel[range.clone()])),
@@ -346,8 +359,9 @@ fn cpu_sub_cycle(s: &mut TankSimulation, k: usize) {
 }
 
 /// The sub-cycle's fields and tolerances (see the module doc).
-const SUB_CYCLE_FIELDS: [(&str, f32); 7] = [
+const SUB_CYCLE_FIELDS: [(&str, f32); 8] = [
     ("pos", 1e-6),
+    ("displacement", 1e-3),
     ("vel", 1e-3),
     ("deformation", 1e-3),
     ("deformation_rate", 1e-3),
@@ -523,7 +537,8 @@ fn trajectory_gaps(gpu: &GpuBatch, cpu: &TankSimulation) -> [f32; 4] {
     let gb = &gpu.read_baffle()[0];
     let b = cpu.baffle.as_ref().unwrap();
     let pos0 = &b.solid.reference.pos0;
-    let (tip_gpu, tip_cpu) = (tip_x(&gb.pos, pos0), tip_x(&b.solid.body.pos, pos0));
+    let gpu_pos = positions(gb, pos0);
+    let (tip_gpu, tip_cpu) = (tip_x(&gpu_pos, pos0), tip_x(&b.solid.body.pos, pos0));
     let gap =
         |a: &[Vec2], c: &[Vec2]| a.iter().zip(c).map(|(a, c)| (*a - *c).norm()).fold(0.0, f32::max);
     assert_eq!(g.pos.len(), cpu.fluid.pos.len());
@@ -531,7 +546,7 @@ fn trajectory_gaps(gpu: &GpuBatch, cpu: &TankSimulation) -> [f32; 4] {
         tip_gpu,
         tip_cpu,
         matched_gap(&g.pos, &cpu.fluid.pos, cpu.params.dp),
-        gap(&gb.pos, &b.solid.body.pos),
+        gap(&gpu_pos, &b.solid.body.pos),
     ]
 }
 
@@ -635,10 +650,10 @@ fn a_tank_with_a_baffle_does_not_see_the_other_tanks_of_its_batch() {
     let (ba, bb) = (&a.read_baffle()[0], b.read_baffle());
     assert_eq!(fa.pos, fb[1].pos, "tank 1 of two moves exactly as the tank alone");
     assert_eq!(fa.vel, fb[1].vel);
-    assert_eq!(ba.pos, bb[1].pos, "its baffle too");
+    assert_eq!(ba.displacement, bb[1].displacement, "its baffle too");
     assert_eq!(ba.vel, bb[1].vel);
-    assert_eq!(ba.deformation, bb[1].deformation);
-    assert_ne!(bb[0].pos, bb[1].pos, "the other tank's baffle moved differently");
+    assert_eq!(ba.displacement_gradient, bb[1].displacement_gradient);
+    assert_ne!(bb[0].displacement, bb[1].displacement, "the other tank's baffle moved differently");
     assert_ne!(fb[0].pos, fb[1].pos);
 }
 

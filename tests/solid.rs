@@ -72,8 +72,8 @@ fn rigid_rotation_gives_no_force_and_rotates_the_normals() {
     let (s, c) = 0.6f32.sin_cos();
     let r = Mat2::new(c, -s, s, c);
     for i in 0..solid.len() {
-        solid.body.pos[i] = r.mul_vec(solid.reference.pos0[i]);
-        solid.body.deformation[i] = r;
+        let p0 = solid.reference.pos0[i];
+        solid.body.place(i, p0, r.mul_vec(p0), r);
     }
     let (p, body, reference, scratch) =
         (&solid.params, &mut solid.body, &solid.reference, &mut solid.scratch);
@@ -101,8 +101,8 @@ fn stretched_block_pulls_back() {
     let mut solid = block(12, 6, 0.01, 0);
     let f = Mat2::diagonal(1.1, 1.0);
     for i in 0..solid.len() {
-        solid.body.pos[i] = f.mul_vec(solid.reference.pos0[i]);
-        solid.body.deformation[i] = f;
+        let p0 = solid.reference.pos0[i];
+        solid.body.place(i, p0, f.mul_vec(p0), f);
     }
     let (p, body, reference, scratch) =
         (&solid.params, &mut solid.body, &solid.reference, &mut solid.scratch);
@@ -127,6 +127,53 @@ fn stretched_block_pulls_back() {
     let w = solid.params.material.strain_energy_density(f);
     let expected = w as f64 * 0.01 * 0.01 * solid.len() as f64;
     assert!((solid.strain_energy() - expected).abs() < 1e-3 * expected);
+}
+
+#[test]
+fn slow_motion_in_tiny_sub_steps_is_not_rounded_away() {
+    // The paper case's sub-step (3.2 µs) moves a baffle particle at 1 cm/s by 1.6e-8 m per half
+    // step, below half the f32 spacing of a coordinate near 0.5 m (3e-8 m): integrated as r
+    // and F, the motion and the strain were lost. As u and H they are not.
+    let dp = 0.0015;
+    let params = SolidParams {
+        material: SolidMaterial { rho0: 1250.0, youngs_modulus: 30.0e6, poisson_ratio: 0.47 },
+        kernel: WendlandC2::new(1.3 * dp),
+        damping_factor: 0.25,
+    };
+    let mut pos = Vec::new();
+    for i in 0..4 {
+        for j in 0..8 {
+            pos.push(Vec2::new(0.5 + (i as f32 + 0.5) * dp, 0.1 + (j as f32 + 0.5) * dp));
+        }
+    }
+    let n = pos.len();
+    let mut solid = Solid::new(params, pos, vec![dp * dp; n], vec![false; n]).unwrap();
+    let (dt, steps) = (3.2e-6f32, 20_000);
+    // A slow uniform strain rate: v = A r0, so Ḟ = A exactly and u grows as A r0 t.
+    let a = Mat2::new(0.02, 0.0, 0.0, -0.01);
+    let drift = Vec2::new(0.01, 0.0);
+    for i in 0..n {
+        solid.body.vel[i] = drift + a.mul_vec(solid.reference.pos0[i] - Vec2::new(0.5, 0.1));
+    }
+    let (body, reference) = (&mut solid.body, &solid.reference);
+    for _ in 0..steps {
+        solid_second_half(dt, BaseMotion::default(), body, reference);
+    }
+    let t = 0.5 * dt * steps as f32;
+    for i in 0..n {
+        let v = solid.body.vel[i];
+        let moved = solid.body.displacement[i];
+        assert!((moved - v * t).norm() < 1e-3 * (v * t).norm(), "particle {i}: u {moved:?}");
+        let position = solid.body.pos[i] - solid.reference.pos0[i];
+        assert!((position - v * t).norm() < 0.05 * (v * t).norm(), "particle {i}: r {position:?}");
+        let h = solid.body.displacement_gradient[i];
+        assert!(
+            norm(h - a * t) < 1e-3 * norm(a * t),
+            "particle {i}: H {h:?}, expected {:?}",
+            a * t
+        );
+        assert_eq!(solid.body.deformation[i], Mat2::IDENTITY + h);
+    }
 }
 
 #[test]

@@ -39,8 +39,8 @@ fn guards_baffle(
         return;
     }
     let t = b / params.n_baffle;
-    let finite = is_finite_vec2(baffle_pos[b]) && is_finite_vec2(baffle_vel[b])
-        && is_finite_mat2(baffle_deformation[b]);
+    let finite = is_finite_vec2(baffle_displacement[b]) && is_finite_vec2(baffle_vel[b])
+        && is_finite_mat2(baffle_displacement_gradient[b]);
     if !finite {
         record_trip(t, GUARD_NON_FINITE, tanks[t].fluid_count + b % params.n_baffle);
     }

@@ -36,8 +36,8 @@ fn solid_normal(
         return;
     }
     let s = b % params.n_baffle;
-    baffle_normal[b] = mat_vec(polar_rotation(baffle_deformation[b]), baffle_normal0[s]);
-    baffle_wall_pos[b] = baffle_pos[b];
+    baffle_normal[b] = mat_vec(polar_rotation(baffle_deformation(b)), baffle_normal0[s]);
+    baffle_wall_pos[b] = baffle_position(b, s);
     if s == 0u {
         baffle_clock[b / params.n_baffle] = 0u;
     }
@@ -76,17 +76,18 @@ fn solid_sub_cycle(
         * params.solid_sub_steps;
     // begin_acoustic_step.
     for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
-        baffle_pos_step_start[first + s] = baffle_pos[first + s];
+        baffle_displacement_step_start[first + s] = baffle_displacement[first + s];
     }
     let strains = active_table[tanks[t].step * params.n_tanks + t];
     for (var k = 0u; k < params.solid_sub_steps; k++) {
         let base = base_table[table + k];
-        // solid_stress: r += ½dt_s v, F += ½dt_s Ḟ, P̃ = P B0ᵀ.
+        // solid_stress: r += ½dt_s v, F += ½dt_s Ḟ (as u and H), P̃ = P B0ᵀ.
         for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
             let i = first + s;
-            baffle_pos[i] += baffle_vel[i] * half;
-            let f = baffle_deformation[i] + baffle_deformation_rate[i] * half;
-            baffle_deformation[i] = f;
+            baffle_displacement[i] += baffle_vel[i] * half;
+            let h = baffle_displacement_gradient[i] + baffle_deformation_rate[i] * half;
+            baffle_displacement_gradient[i] = h;
+            let f = identity2() + h;
             let stretch = active_stretch(s, strains);
             baffle_stress[i] = mat_mul(active_stress_pk1(f, stretch), transpose(baffle_correction0[s]));
         }
@@ -94,20 +95,20 @@ fn solid_sub_cycle(
         // solid_first_half: the elastic and damping force from the old velocities ...
         for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
             let i = first + s;
-            let pi = baffle_pos[i];
+            let pi = baffle_position(i, s);
             let vi = baffle_vel[i];
-            let fi = baffle_deformation[i];
+            let fi = baffle_deformation(i);
             let si = baffle_stress[i];
             var force = vec2<f32>(0.0);
             let count = baffle_neighbor_count[s];
             for (var m = 0u; m < count; m++) {
                 let nb = baffle_neighbors[s * params.solid_capacity + m];
                 let j = first + nb.j;
-                let dr = pi - baffle_pos[j];
+                let dr = pi - baffle_position(j, nb.j);
                 let dv = vi - baffle_vel[j];
                 let inv_r0 = 2.0 / nb.r;
                 let strain_rate = inv_r0 * inv_r0 * dot(dr, dv);
-                let damping_stress = (fi + baffle_deformation[j])
+                let damping_stress = (fi + baffle_deformation(j))
                     * (0.5 * params.solid_damping * nb.w * 0.5 * params.solid_rho_c_h * strain_rate);
                 let pair = si + baffle_stress[j] + damping_stress;
                 force += mat_vec(pair, nb.e) * (nb.dw * params.baffle_volume);
@@ -120,7 +121,7 @@ fn solid_sub_cycle(
             let i = first + s;
             if baffle_constrained[s] != 0u {
                 baffle_vel[i] = vec2<f32>(u, 0.0);
-                baffle_pos[i] = baffle_pos0[s] + vec2<f32>(base.x, 0.0);
+                baffle_displacement[i] = vec2<f32>(base.x, 0.0);
             } else {
                 let fluid = baffle_pressure_force[i] + baffle_dissipation_force[i]
                     + baffle_viscous_force[i];
@@ -129,13 +130,13 @@ fn solid_sub_cycle(
             }
         }
         solid_barrier();
-        // solid_second_half: r += ½dt_s v (the base at t + dt_s), Ḟ, F += ½dt_s Ḟ.
+        // solid_second_half: r += ½dt_s v (the base at t + dt_s), Ḟ, F += ½dt_s Ḟ (as u and H).
         for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
             let i = first + s;
             if baffle_constrained[s] != 0u {
-                baffle_pos[i] = baffle_pos0[s] + vec2<f32>(base.y, 0.0);
+                baffle_displacement[i] = vec2<f32>(base.y, 0.0);
             } else {
-                baffle_pos[i] += baffle_vel[i] * half;
+                baffle_displacement[i] += baffle_vel[i] * half;
             }
             let vi = baffle_vel[i];
             var grad = mat2x2<f32>(0.0, 0.0, 0.0, 0.0);
@@ -149,16 +150,16 @@ fn solid_sub_cycle(
             }
             let rate = mat_mul(grad, baffle_correction0[s]) * -1.0;
             baffle_deformation_rate[i] = rate;
-            baffle_deformation[i] += rate * half;
+            baffle_displacement_gradient[i] += rate * half;
         }
         solid_barrier();
     }
-    // end_acoustic_step: v̄ = Δr/dt, ā = Δv̄/dt; the fluid sees ā only where the motion is
+    // end_acoustic_step: v̄ = Δu/dt, ā = Δv̄/dt; the fluid sees ā only where the motion is
     // prescribed.
     let dt = params.acoustic_dt;
     for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
         let i = first + s;
-        let v = (baffle_pos[i] - baffle_pos_step_start[i]) / dt;
+        let v = (baffle_displacement[i] - baffle_displacement_step_start[i]) / dt;
         let a = (v - baffle_vel_ave[i]) / dt;
         baffle_vel_ave[i] = v;
         baffle_wall_acc[i] = select(vec2<f32>(0.0), a, baffle_constrained[s] != 0u);

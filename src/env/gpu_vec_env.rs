@@ -377,15 +377,15 @@ impl VecEnv for GpuVecEnv {
             let probes = &readback.probes[k];
             let deflection: Vec<f32> = match self.tanks[k].prototype.sim.baffle.as_ref() {
                 Some(b) => {
-                    let read = &readback.baffle_pos[k];
+                    let read = &readback.baffle_displacement[k];
                     let mut at = 0;
                     self.rows
                         .iter()
                         .map(|row| {
-                            let pos: &[Vec2] = &read[at..at + row.len()];
+                            let u: &[Vec2] = &read[at..at + row.len()];
                             at += row.len();
                             let index = |i: usize| row.iter().position(|&r| r == i).unwrap_or(0);
-                            b.deflection_of(row, |i| pos[index(i)], base)
+                            b.deflection_of(row, |i| u[index(i)], base)
                         })
                         .collect()
                 }

@@ -24,13 +24,15 @@ pub struct GpuBaffle {
     /// Baffle particles per tank (0: none).
     pub n: usize,
     pub n_tanks: usize,
-    pub pos: wgpu::Buffer,
+    /// Displacement `u = r - r0` and displacement gradient `H = F - I`, the integrated state
+    /// (see `SolidBody`).
+    pub displacement: wgpu::Buffer,
     pub vel: wgpu::Buffer,
-    pub deformation: wgpu::Buffer,
+    pub displacement_gradient: wgpu::Buffer,
     pub deformation_rate: wgpu::Buffer,
     pub stress: wgpu::Buffer,
     pub elastic_force: wgpu::Buffer,
-    pub pos_step_start: wgpu::Buffer,
+    pub displacement_step_start: wgpu::Buffer,
     pub vel_ave: wgpu::Buffer,
     pub wall_acc: wgpu::Buffer,
     pub wall_pos: wgpu::Buffer,
@@ -85,9 +87,11 @@ pub struct GpuBaffle {
 /// One tank's baffle state as read back from the device.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GpuBaffleState {
-    pub pos: Vec<Vec2>,
+    /// `u = r - r0` (m).
+    pub displacement: Vec<Vec2>,
     pub vel: Vec<Vec2>,
-    pub deformation: Vec<Mat2>,
+    /// `H = F - I`.
+    pub displacement_gradient: Vec<Mat2>,
     pub deformation_rate: Vec<Mat2>,
     pub vel_ave: Vec<Vec2>,
     /// The acceleration the fluid sees (the CPU's `boundary.acc_ave` of the baffle).
@@ -168,13 +172,13 @@ impl GpuBaffle {
         Ok(Self {
             n,
             n_tanks,
-            pos: buf("baffle_pos", vec2s(all)),
+            displacement: buf("baffle_displacement", vec2s(all)),
             vel: buf("baffle_vel", vec2s(all)),
-            deformation: buf("baffle_deformation", mat2s(all)),
+            displacement_gradient: buf("baffle_displacement_gradient", mat2s(all)),
             deformation_rate: buf("baffle_deformation_rate", mat2s(all)),
             stress: buf("baffle_stress", mat2s(all)),
             elastic_force: buf("baffle_elastic_force", vec2s(all)),
-            pos_step_start: buf("baffle_pos_step_start", vec2s(all)),
+            displacement_step_start: buf("baffle_displacement_step_start", vec2s(all)),
             vel_ave: buf("baffle_vel_ave", vec2s(all)),
             wall_acc: buf("baffle_wall_acc", vec2s(all)),
             wall_pos: buf("baffle_wall_pos", vec2s(all)),
@@ -247,13 +251,13 @@ impl GpuBaffle {
     /// Every buffer with its binding index in `shaders/common.wgsl`.
     pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 31] {
         [
-            (33, &self.pos),
+            (33, &self.displacement),
             (34, &self.vel),
-            (35, &self.deformation),
+            (35, &self.displacement_gradient),
             (36, &self.deformation_rate),
             (37, &self.stress),
             (38, &self.elastic_force),
-            (39, &self.pos_step_start),
+            (39, &self.displacement_step_start),
             (40, &self.vel_ave),
             (41, &self.wall_acc),
             (42, &self.wall_pos),
@@ -325,9 +329,9 @@ impl GpuBaffle {
         if !self.is_coupled() {
             return;
         }
-        let mut pos = Vec::new();
+        let mut u = Vec::new();
         let mut vel = Vec::new();
-        let mut f = Vec::new();
+        let mut h = Vec::new();
         let mut df = Vec::new();
         let mut vel_ave = Vec::new();
         let mut wall_acc = Vec::new();
@@ -340,9 +344,9 @@ impl GpuBaffle {
             let b = s.baffle.as_ref().expect("every tank of a coupled batch has its baffle");
             let body = &b.solid.body;
             let range = b.boundary_offset..b.boundary_offset + b.solid.len();
-            pos.extend(flat(&body.pos));
+            u.extend(flat(&body.displacement));
             vel.extend(flat(&body.vel));
-            f.extend(body.deformation.iter().map(mat4));
+            h.extend(body.displacement_gradient.iter().map(mat4));
             df.extend(body.deformation_rate.iter().map(mat4));
             vel_ave.extend(flat(&body.vel_ave));
             wall_acc.extend(flat(&s.boundary.acc_ave[range.clone()]));
@@ -357,7 +361,7 @@ impl GpuBaffle {
             self.strain_time[t] = b.control_time;
         }
         let v2: [(&wgpu::Buffer, &Vec<[f32; 2]>); 9] = [
-            (&self.pos, &pos),
+            (&self.displacement, &u),
             (&self.vel, &vel),
             (&self.vel_ave, &vel_ave),
             (&self.wall_acc, &wall_acc),
@@ -370,7 +374,7 @@ impl GpuBaffle {
         for (buf, data) in v2 {
             queue.write_buffer(buf, 0, bytemuck::cast_slice(data));
         }
-        queue.write_buffer(&self.deformation, 0, bytemuck::cast_slice(&f));
+        queue.write_buffer(&self.displacement_gradient, 0, bytemuck::cast_slice(&h));
         queue.write_buffer(&self.deformation_rate, 0, bytemuck::cast_slice(&df));
     }
 
@@ -416,7 +420,7 @@ impl GpuBaffle {
                 .collect())
         };
         let all = [
-            v2(&self.pos)?,
+            v2(&self.displacement)?,
             v2(&self.vel)?,
             v2(&self.vel_ave)?,
             v2(&self.wall_acc)?,
@@ -426,13 +430,13 @@ impl GpuBaffle {
             v2(&self.pressure_force)?,
             v2(&self.dissipation_force)?,
         ];
-        let (f, df) = (m2(&self.deformation)?, m2(&self.deformation_rate)?);
+        let (h, df) = (m2(&self.displacement_gradient)?, m2(&self.deformation_rate)?);
         Ok((0..if self.is_coupled() { self.n_tanks } else { 0 })
             .map(|t| {
                 let r = t * self.n..(t + 1) * self.n;
                 let pick = |k: usize| all[k][r.clone()].to_vec();
                 GpuBaffleState {
-                    pos: pick(0),
+                    displacement: pick(0),
                     vel: pick(1),
                     vel_ave: pick(2),
                     wall_acc: pick(3),
@@ -441,7 +445,7 @@ impl GpuBaffle {
                     viscous_force: pick(6),
                     pressure_force: pick(7),
                     dissipation_force: pick(8),
-                    deformation: f[r.clone()].to_vec(),
+                    displacement_gradient: h[r.clone()].to_vec(),
                     deformation_rate: df[r].to_vec(),
                 }
             })
@@ -453,9 +457,10 @@ impl GpuBaffle {
     pub fn store_into(&self, t: usize, state: &GpuBaffleState, sim: &mut TankSimulation) {
         let Some(b) = sim.baffle.as_mut() else { return };
         let body = &mut b.solid.body;
-        body.pos.clone_from(&state.pos);
+        body.displacement.clone_from(&state.displacement);
+        body.displacement_gradient.clone_from(&state.displacement_gradient);
+        body.refresh(&b.solid.reference.pos0);
         body.vel.clone_from(&state.vel);
-        body.deformation.clone_from(&state.deformation);
         body.deformation_rate.clone_from(&state.deformation_rate);
         body.vel_ave.clone_from(&state.vel_ave);
         body.normal.clone_from(&state.normal);

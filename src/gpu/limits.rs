@@ -148,10 +148,10 @@ impl BatchShape {
         add("probe_points", vec2s(self.gauges + self.velocity_probes));
         // The baffle of every tank (GpuBaffle), its reference shared.
         for name in [
-            "baffle_pos",
+            "baffle_displacement",
             "baffle_vel",
             "baffle_elastic_force",
-            "baffle_pos_step_start",
+            "baffle_displacement_step_start",
             "baffle_vel_ave",
             "baffle_wall_acc",
             "baffle_wall_pos",
@@ -162,7 +162,7 @@ impl BatchShape {
         ] {
             add(name, vec2s(all_b));
         }
-        for name in ["baffle_deformation", "baffle_deformation_rate", "baffle_stress"] {
+        for name in ["baffle_displacement_gradient", "baffle_deformation_rate", "baffle_stress"] {
             add(name, mat2s(all_b));
         }
         add("baffle_sorted", f32s(all_b));

@@ -147,7 +147,8 @@ pub fn parity_check(
         match (gpu.read_baffle().first(), cpu.baffle.as_ref()) {
             (Some(gb), Some(b)) => {
                 let body = &b.solid.body;
-                let pos = gb.pos.iter().zip(&body.pos).map(|(x, y)| (*x - *y).norm());
+                let gap = gb.displacement.iter().zip(&body.displacement);
+                let pos = gap.map(|(x, y)| (*x - *y).norm());
                 (
                     body.pos.len(),
                     Some(pos.fold(0.0f32, f32::max) as f64),

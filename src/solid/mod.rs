@@ -66,6 +66,8 @@ impl Solid {
         let normal0 = reference_normals(&params.kernel, &neighbors, &volume0, 0.3);
         let mass = volume0.iter().map(|v| v * params.material.rho0).collect();
         let body = SolidBody {
+            displacement: vec![Vec2::ZERO; n],
+            displacement_gradient: vec![Mat2::ZERO; n],
             pos: pos0.clone(),
             vel: vec![Vec2::ZERO; n],
             deformation: vec![Mat2::IDENTITY; n],
@@ -74,7 +76,7 @@ impl Solid {
             force_from_fluid: vec![Vec2::ZERO; n],
             vel_ave: vec![Vec2::ZERO; n],
             acc_ave: vec![Vec2::ZERO; n],
-            pos_step_start: pos0.clone(),
+            displacement_step_start: vec![Vec2::ZERO; n],
             active_stretch: vec![1.0; n],
         };
         let reference =
@@ -114,7 +116,7 @@ impl Solid {
 
     /// Marks the start of an acoustic step (the sub-steps that follow sum to its `dt`).
     pub fn begin_acoustic_step(&mut self) {
-        self.body.pos_step_start.clone_from(&self.body.pos);
+        self.body.displacement_step_start.clone_from(&self.body.displacement);
     }
 
     /// After the sub-steps of an acoustic step of `dt` (s): `v̄ = Δr/dt` and `ā = Δv̄/dt` (SPEC
@@ -123,7 +125,7 @@ impl Solid {
     pub fn end_acoustic_step(&mut self, dt: f32) {
         let b = &mut self.body;
         for i in 0..b.pos.len() {
-            let v = (b.pos[i] - b.pos_step_start[i]) / dt;
+            let v = (b.displacement[i] - b.displacement_step_start[i]) / dt;
             b.acc_ave[i] = (v - b.vel_ave[i]) / dt;
             b.vel_ave[i] = v;
         }
@@ -165,8 +167,10 @@ impl Solid {
 
     /// Whether every position, velocity and deformation gradient is finite.
     pub fn is_finite(&self) -> bool {
-        self.body.pos.iter().all(|p| p.is_finite())
+        self.body.displacement.iter().all(|p| p.is_finite())
+            && self.body.pos.iter().all(|p| p.is_finite())
             && self.body.vel.iter().all(|v| v.is_finite())
+            && self.body.displacement_gradient.iter().all(|f| f.is_finite())
             && self.body.deformation.iter().all(|f| f.is_finite())
     }
 }

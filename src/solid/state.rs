@@ -6,13 +6,25 @@ use crate::math::{Mat2, Vec2};
 use crate::sph::neighbors::NeighborLists;
 
 /// Simulated state of a solid body (structure of arrays, one entry per particle).
+///
+/// The integrated state is the displacement `u = r - r0` and the displacement gradient
+/// `H = F - I`, not `r` and `F`: a sub-step moves a particle by `v dt_s / 2`, about 1e-8 m at the
+/// paper's resolution (dt_s = 3.2 µs) for a baffle moving at 1 cm/s, which is below half the
+/// `f32` spacing of a coordinate near 0.5 m (3e-8 m) and is rounded away, while `u` (a few mm)
+/// resolves it to 1e-10 m. The same holds for `F`'s diagonal near 1 against `H`. `pos` and
+/// `deformation` are what the passes read, refreshed as `r0 + u` and `I + H` whenever `u` and
+/// `H` change (README, "The paper case's baffle and f32 positions").
 #[derive(Debug, Clone, Default)]
 pub struct SolidBody {
-    /// Current position (m).
+    /// Displacement `u = r - r0` (m), integrated.
+    pub displacement: Vec<Vec2>,
+    /// Displacement gradient `H = F - I`, integrated.
+    pub displacement_gradient: Vec<Mat2>,
+    /// Current position `r0 + u` (m).
     pub pos: Vec<Vec2>,
     /// Velocity (m/s).
     pub vel: Vec<Vec2>,
-    /// Deformation gradient `F = ∂r/∂r0`.
+    /// Deformation gradient `F = ∂r/∂r0 = I + H`.
     pub deformation: Vec<Mat2>,
     /// Its rate `Ḟ` (1/s), from the last second half.
     pub deformation_rate: Vec<Mat2>,
@@ -21,14 +33,14 @@ pub struct SolidBody {
     /// Force from the fluid on each particle (N), held fixed over the solid sub-steps of an
     /// acoustic step.
     pub force_from_fluid: Vec<Vec2>,
-    /// Velocity averaged over the last acoustic step, `Δr/dt` (m/s), for `acc_ave` (the fluid
+    /// Velocity averaged over the last acoustic step, `Δu/dt` (m/s), for `acc_ave` (the fluid
     /// sees `vel`, the velocity at the end of the step: see `sph::passes::solid_sub_cycle`).
     pub vel_ave: Vec<Vec2>,
     /// Acceleration averaged over the last acoustic step, `Δv̄/dt` (m/s²), what the fluid sees
     /// of the prescribed particles.
     pub acc_ave: Vec<Vec2>,
-    /// Position at the start of the current acoustic step (m), for `vel_ave`.
-    pub pos_step_start: Vec<Vec2>,
+    /// Displacement at the start of the current acoustic step (m), for `vel_ave`.
+    pub displacement_step_start: Vec<Vec2>,
     /// Imposed active stretch `F_a,yy = sqrt(1 + 2 E_a,yy)` (SPEC §3.5; 1 = none). The active
     /// deformation is `F_a = diag(1, F_a,yy)`.
     pub active_stretch: Vec<f32>,
@@ -96,6 +108,25 @@ impl SolidParams {
 impl SolidBody {
     pub fn len(&self) -> usize {
         self.pos.len()
+    }
+
+    /// Recomputes the position `r0 + u` and `F = I + H` of every particle from the state.
+    pub fn refresh(&mut self, pos0: &[Vec2]) {
+        for ((pos, p0), u) in self.pos.iter_mut().zip(pos0).zip(&self.displacement) {
+            *pos = *p0 + *u;
+        }
+        for (f, h) in self.deformation.iter_mut().zip(&self.displacement_gradient) {
+            *f = Mat2::IDENTITY + *h;
+        }
+    }
+
+    /// Places particle i at `pos` with deformation gradient `f` (sets `u`, `H` and the
+    /// position and `F` derived from them).
+    pub fn place(&mut self, i: usize, pos0: Vec2, pos: Vec2, f: Mat2) {
+        self.displacement[i] = pos - pos0;
+        self.displacement_gradient[i] = f - Mat2::IDENTITY;
+        self.pos[i] = pos0 + self.displacement[i];
+        self.deformation[i] = Mat2::IDENTITY + self.displacement_gradient[i];
     }
 
     pub fn is_empty(&self) -> bool {

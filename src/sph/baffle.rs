@@ -148,7 +148,7 @@ impl TankBaffle {
     /// mean x displacement of the particle row nearest to `y`, minus the base displacement.
     pub fn deflection_at(&self, y: f32) -> f32 {
         let row = self.deflection_row(y);
-        self.deflection_of(&row, |i| self.solid.body.pos[i], self.base_displacement)
+        self.deflection_of(&row, |i| self.solid.body.displacement[i], self.base_displacement)
     }
 
     /// The particles (indices, ascending) of the row whose reference height is nearest `y`.
@@ -164,18 +164,17 @@ impl TankBaffle {
     }
 
     /// The mean horizontal displacement of the particles `row` relative to the base (m), with
-    /// particle i at `pos(i)` (the body's, or positions read back from a device) and the base
-    /// at `base_displacement` (m).
+    /// particle i displaced by `displacement(i)` (`u = r - r0`: the body's, or read back from a
+    /// device) and the base at `base_displacement` (m).
     pub fn deflection_of(
         &self,
         row: &[usize],
-        pos: impl Fn(usize) -> Vec2,
+        displacement: impl Fn(usize) -> Vec2,
         base_displacement: f64,
     ) -> f32 {
-        let r = &self.solid.reference;
         let mut sum = 0.0f32;
         for &i in row {
-            sum += pos(i).x - r.pos0[i].x;
+            sum += displacement(i).x;
         }
         sum / (row.len() as u32).max(1) as f32 - base_displacement as f32
     }

@@ -15,8 +15,9 @@ pub struct IntervalReadBack {
     pub trips: Vec<Option<GpuGuardError>>,
     /// Each tank's probe block at the end of the interval.
     pub probes: Vec<GpuProbeBlock>,
-    /// Each tank's baffle positions (m) at the requested particles, in the requested order.
-    pub baffle_pos: Vec<Vec<Vec2>>,
+    /// Each tank's baffle displacements `u = r - r0` (m) at the requested particles, in the
+    /// requested order.
+    pub baffle_displacement: Vec<Vec<Vec2>>,
 }
 
 /// Runs of consecutive indices `(first, length)` of `indices`, in their order.
@@ -107,7 +108,7 @@ impl GpuBatch {
             let range = b.boundary_offset..b.boundary_offset + b.solid.len();
             let body = &b.solid.body;
             for (buf, data) in [
-                (&g.pos, v2(&body.pos)),
+                (&g.displacement, v2(&body.displacement)),
                 (&g.vel, v2(&body.vel)),
                 (&g.vel_ave, v2(&body.vel_ave)),
                 (&g.wall_acc, v2(&sim.boundary.acc_ave[range.clone()])),
@@ -122,7 +123,8 @@ impl GpuBatch {
             let m4 = |m: &[crate::math::Mat2]| -> Vec<[f32; 4]> {
                 m.iter().map(|m| [m.xx, m.yx, m.xy, m.yy]).collect()
             };
-            q.write_buffer(&g.deformation, at * 16, bytemuck::cast_slice(&m4(&body.deformation)));
+            let h = m4(&body.displacement_gradient);
+            q.write_buffer(&g.displacement_gradient, at * 16, bytemuck::cast_slice(&h));
             q.write_buffer(
                 &g.deformation_rate,
                 at * 16,
@@ -141,7 +143,7 @@ impl GpuBatch {
     /// Advances every tank by `steps` advection steps (one submission, at most
     /// `max_steps_per_submission`), tank t's command for the step starting at its time s being
     /// `command(t, s)` (called in step order), then reads back in one copy each tank's guard
-    /// words, its probe block and the positions of its baffle particles `baffle_points`
+    /// words, its probe block and the displacements of its baffle particles `baffle_points`
     /// (indices within a tank's baffle). A trip in one tank is reported for that tank; the
     /// others' results stand (no pass reads another tank's particles).
     pub fn advance_interval(
@@ -177,7 +179,8 @@ impl GpuBatch {
         for t in 0..n_tanks {
             for &(first, len) in &point_runs {
                 let from = ((t * self.baffle.n + first) * 8) as u64;
-                encoder.copy_buffer_to_buffer(&self.baffle.pos, from, &staging, at, len as u64 * 8);
+                let source = &self.baffle.displacement;
+                encoder.copy_buffer_to_buffer(source, from, &staging, at, len as u64 * 8);
                 at += len as u64 * 8;
             }
         }
@@ -197,7 +200,7 @@ impl GpuBatch {
         let probes = self.probe_blocks(&values[..probe_bytes as usize / 4]);
         let points = &values[probe_bytes as usize / 4..];
         let m = baffle_points.len();
-        let baffle_pos = (0..n_tanks)
+        let baffle_displacement = (0..n_tanks)
             .map(|t| {
                 points[2 * t * m..2 * (t + 1) * m]
                     .chunks(2)
@@ -205,7 +208,7 @@ impl GpuBatch {
                     .collect()
             })
             .collect();
-        Ok(IntervalReadBack { trips, probes, baffle_pos })
+        Ok(IntervalReadBack { trips, probes, baffle_displacement })
     }
 }
 

@@ -50,15 +50,19 @@ pub fn solid_first_half(
         *force = f * reference.volume0[i];
     });
     let force = &scratch.force;
-    body.vel.par_iter_mut().zip(body.pos.par_iter_mut()).enumerate().with_min_len(256).for_each(
-        |(i, (vel, pos))| {
+    body.vel
+        .par_iter_mut()
+        .zip(body.pos.par_iter_mut().zip(body.displacement.par_iter_mut()))
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(i, (vel, (pos, u)))| {
             if reference.constrained[i] {
                 *vel = base_mid.velocity;
-                *pos = reference.pos0[i] + base_mid.displacement;
+                *u = base_mid.displacement;
+                *pos = reference.pos0[i] + *u;
             } else {
                 let m = reference.mass[i];
                 *vel += (force[i] + body.force_from_fluid[i]) * (dt / m) + body_acc * dt;
             }
-        },
-    );
+        });
 }

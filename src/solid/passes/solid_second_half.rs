@@ -1,6 +1,7 @@
 //! Second half of the solid sub-step (SPEC §3.3): `r += ½dt_s v` (constrained particles: the
 //! prescribed position at `t + dt_s`), the rate of the deformation gradient
-//! `Ḟ_i = -Σ_j (v_i - v_j) ⊗ ∇W0_ij V_j B0_i`, and `F += ½dt_s Ḟ`.
+//! `Ḟ_i = -Σ_j (v_i - v_j) ⊗ ∇W0_ij V_j B0_i`, and `F += ½dt_s Ḟ`; integrated as `u` and
+//! `H = F - I` (see `SolidBody`).
 
 use rayon::prelude::*;
 
@@ -15,24 +16,28 @@ pub fn solid_second_half(
     reference: &SolidReference,
 ) {
     let vel = &body.vel;
-    body.pos
+    body.displacement
         .par_iter_mut()
+        .zip(body.pos.par_iter_mut())
+        .zip(body.displacement_gradient.par_iter_mut())
         .zip(body.deformation.par_iter_mut())
         .zip(body.deformation_rate.par_iter_mut())
         .enumerate()
         .with_min_len(256)
-        .for_each(|(i, ((pos, f), df))| {
+        .for_each(|(i, ((((u, pos), h), f), df))| {
             if reference.constrained[i] {
-                *pos = reference.pos0[i] + base_end.displacement;
+                *u = base_end.displacement;
             } else {
-                *pos += vel[i] * (0.5 * dt);
+                *u += vel[i] * (0.5 * dt);
             }
+            *pos = reference.pos0[i] + *u;
             let mut grad = Mat2::ZERO;
             for n in reference.neighbors.of(i) {
                 let j = n.j as usize;
                 grad += (vel[i] - vel[j]).outer(n.e * (n.dw * reference.volume0[j]));
             }
             *df = grad * reference.correction0[i] * -1.0;
-            *f += *df * (0.5 * dt);
+            *h += *df * (0.5 * dt);
+            *f = Mat2::IDENTITY + *h;
         });
 }
