@@ -1,7 +1,9 @@
 //! The coupling's stability diagnostic: runs a case with its baffle on the CPU path and prints,
 //! every `EVERY` advection steps, the fastest fluid particle and the fastest free baffle particle
 //! (relative to the base) with where they are, the pressure range and the baffle's kinetic
-//! energy, until `T_END` (s) or a guard trip.
+//! energy, and the baffle's row spacings (the distance between neighbouring particles of a
+//! material row, in dp: how many free rows leave 0.7–1.3 dp, the extremes and their heights),
+//! until `T_END` (s) or a guard trip.
 //!
 //!     cargo run --release --example stability_probe -- CASE [T_END] [EVERY]
 //!
@@ -14,7 +16,10 @@
 //! - `ROWS_ABOVE=y`: with each line, the velocity of both baffle columns in every particle row
 //!   above y (m), to see the shape of a growing mode;
 //! - `DRY=f`: the baffle alone (no fluid) under gravity at f times its sub-step, to find the
-//!   solid's own stability limit.
+//!   solid's own stability limit;
+//! - `SHOW_ROW=1`: with the row spacings, the row of the largest spacing and two rows on each
+//!   side: every particle's displacement (dp), velocity and `F` (README, "The paper case's
+//!   baffle and f32 positions", has what it showed).
 
 use slosh::case::Case;
 use slosh::math::Vec2;
@@ -113,6 +118,7 @@ fn print_line(sim: &TankSimulation, rows_above: Option<f32>) {
         p_max,
         b.solid.kinetic_energy()
     );
+    println!("    {}", row_spacings(sim));
     let Some(y_min) = rows_above else { return };
     let (heights, row_of) = b.rows();
     for (row, y) in heights.iter().enumerate().filter(|(_, y)| **y > y_min) {
@@ -122,6 +128,70 @@ fn print_line(sim: &TankSimulation, rows_above: Option<f32>) {
             .collect();
         println!("    row y = {y:.4} m: v = {}", v.join(" "));
     }
+}
+
+/// The spacing of neighbouring particles along each free material row of the baffle (in dp):
+/// the rows outside 0.7–1.3 dp, the smallest and the largest spacing with their row heights.
+fn row_spacings(sim: &TankSimulation) -> String {
+    let b = sim.baffle.as_ref().expect("a coupled baffle");
+    let (body, reference) = (&b.solid.body, &b.solid.reference);
+    let dp = sim.params.dp;
+    let (heights, row_of) = b.rows();
+    let (mut outside, mut rows) = (0, 0);
+    let (mut lo, mut hi) = ((f32::MAX, 0.0), (f32::MIN, 0.0));
+    for (row, &y) in heights.iter().enumerate() {
+        let mut members: Vec<usize> = (0..body.len())
+            .filter(|&i| row_of[i] as usize == row && !reference.constrained[i])
+            .collect();
+        if members.len() < 2 {
+            continue;
+        }
+        members.sort_by(|&a, &c| reference.pos0[a].x.total_cmp(&reference.pos0[c].x));
+        rows += 1;
+        let spacings: Vec<f32> =
+            members.windows(2).map(|w| (body.pos[w[1]] - body.pos[w[0]]).norm() / dp).collect();
+        if spacings.iter().any(|&d| !(0.7..=1.3).contains(&d)) {
+            outside += 1;
+        }
+        for d in spacings {
+            if d < lo.0 {
+                lo = (d, y);
+            }
+            if d > hi.0 {
+                hi = (d, y);
+            }
+        }
+    }
+    let mut line = format!(
+        "rows outside 0.7–1.3 dp: {outside} of {rows} | smallest {:.2} dp at y = {:.4} m | \
+         largest {:.2} dp at y = {:.4} m",
+        lo.0, lo.1, hi.0, hi.1
+    );
+    if env::<u32>("SHOW_ROW") == Some(1) {
+        // The row of the largest spacing: each particle's displacement (dp) and its F.
+        // The row of the largest spacing and the two rows on each side of it.
+        let mut members: Vec<usize> =
+            (0..body.len()).filter(|&i| (reference.pos0[i].y - hi.1).abs() < 2.5 * dp).collect();
+        members.sort_by(|&a, &c| reference.pos0[a].y.total_cmp(&reference.pos0[c].y));
+        for i in members {
+            let u = (body.pos[i] - reference.pos0[i]) / dp;
+            let f = body.deformation[i];
+            line += &format!(
+                "\n      particle {i} (y0 {:.4}): u = ({:+.3}, {:+.3}) dp, v = ({:+.4}, {:+.4}) m/s, \
+                 F = [{:.4} {:+.4}; {:+.4} {:.4}]",
+                reference.pos0[i].y,
+                u.x,
+                u.y,
+                body.vel[i].x,
+                body.vel[i].y,
+                f.xx,
+                f.xy,
+                f.yx,
+                f.yy
+            );
+        }
+    }
+    line
 }
 
 /// The baffle alone, no fluid, under gravity, at `factor` × its sub-step, base still.
