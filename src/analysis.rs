@@ -19,6 +19,71 @@ use serde::Serialize;
 /// shorter than the sample spacing, or fewer than two samples are given.
 pub fn period_amplitudes(t: &[f64], eta: &[f64], period: f64, t_start: f64) -> Vec<f64> {
     assert_eq!(t.len(), eta.len(), "period_amplitudes: t and eta lengths differ");
+    period_windows(t, period, t_start)
+        .into_iter()
+        .map(|w| {
+            let (min, max) = eta[w.lo..w.hi]
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+            0.5 * (max - min)
+        })
+        .collect()
+}
+
+/// First-harmonic amplitude per excitation period: over each window of [`period_amplitudes`],
+/// the projection of `x - level` on `sin ωt` and `cos ωt` (ω = 2π / `period`),
+/// `a_k = (2/T) |∫ (x - level) e^{-iωt} dt|`, the signal taken piecewise linear between its
+/// samples (trapezoidal rule, the window's ends interpolated).
+///
+/// Unlike the max−min amplitude, a few outlying samples (a droplet over a wave gauge) move it
+/// only by their share of the period: a spike of height `s` lasting `δ` changes it by at most
+/// `2 s δ / T`. For a sinusoid at the excitation frequency it equals the max−min amplitude.
+pub fn period_first_harmonics(
+    t: &[f64],
+    x: &[f64],
+    period: f64,
+    t_start: f64,
+    level: f64,
+) -> Vec<f64> {
+    assert_eq!(t.len(), x.len(), "period_first_harmonics: t and x lengths differ");
+    let omega = 2.0 * PI / period;
+    let at = |time: f64| {
+        let k = t.partition_point(|&ti| ti < time).clamp(1, t.len() - 1);
+        let s = ((time - t[k - 1]) / (t[k] - t[k - 1])).clamp(0.0, 1.0);
+        x[k - 1] + s * (x[k] - x[k - 1])
+    };
+    period_windows(t, period, t_start)
+        .into_iter()
+        .map(|w| {
+            // The window's ends and the samples strictly inside it.
+            let inside = (w.lo..w.hi).filter(|&i| t[i] > w.start && t[i] < w.end);
+            let points: Vec<(f64, f64)> = std::iter::once((w.start, at(w.start)))
+                .chain(inside.map(|i| (t[i], x[i])))
+                .chain(std::iter::once((w.end, at(w.end))))
+                .map(|(ti, xi)| (ti, xi - level))
+                .collect();
+            let (mut sin, mut cos) = (0.0, 0.0);
+            for p in points.windows(2) {
+                let ((t0, x0), (t1, x1)) = (p[0], p[1]);
+                let h = 0.5 * (t1 - t0);
+                sin += h * (x0 * (omega * t0).sin() + x1 * (omega * t1).sin());
+                cos += h * (x0 * (omega * t0).cos() + x1 * (omega * t1).cos());
+            }
+            2.0 / period * sin.hypot(cos)
+        })
+        .collect()
+}
+
+/// One excitation period's window `[start, end)` and the samples `lo..hi` inside it.
+struct PeriodWindow {
+    start: f64,
+    end: f64,
+    lo: usize,
+    hi: usize,
+}
+
+/// The windows of [`period_amplitudes`]: consecutive complete periods with at least two samples.
+fn period_windows(t: &[f64], period: f64, t_start: f64) -> Vec<PeriodWindow> {
     let n = t.len();
     if n < 2 || !period.is_finite() || !t_start.is_finite() {
         return Vec::new();
@@ -30,24 +95,118 @@ pub fn period_amplitudes(t: &[f64], eta: &[f64], period: f64, t_start: f64) -> V
     }
     // First window whose start is not before the data.
     let k0 = ((first - slack - t_start) / period).ceil().max(0.0) as usize;
-    let mut amplitudes = Vec::new();
+    let mut windows = Vec::new();
     for k in k0.. {
-        let a = t_start + k as f64 * period;
-        let b = t_start + (k + 1) as f64 * period;
-        if b > last + slack {
+        let start = t_start + k as f64 * period;
+        let end = t_start + (k + 1) as f64 * period;
+        if end > last + slack {
             break;
         }
-        let lo = t.partition_point(|&x| x < a);
-        let hi = t.partition_point(|&x| x < b);
-        if hi < lo + 2 {
-            continue;
+        let lo = t.partition_point(|&x| x < start);
+        let hi = t.partition_point(|&x| x < end);
+        if hi >= lo + 2 {
+            windows.push(PeriodWindow { start, end, lo, hi });
         }
-        let (min, max) = eta[lo..hi]
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-        amplitudes.push(0.5 * (max - min));
     }
-    amplitudes
+    windows
+}
+
+/// Coefficient of variation of `values`: their sample standard deviation (n − 1 in the
+/// denominator) over their mean. `None` for fewer than two values or a zero mean.
+pub fn coefficient_of_variation(values: &[f64]) -> Option<f64> {
+    let n = values.len();
+    if n < 2 {
+        return None;
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    let cv = var.sqrt() / mean.abs();
+    cv.is_finite().then_some(cv)
+}
+
+/// Largest coefficient of variation of the last first-harmonic amplitudes for a settled flow.
+pub const SETTLE_COEFFICIENT_OF_VARIATION: f64 = 0.10;
+/// Largest relative change of `η_mean` between the last two consecutive windows for a settled
+/// flow.
+pub const SETTLE_WINDOW_CHANGE: f64 = 0.05;
+
+/// Whether the sloshing has settled, judged on periods that one droplet cannot sway.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Settling {
+    /// Coefficient of variation of the last `periods` first-harmonic amplitudes.
+    pub first_harmonic_coefficient_of_variation: Option<f64>,
+    /// `η_mean` (max−min amplitudes) of the window of `periods` periods before the last one, and
+    /// of the last one (m).
+    pub eta_mean_previous_window: Option<f64>,
+    pub eta_mean_last_window: Option<f64>,
+    /// `|last − previous| / previous`.
+    pub eta_mean_window_change_rel: Option<f64>,
+    /// Both within their bounds ([`SETTLE_COEFFICIENT_OF_VARIATION`], [`SETTLE_WINDOW_CHANGE`]);
+    /// false where the record holds fewer than `2 periods` complete periods.
+    pub settled: bool,
+}
+
+/// Settling over the last `periods` first-harmonic amplitudes and the last two windows of
+/// `periods` max−min amplitudes (the definition: CoV ≤ 10 % and the two `η_mean`
+/// within 5 %).
+pub fn settling(amplitudes: &[f64], first_harmonics: &[f64], periods: usize) -> Settling {
+    let tail = |v: &[f64], k: usize| (v.len() >= k).then(|| v[v.len() - k..].to_vec());
+    let cv = tail(first_harmonics, periods).and_then(|v| coefficient_of_variation(&v));
+    let windows = tail(amplitudes, 2 * periods).filter(|_| periods > 0).map(|v| {
+        let mean = |w: &[f64]| w.iter().sum::<f64>() / w.len() as f64;
+        (mean(&v[..periods]), mean(&v[periods..]))
+    });
+    let change = windows.map(|(a, b)| (b - a).abs() / a.abs()).filter(|c| !c.is_nan());
+    let settled = matches!((cv, change), (Some(cv), Some(c))
+        if cv <= SETTLE_COEFFICIENT_OF_VARIATION && c <= SETTLE_WINDOW_CHANGE);
+    Settling {
+        first_harmonic_coefficient_of_variation: cv,
+        eta_mean_previous_window: windows.map(|w| w.0),
+        eta_mean_last_window: windows.map(|w| w.1),
+        eta_mean_window_change_rel: change,
+        settled,
+    }
+}
+
+/// A magnitude spectrum at the record's own resolution, for a report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpectrumReport {
+    /// The record's duration (s).
+    pub record_s: f64,
+    /// Frequency resolution 1 / record (Hz): components closer than this are not told apart.
+    pub resolution_hz: f64,
+    /// Bin frequencies from `resolution_hz` up to the largest asked for (Hz).
+    pub frequency_hz: Vec<f64>,
+    /// Magnitude at each bin relative to the largest one (Hann window, mean removed).
+    pub magnitude_relative: Vec<f64>,
+}
+
+/// The spectrum of `x` (taken as in [`dominant_frequency`]; its zero-padded bins interpolated at
+/// the multiples of 1 / record) from 1 / record up to `max_hz`. `None` where
+/// [`dominant_frequency`] gives `None`.
+pub fn spectrum(t: &[f64], x: &[f64], max_hz: f64) -> Option<SpectrumReport> {
+    assert_eq!(t.len(), x.len(), "spectrum: t and x lengths differ");
+    let spectrum = Spectrum::of(t, x)?;
+    let record = t[t.len() - 1] - t[0];
+    let resolution = 1.0 / record;
+    // Magnitude at frequency f, linear between the padded spectrum's bins.
+    let at = |f: f64| {
+        let k = f * spectrum.span;
+        let k0 = (k.floor() as usize).min(spectrum.mag.len() - 2);
+        let s = k - k0 as f64;
+        spectrum.mag[k0] * (1.0 - s) + spectrum.mag[k0 + 1] * s
+    };
+    let bins = (max_hz / resolution).floor() as usize;
+    let frequency_hz: Vec<f64> = (1..=bins).map(|k| k as f64 * resolution).collect();
+    let magnitude: Vec<f64> = frequency_hz.iter().map(|&f| at(f)).collect();
+    let largest = magnitude.iter().copied().fold(0.0f64, f64::max);
+    let magnitude_relative = magnitude.iter().map(|m| m / largest).collect();
+    Some(SpectrumReport {
+        record_s: record,
+        resolution_hz: resolution,
+        frequency_hz,
+        magnitude_relative,
+    })
 }
 
 /// `η_mean` (SPEC §4): mean of the last `last` amplitudes (10 in the spec), in the amplitudes'
@@ -319,6 +478,76 @@ mod tests {
 
     fn wave(t: f64) -> f64 {
         DEPTH + A * (2.0 * PI * F * t + 0.3).sin()
+    }
+
+    #[test]
+    fn first_harmonic_of_a_sine_is_its_amplitude_at_any_phase_and_level() {
+        let (t, eta) = sampled(100.0, 30.0, wave);
+        let first = period_first_harmonics(&t, &eta, 1.0 / F, 0.0, DEPTH);
+        assert_eq!(first, period_first_harmonics(&t, &eta, 1.0 / F, 0.0, DEPTH));
+        assert_eq!(first.len(), period_amplitudes(&t, &eta, 1.0 / F, 0.0).len());
+        for a in &first {
+            assert!(rel(*a, A) < 1e-3, "a_k = {a}");
+        }
+        // A harmonic and an offset level do not enter it; the level over whole periods does not.
+        let (t, x) = sampled(100.0, 30.0, |t| wave(t) + 0.5 * A * (4.0 * PI * F * t).cos());
+        for a in period_first_harmonics(&t, &x, 1.0 / F, 0.0, 0.0) {
+            assert!(rel(a, A) < 2e-3, "a_k = {a}");
+        }
+    }
+
+    /// The spray case: one sample 3 A above a wave of amplitude A doubles the max−min amplitude of
+    /// its period and moves the first harmonic by its share of the period only.
+    #[test]
+    fn a_droplet_sets_the_max_min_amplitude_but_not_the_first_harmonic() {
+        let (t, mut eta) = sampled(100.0, 10.0, wave);
+        let spike = t.iter().position(|&ti| ti >= 4.0 / F + 0.2).unwrap();
+        eta[spike] += 3.0 * A;
+        let k = 4;
+        let max_min = period_amplitudes(&t, &eta, 1.0 / F, 0.0);
+        let first = period_first_harmonics(&t, &eta, 1.0 / F, 0.0, DEPTH);
+        assert!(max_min[k] > 1.8 * A, "{max_min:?}");
+        // 2 s δ / T with s = 3A, δ = 0.01 s, T = 1/1.1 s: 0.066 A at most.
+        assert!(rel(first[k], A) < 0.07, "{first:?}");
+        assert!(first.iter().enumerate().all(|(j, a)| j == k || rel(*a, A) < 1e-3));
+    }
+
+    #[test]
+    fn coefficient_of_variation_and_settling() {
+        assert_eq!(coefficient_of_variation(&[1.0]), None);
+        assert_eq!(coefficient_of_variation(&[0.0, 0.0]), None);
+        let cv = coefficient_of_variation(&[1.0, 2.0, 3.0]).unwrap();
+        assert!((cv - 0.5).abs() < 1e-12, "{cv}");
+
+        let steady = vec![0.02; 20];
+        let s = settling(&steady, &steady, 10);
+        assert!(s.settled && s.first_harmonic_coefficient_of_variation.unwrap() < 1e-12, "{s:?}");
+        assert_eq!(s.eta_mean_window_change_rel, Some(0.0));
+        // Too short a record cannot be called settled.
+        let s = settling(&steady[..19], &steady[..19], 10);
+        assert!(!s.settled && s.eta_mean_window_change_rel.is_none(), "{s:?}");
+        // A steady 1 % drift per period changes η_mean by about 10 % from window to window.
+        let drift: Vec<f64> = (0..20).map(|k| 0.02 * 1.01f64.powi(k)).collect();
+        let s = settling(&drift, &drift, 10);
+        assert!(!s.settled && s.eta_mean_window_change_rel.unwrap() > 0.09, "{s:?}");
+        assert!(s.first_harmonic_coefficient_of_variation.unwrap() < 0.05, "{s:?}");
+        // Alternating ±15 % amplitudes: the windows agree, the CoV does not pass.
+        let beat: Vec<f64> = (0..20).map(|k| 0.02 * if k % 2 == 0 { 1.15 } else { 0.85 }).collect();
+        let s = settling(&beat, &beat, 10);
+        assert!(!s.settled && s.eta_mean_window_change_rel.unwrap() < 1e-12, "{s:?}");
+    }
+
+    #[test]
+    fn spectrum_has_the_record_resolution_and_its_peak_at_the_tone() {
+        let (t, x) = sampled(100.0, 40.0, wave);
+        let s = spectrum(&t, &x, 5.0).unwrap();
+        assert!((s.record_s - 40.0).abs() < 1e-9 && (s.resolution_hz - 0.025).abs() < 1e-12);
+        assert_eq!(s.frequency_hz.len(), 200);
+        assert_eq!(s.frequency_hz.len(), s.magnitude_relative.len());
+        let (k, _) =
+            s.magnitude_relative.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap();
+        assert!((s.frequency_hz[k] - F).abs() <= 0.5 * s.resolution_hz, "{}", s.frequency_hz[k]);
+        assert_eq!(s.magnitude_relative[k], 1.0);
     }
 
     #[test]

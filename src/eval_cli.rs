@@ -140,6 +140,8 @@ fn brief(r: &slosh::env::eval::EvalReport) -> serde_json::Value {
         "eta_mean_uncontrolled": r.eta_mean_uncontrolled,
         "eta_mean_controlled": r.eta_mean_controlled,
         "reduction": r.reduction,
+        "eta_mean_first_harmonic_uncontrolled": r.eta_mean_first_harmonic_uncontrolled,
+        "eta_mean_first_harmonic_controlled": r.eta_mean_first_harmonic_controlled,
         "case": r.case,
         "policy": r.policy,
         "backend": r.backend,

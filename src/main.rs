@@ -99,6 +99,10 @@ enum Command {
         /// Override the particle spacing dp (m), e.g. to run finer than the default.
         #[arg(long)]
         dp: Option<f64>,
+        /// Seconds of forcing for baffle-tank (default 60: a 20 s start-up, then the 40 s that
+        /// its spectrum and its two 10-period settle windows are taken over).
+        #[arg(long)]
+        duration: Option<f64>,
         /// Print the report as one line of JSON (default: pretty-printed).
         #[arg(long)]
         json: bool,
@@ -335,9 +339,9 @@ fn main() -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&summary)?);
             eprintln!("wrote {}", out.display());
         }
-        Command::Validate { name, dp, json } => {
+        Command::Validate { name, dp, duration, json } => {
             let mut bar = Progress::new(1.0, &name, "");
-            let report = slosh::validate::run(&name, dp, &mut |f| {
+            let report = slosh::validate::run(&name, dp, duration, &mut |f| {
                 bar.set(f, format!("{:.0} %", 100.0 * f))
             })?;
             bar.finish();

@@ -5,7 +5,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::analysis::{eta_mean, period_amplitudes};
+use crate::analysis::{
+    coefficient_of_variation, eta_mean, period_amplitudes, period_first_harmonics, settling,
+    Settling,
+};
 use crate::case::Case;
 use crate::output::csv::CsvWriter;
 use crate::output::vtk::{write_vtp, PvdWriter, VtpField};
@@ -55,6 +58,20 @@ pub struct Summary {
     pub eta_mean: Option<f64>,
     /// Left-gauge amplitude of every complete excitation period (m).
     pub period_amplitudes: Vec<f64>,
+    /// First-harmonic amplitude of `η - d` at the left and the right gauge in every complete
+    /// excitation period (m): a droplet over a gauge moves it by its share of the period only
+    /// (`analysis::period_first_harmonics`).
+    pub period_first_harmonic_left: Vec<f64>,
+    pub period_first_harmonic_right: Vec<f64>,
+    /// Mean of the last 10 first-harmonic amplitudes at the left gauge (m), beside `eta_mean`,
+    /// and at the right gauge; null where `eta_mean` is.
+    pub eta_mean_first_harmonic: Option<f64>,
+    pub eta_mean_first_harmonic_right: Option<f64>,
+    /// Coefficient of variation of the last 10 left-gauge first-harmonic amplitudes.
+    pub first_harmonic_coefficient_of_variation: Option<f64>,
+    /// Whether the left gauge has settled: that coefficient of variation ≤ 10 % and `η_mean` of
+    /// the last two consecutive 10-period windows within 5 % of each other.
+    pub settling: Settling,
     /// Largest |η - d| at either gauge over the run (m).
     pub max_elevation: f64,
 }
@@ -179,12 +196,20 @@ pub fn summarize(
 ) -> Summary {
     let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
     let eta_l: Vec<f64> = samples.iter().map(|s| s.eta_left() as f64).collect();
+    let eta_r: Vec<f64> = samples.iter().map(|s| s.eta_right() as f64).collect();
     let d = case.fluid.depth;
-    let amplitudes = if case.excitation.amplitude > 0.0 {
-        period_amplitudes(&t, &eta_l, 1.0 / case.excitation.frequency, 0.0)
-    } else {
-        Vec::new()
+    let shaken = case.excitation.amplitude > 0.0;
+    let period = 1.0 / case.excitation.frequency;
+    let amplitudes = if shaken { period_amplitudes(&t, &eta_l, period, 0.0) } else { Vec::new() };
+    let first = |eta: &[f64]| {
+        if shaken {
+            period_first_harmonics(&t, eta, period, 0.0, d)
+        } else {
+            Vec::new()
+        }
     };
+    let (first_l, first_r) = (first(&eta_l), first(&eta_r));
+    let last = first_l.len().checked_sub(ETA_MEAN_PERIODS).map(|k| &first_l[k..]);
     let max_elevation = samples
         .iter()
         .map(|s| (s.eta_left() as f64 - d).abs().max((s.eta_right() as f64 - d).abs()))
@@ -201,7 +226,13 @@ pub fn summarize(
         acoustic_dt_s: sim.params.acoustic_dt as f64,
         wall_time_s: wall,
         eta_mean: eta_mean(&amplitudes, ETA_MEAN_PERIODS),
+        eta_mean_first_harmonic: eta_mean(&first_l, ETA_MEAN_PERIODS),
+        eta_mean_first_harmonic_right: eta_mean(&first_r, ETA_MEAN_PERIODS),
+        first_harmonic_coefficient_of_variation: last.and_then(coefficient_of_variation),
+        settling: settling(&amplitudes, &first_l, ETA_MEAN_PERIODS),
         period_amplitudes: amplitudes,
+        period_first_harmonic_left: first_l,
+        period_first_harmonic_right: first_r,
         max_elevation,
     }
 }

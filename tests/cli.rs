@@ -40,6 +40,13 @@ fn simulate_writes_probes_summary_and_snapshots() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
             .unwrap();
     assert!(summary["eta_mean"].is_null(), "too short for 10 periods");
+    for key in ["eta_mean_first_harmonic", "eta_mean_first_harmonic_right"] {
+        assert!(summary[key].is_null(), "{key}: too short for 10 periods");
+    }
+    for key in ["period_first_harmonic_left", "period_first_harmonic_right"] {
+        assert!(summary[key].is_array(), "{key}: {summary}");
+    }
+    assert_eq!(summary["settling"]["settled"], false, "too short to be settled");
     assert!(summary["fluid_particles"].as_u64().unwrap() > 1000);
     let pvd = std::fs::read_to_string(dir.path().join("particles.pvd")).unwrap();
     assert!(pvd.contains("particles_00000.vtp"));

@@ -74,7 +74,13 @@ fn eval_prints_the_reduction_and_writes_series_and_plots() {
     // No terminal here: the warm-up's progress comes as lines (one per simulated second).
     assert!(stderr.contains("warm-up test_tiny: done, 1.00 s simulated in "), "{stderr}");
     let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
-    for key in ["eta_mean_uncontrolled", "eta_mean_controlled", "reduction"] {
+    for key in [
+        "eta_mean_uncontrolled",
+        "eta_mean_controlled",
+        "reduction",
+        "eta_mean_first_harmonic_uncontrolled",
+        "eta_mean_first_harmonic_controlled",
+    ] {
         assert!(v[key].as_f64().unwrap().is_finite(), "{key}: {v}");
     }
     assert_eq!(v["case"], "test_tiny");

@@ -279,4 +279,10 @@ fn the_expert_policy_reduces_eta_mean() {
     assert!(r.eta_mean_uncontrolled > 0.0 && r.eta_mean_controlled > 0.0, "{r:?}");
     assert!(r.eta_mean_controlled < r.eta_mean_uncontrolled, "{r:?}");
     assert!(r.reduction > 0.0);
+    // The expert reduces the spray-proof first harmonic too.
+    let (fu, fc) = (r.eta_mean_first_harmonic_uncontrolled, r.eta_mean_first_harmonic_controlled);
+    assert!(fu > 0.0 && fc > 0.0, "{r:?}");
+    assert!(fc < fu, "{r:?}");
+    let cv = r.first_harmonic_coefficient_of_variation_uncontrolled.unwrap();
+    assert!(cv.is_finite() && cv >= 0.0, "{r:?}");
 }

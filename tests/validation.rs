@@ -13,21 +13,31 @@ fn check(report: &ValidationReport) {
 
 #[test]
 fn hydrostatic_passes() {
-    let report = run("hydrostatic", None, &mut |_| {}).unwrap();
+    let report = run("hydrostatic", None, None, &mut |_| {}).unwrap();
     check(&report);
     assert_eq!(report.metrics["particles_through_walls"], 0);
 }
 
 #[test]
 fn standing_wave_passes() {
-    let report = run("standing-wave", None, &mut |_| {}).unwrap();
+    let report = run("standing-wave", None, None, &mut |_| {}).unwrap();
     check(&report);
     assert!(report.metrics["periods_measured"].as_u64().unwrap() >= 2);
 }
 
 #[test]
+fn duration_is_for_the_baffle_tank_only_and_must_be_positive() {
+    let err = run("hydrostatic", None, Some(5.0), &mut |_| {}).unwrap_err().to_string();
+    assert!(err.contains("baffle-tank only") && err.contains("hydrostatic"), "{err}");
+    let err = run("baffle-tank", None, Some(-1.0), &mut |_| {}).unwrap_err().to_string();
+    assert!(err.contains("positive"), "{err}");
+    let err = run("baffle-tnak", None, Some(5.0), &mut |_| {}).unwrap_err().to_string();
+    assert!(err.contains("unknown validation"), "{err}");
+}
+
+#[test]
 fn unknown_validation_names_the_known_ones() {
-    let err = run("dam-brake", None, &mut |_| {}).unwrap_err().to_string();
+    let err = run("dam-brake", None, None, &mut |_| {}).unwrap_err().to_string();
     assert!(err.contains("dam-break") && err.contains("hydrostatic"), "{err}");
 }
 
@@ -36,7 +46,7 @@ fn unknown_validation_names_the_known_ones() {
 /// beside it.
 #[test]
 fn dam_break_passes_against_the_mps_front() {
-    let report = run("dam-break", None, &mut |_| {}).unwrap();
+    let report = run("dam-break", None, None, &mut |_| {}).unwrap();
     check(&report);
     let m = &report.metrics;
     let points = m["points"].as_array().unwrap();
@@ -60,7 +70,7 @@ fn dam_break_passes_against_the_mps_front() {
 
 #[test]
 fn oscillating_plate_passes() {
-    let report = run("oscillating-plate", None, &mut |_| {}).unwrap();
+    let report = run("oscillating-plate", None, None, &mut |_| {}).unwrap();
     check(&report);
     let fine = report.metrics["finer"]["period_error_rel"].as_f64().unwrap();
     let coarse = report.metrics["period_error_rel"].as_f64().unwrap();
@@ -100,6 +110,26 @@ fn baffle_tank_reports_its_spectrum_and_the_tank_modes() {
     );
     assert!((modes[0] * first - 1.0).abs() < 1e-12, "{modes:?}");
     assert!(modes.windows(2).all(|w| w[1] > w[0]), "{modes:?}");
+    // The spray-proof measures beside the max−min ones: a first harmonic per period at each
+    // gauge; 10 s holds the 10 periods of the coefficient of variation but not the two 10-period
+    // windows, so the run is not called settled.
+    let amplitudes = m["period_amplitudes_m"].as_array().unwrap();
+    for key in ["period_first_harmonic_left_m", "period_first_harmonic_right_m"] {
+        let first = m[key].as_array().unwrap();
+        assert_eq!(first.len(), amplitudes.len(), "{key}: {m:#}");
+        assert!(first.iter().all(|a| a.as_f64().unwrap() >= 0.0), "{key}: {m:#}");
+    }
+    let cv = m["first_harmonic_coefficient_of_variation"].as_f64().unwrap();
+    assert!(cv.is_finite() && cv >= 0.0, "{m:#}");
+    assert_eq!(m["settling"]["first_harmonic_coefficient_of_variation"].as_f64(), Some(cv));
+    assert!(m["settling"]["eta_mean_window_change_rel"].is_null(), "{m:#}");
+    assert_eq!(m["settling"]["settled"], false);
+    assert!(!report.pass, "a run too short to judge settling does not pass");
+    // The spectrum covers the record it had (here all 10 s: 0.1 Hz bins).
+    let spectrum = &m["spectrum_eta_left"];
+    let resolution = spectrum["resolution_hz"].as_f64().unwrap();
+    assert!((resolution * spectrum["record_s"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    assert!(resolution > 0.09 && resolution < 0.11, "{spectrum}");
     // 10 s holds the 10 period amplitudes both changes are taken over.
     for key in ["potential_energy_change_last_10_max_rel", "amplitude_change_last_10_max_rel"] {
         let change = m[key].as_f64().unwrap_or_else(|| panic!("{key}: {m:#}"));

@@ -8,7 +8,9 @@ use std::sync::Arc;
 use anyhow::Context;
 use serde::Serialize;
 
-use crate::analysis::{eta_mean, period_amplitudes};
+use crate::analysis::{
+    coefficient_of_variation, eta_mean, period_amplitudes, period_first_harmonics,
+};
 use crate::case::{Case, SweepVariant};
 use crate::output::csv::CsvWriter;
 use crate::output::plot::{line_chart, Series};
@@ -54,6 +56,13 @@ pub struct EvalReport {
     pub eta_mean_controlled: f64,
     /// `1 - η_mean,controlled / η_mean,uncontrolled`.
     pub reduction: f64,
+    /// The mean of the left gauge's first-harmonic amplitudes of `η_l - d` over the same periods
+    /// (m; spray-proof, see `analysis::period_first_harmonics`), without and with control.
+    pub eta_mean_first_harmonic_uncontrolled: f64,
+    pub eta_mean_first_harmonic_controlled: f64,
+    /// Coefficient of variation of those first-harmonic amplitudes.
+    pub first_harmonic_coefficient_of_variation_uncontrolled: Option<f64>,
+    pub first_harmonic_coefficient_of_variation_controlled: Option<f64>,
     pub case: String,
     pub policy: String,
     pub backend: String,
@@ -162,11 +171,32 @@ fn runs_on_gpu(
         .collect())
 }
 
-/// `η_mean` (m) of the left gauge over the last `periods` excitation periods after `t0`.
-fn eta_mean_of(trace: &[TraceSample], t0: f64, frequency: f64, periods: usize) -> Option<f64> {
+/// The left gauge's measures over the last `periods` excitation periods after `t0`.
+struct GaugeMeans {
+    /// `η_mean` (m).
+    eta_mean: f64,
+    /// The mean first-harmonic amplitude of `η_l - depth` (m) and its coefficient of variation.
+    first_harmonic: f64,
+    first_harmonic_cv: Option<f64>,
+}
+
+/// [`GaugeMeans`] of `trace`; `None` with fewer than `periods` complete periods after `t0`.
+fn gauge_means(
+    trace: &[TraceSample],
+    t0: f64,
+    frequency: f64,
+    periods: usize,
+    depth: f64,
+) -> Option<GaugeMeans> {
     let t: Vec<f64> = trace.iter().map(|s| s.t).collect();
     let eta: Vec<f64> = trace.iter().map(|s| s.eta_l).collect();
-    eta_mean(&period_amplitudes(&t, &eta, 1.0 / frequency, t0), periods)
+    let first = period_first_harmonics(&t, &eta, 1.0 / frequency, t0, depth);
+    let last = first.len().checked_sub(periods).map(|k| &first[k..]);
+    Some(GaugeMeans {
+        eta_mean: eta_mean(&period_amplitudes(&t, &eta, 1.0 / frequency, t0), periods)?,
+        first_harmonic: eta_mean(&first, periods)?,
+        first_harmonic_cv: last.and_then(coefficient_of_variation),
+    })
 }
 
 /// Evaluates `policy` on `case`: the uncontrolled run (`none`) and the controlled one, from the
@@ -261,8 +291,9 @@ pub fn eval_many_on(
     let uncontrolled = results.next().expect("the uncontrolled run");
     let t0 = proto.control_start;
     let f = case.excitation.frequency;
+    let depth = case.fluid.depth;
     let mean = |r: &Run, which: &str| {
-        eta_mean_of(&r.trace, t0, f, options.periods).ok_or_else(|| {
+        gauge_means(&r.trace, t0, f, options.periods, depth).ok_or_else(|| {
             anyhow::anyhow!("the {which} run has fewer than {} complete periods", options.periods)
         })
     };
@@ -271,9 +302,13 @@ pub fn eval_many_on(
     for ((policy, out), controlled) in policies.iter().zip(results) {
         let ec = mean(&controlled, "controlled")?;
         let report = EvalReport {
-            eta_mean_uncontrolled: eu,
-            eta_mean_controlled: ec,
-            reduction: 1.0 - ec / eu,
+            eta_mean_uncontrolled: eu.eta_mean,
+            eta_mean_controlled: ec.eta_mean,
+            reduction: 1.0 - ec.eta_mean / eu.eta_mean,
+            eta_mean_first_harmonic_uncontrolled: eu.first_harmonic,
+            eta_mean_first_harmonic_controlled: ec.first_harmonic,
+            first_harmonic_coefficient_of_variation_uncontrolled: eu.first_harmonic_cv,
+            first_harmonic_coefficient_of_variation_controlled: ec.first_harmonic_cv,
             case: case.name.clone(),
             policy: policy.name().to_string(),
             backend: if gpu.is_some() { "gpu" } else { "cpu" }.into(),
@@ -290,7 +325,6 @@ pub fn eval_many_on(
             wall_time_s: started.elapsed().as_secs_f64(),
         };
         if let Some(out) = out {
-            let depth = case.fluid.depth;
             write_outputs(out, &report, t0, depth, &uncontrolled.trace, &controlled.trace)?;
         }
         reports.push(report);
@@ -546,6 +580,10 @@ mod tests {
             eta_mean_uncontrolled: uncontrolled,
             eta_mean_controlled: controlled,
             reduction: 1.0 - controlled / uncontrolled,
+            eta_mean_first_harmonic_uncontrolled: uncontrolled,
+            eta_mean_first_harmonic_controlled: controlled,
+            first_harmonic_coefficient_of_variation_uncontrolled: None,
+            first_harmonic_coefficient_of_variation_controlled: None,
             case: case.name.clone(),
             policy: "expert".into(),
             backend: "cpu".into(),

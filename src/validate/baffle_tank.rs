@@ -1,27 +1,44 @@
 //! The baseline sloshing tank with its elastic baffle, the base held still (the uncontrolled
-//! case), for `duration` of forcing (30 s by default): the coupled solver must stay stable, the
-//! left-gauge amplitude must settle, and the baffle's elastic energy must stay bounded. Reports
-//! `eta_mean` and the tank's response frequency (the largest peak of η_l over the last 20 s).
+//! case), for `duration` of forcing (60 s by default): the coupled solver must stay stable, the
+//! sloshing must settle, and the baffle's elastic energy must stay bounded. Reports `eta_mean`
+//! and the tank's response frequency (the largest peak of η_l over the last 20 s).
+//!
+//! Settled means (on measures one droplet cannot sway): the coefficient of variation of the
+//! last 10 first-harmonic amplitudes of η_l − d at most 10 %, and `η_mean` of the last two
+//! consecutive 10-period windows within 5 % of each other. The default duration fits those 20
+//! periods after a 20 s start-up, and η_l's spectrum over the last 40 s (0.025 Hz resolution:
+//! the forcing at 1.1 Hz and each half-tank's first mode near 1.15 Hz are two bins apart).
 //!
 //! Beside the checks, it reports what shows whether an unsettled gauge is the water's own
 //! irregularity: the other peaks of η_l's spectrum over the last 20 s next to the linear natural
-//! frequencies of the open tank, and how much the fluid's potential energy (a bulk measure,
-//! blind to a splash at one gauge) changes period to period.
+//! frequencies of the open tank, the max−min amplitudes' period-to-period change (the old settle
+//! check, which one spray particle at the gauge fails), and how much the fluid's potential energy
+//! (a bulk measure, blind to a splash at one gauge) changes period to period.
 
 use serde_json::json;
 
 use super::{ValidateError, ValidationReport};
 use crate::analysis::{
-    dominant_frequency, eta_mean, period_amplitudes, settled, sloshing_frequency, spectral_peaks,
+    coefficient_of_variation, dominant_frequency, eta_mean, period_amplitudes,
+    period_first_harmonics, settled, settling, sloshing_frequency, spectral_peaks, spectrum,
+    SETTLE_COEFFICIENT_OF_VARIATION, SETTLE_WINDOW_CHANGE,
 };
 use crate::case::Case;
 use crate::probes::ProbeLayout;
 use crate::simulate::ETA_MEAN_PERIODS;
 use crate::sph::simulation::TankSimulation;
 
-/// Default forcing duration (s).
-pub const DURATION: f64 = 30.0;
-/// Largest allowed period-to-period change of the left-gauge amplitude over the last 10 periods.
+/// Default forcing duration (s): the start-up, then the spectrum's record (which holds the two
+/// 10-period windows of the settle check).
+pub const DURATION: f64 = START_UP + SPECTRUM_RECORD;
+/// The start-up left out of the spectrum (s): as long as the warm start before control (SPEC §5).
+pub const START_UP: f64 = 20.0;
+/// The spectrum's record, the run's last seconds (s): 0.025 Hz resolution.
+pub const SPECTRUM_RECORD: f64 = 40.0;
+/// The spectrum is reported up to this frequency (Hz): past the open tank's 8th mode.
+pub const SPECTRUM_MAX_HZ: f64 = 4.0;
+/// The old settle check's bound on the period-to-period change of the max−min amplitude over the
+/// last 10 periods (reported, no longer judged: one droplet over the gauge fails it).
 pub const SETTLE_TOLERANCE: f64 = 0.10;
 /// The elastic energy is bounded when its peak over the last third of the run is at most this
 /// factor times its peak over the middle third (a growing instability fails it).
@@ -41,7 +58,8 @@ pub fn run(
 ) -> Result<ValidationReport, ValidateError> {
     let mut sim = TankSimulation::new(case);
     let layout = ProbeLayout::from_case(case);
-    let (mut t, mut eta_l, mut elastic, mut tip) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut t, mut eta_l, mut eta_r) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut elastic, mut tip) = (Vec::new(), Vec::new());
     let mut potential = Vec::new();
     let mut next_sample = 0.0;
     loop {
@@ -49,6 +67,7 @@ pub fn run(
             let s = layout.sample(&sim);
             t.push(s.t);
             eta_l.push(s.eta_left() as f64);
+            eta_r.push(s.eta_right() as f64);
             potential.push(sim.potential_energy());
             if let Some(b) = layout.sample_baffle(&sim) {
                 elastic.push(b.elastic_energy);
@@ -64,7 +83,15 @@ pub fn run(
     }
     let period = 1.0 / case.excitation.frequency;
     let amplitudes = period_amplitudes(&t, &eta_l, period, 0.0);
-    let (is_settled, change) = settled(&amplitudes, ETA_MEAN_PERIODS, SETTLE_TOLERANCE);
+    let (_, change) = settled(&amplitudes, ETA_MEAN_PERIODS, SETTLE_TOLERANCE);
+    let d = case.fluid.depth;
+    let first_l = period_first_harmonics(&t, &eta_l, period, 0.0, d);
+    let first_r = period_first_harmonics(&t, &eta_r, period, 0.0, d);
+    let settle = settling(&amplitudes, &first_l, ETA_MEAN_PERIODS);
+    let last_first = first_l.len().checked_sub(ETA_MEAN_PERIODS).map(|k| &first_l[k..]);
+    let record = t.iter().position(|&ti| ti >= t.last().unwrap_or(&0.0) - SPECTRUM_RECORD);
+    let record = record.unwrap_or(0);
+    let eta_l_spectrum = spectrum(&t[record..], &eta_l[record..], SPECTRUM_MAX_HZ);
     let tail = t.iter().position(|&ti| ti >= t.last().unwrap_or(&0.0) - 20.0).unwrap_or(0);
     let response = dominant_frequency(&t[tail..], &eta_l[tail..]);
     let peaks = spectral_peaks(&t[tail..], &eta_l[tail..], PEAKS, PEAK_MIN_RELATIVE);
@@ -92,6 +119,13 @@ pub fn run(
             "stable": true,
             "eta_mean_m": mean,
             "period_amplitudes_m": amplitudes,
+            "eta_mean_first_harmonic_m": eta_mean(&first_l, ETA_MEAN_PERIODS),
+            "eta_mean_first_harmonic_right_m": eta_mean(&first_r, ETA_MEAN_PERIODS),
+            "period_first_harmonic_left_m": first_l,
+            "period_first_harmonic_right_m": first_r,
+            "first_harmonic_coefficient_of_variation": last_first.and_then(coefficient_of_variation),
+            "settling": settle,
+            "spectrum_eta_left": eta_l_spectrum,
             "amplitude_change_last_10_max_rel": change,
             "response_frequency_hz": response,
             "response_peaks": peaks,
@@ -107,9 +141,11 @@ pub fn run(
             "note": "no published series; the checks are stability, settling and bounded energy",
         }),
         tolerance: json!({
-            "amplitude_change_last_10_max_rel": SETTLE_TOLERANCE,
+            "first_harmonic_coefficient_of_variation": SETTLE_COEFFICIENT_OF_VARIATION,
+            "eta_mean_window_change_rel": SETTLE_WINDOW_CHANGE,
             "elastic_energy_growth_max": ENERGY_GROWTH_LIMIT,
+            "information_only": {"amplitude_change_last_10_max_rel": SETTLE_TOLERANCE},
         }),
-        pass: is_settled && bounded && mean.is_some() && !elastic.is_empty(),
+        pass: settle.settled && bounded && mean.is_some() && !elastic.is_empty(),
     })
 }

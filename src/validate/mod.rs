@@ -41,15 +41,32 @@ pub enum ValidateError {
     Guard(#[from] GuardError),
     #[error(transparent)]
     Solid(#[from] crate::solid::SolidError),
+    #[error("--duration is taken by baffle-tank only; `{0}` runs for its own fixed time")]
+    DurationNotTaken(String),
+    #[error("--duration must be a positive number of seconds, got {0}")]
+    Duration(f64),
 }
 
-/// Runs validation `name`, at `dp` if given (else the case's default), reporting progress as a
+/// Runs validation `name`, at `dp` if given (else the case's default), for `duration` seconds if
+/// given (baffle-tank only; else its [`baffle_tank::DURATION`]), reporting progress as a
 /// fraction in [0, 1].
 pub fn run(
     name: &str,
     dp: Option<f64>,
+    duration: Option<f64>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ValidationReport, ValidateError> {
+    if let Some(d) = duration {
+        if !VALIDATIONS.contains(&name) {
+            return Err(ValidateError::Unknown(name.to_string()));
+        }
+        if name != "baffle-tank" {
+            return Err(ValidateError::DurationNotTaken(name.to_string()));
+        }
+        if !(d.is_finite() && d > 0.0) {
+            return Err(ValidateError::Duration(d));
+        }
+    }
     match name {
         "hydrostatic" => hydrostatic::run(&case(hydrostatic::CASE, dp)?, progress),
         "dam-break" => dam_break::run(&case(dam_break::CASE, dp)?, progress),
@@ -60,7 +77,7 @@ pub fn run(
                 Some(dp) => case(crate::case::DEFAULT_CASE_TOML, Some(dp))?,
                 None => Case::default_case(),
             };
-            baffle_tank::run(&case, baffle_tank::DURATION, progress)
+            baffle_tank::run(&case, duration.unwrap_or(baffle_tank::DURATION), progress)
         }
         other => Err(ValidateError::Unknown(other.to_string())),
     }
