@@ -171,15 +171,25 @@ pub struct Excitation {
     /// Frequency f_e (Hz, default: 1.1).
     #[serde(default = "default_frequency")]
     pub frequency: f64,
+    /// Ramp time T_r of the forcing (s, default: 0 = full amplitude from t = 0): the
+    /// excitation's acceleration is scaled by `(1 - cos(π t / T_r)) / 2` for `t < T_r`, so the
+    /// forcing starts smoothly instead of kicking the free modes. Left out of a written case when
+    /// 0, so the warm-start key of a case without it is unchanged.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub ramp_time: f64,
 }
 
 fn default_frequency() -> f64 {
     1.1
 }
 
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
 impl Default for Excitation {
     fn default() -> Self {
-        Self { amplitude: 0.0, frequency: default_frequency() }
+        Self { amplitude: 0.0, frequency: default_frequency(), ramp_time: 0.0 }
     }
 }
 

@@ -94,13 +94,15 @@ enum Command {
     },
     /// Run a validation case and print its JSON report; exits non-zero when it fails.
     Validate {
-        /// One of: hydrostatic, dam-break, standing-wave, oscillating-plate, baffle-tank.
+        /// One of: hydrostatic, dam-break, standing-wave, oscillating-plate, free-decay,
+        /// baffle-tank.
         name: String,
         /// Override the particle spacing dp (m), e.g. to run finer than the default.
         #[arg(long)]
         dp: Option<f64>,
-        /// Seconds of forcing for baffle-tank (default 60: a 20 s start-up, then the 40 s that
-        /// its spectrum and its two 10-period settle windows are taken over).
+        /// Seconds of simulated time for free-decay (each ring-down; default 10) and baffle-tank
+        /// (default 60: a 20 s start-up, then the 40 s that its spectrum and its two 10-period
+        /// settle windows are taken over).
         #[arg(long)]
         duration: Option<f64>,
         /// Print the report as one line of JSON (default: pretty-printed).

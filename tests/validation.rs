@@ -28,7 +28,10 @@ fn standing_wave_passes() {
 #[test]
 fn duration_is_for_the_baffle_tank_only_and_must_be_positive() {
     let err = run("hydrostatic", None, Some(5.0), &mut |_| {}).unwrap_err().to_string();
-    assert!(err.contains("baffle-tank only") && err.contains("hydrostatic"), "{err}");
+    assert!(
+        err.contains("free-decay and baffle-tank only") && err.contains("hydrostatic"),
+        "{err}"
+    );
     let err = run("baffle-tank", None, Some(-1.0), &mut |_| {}).unwrap_err().to_string();
     assert!(err.contains("positive"), "{err}");
     let err = run("baffle-tnak", None, Some(5.0), &mut |_| {}).unwrap_err().to_string();
@@ -66,6 +69,28 @@ fn dam_break_passes_against_the_mps_front() {
     assert_eq!(m["finer"]["column_over_dp"].as_f64().unwrap(), 80.0);
     assert_eq!(m["finer"]["points"].as_array().unwrap().len(), 12);
     assert!(m["max_front_change_rel_finer"].as_f64().unwrap().is_finite(), "{m:#}");
+}
+
+/// The half-tanks' first mode rings down at linear theory's frequency with the rigid baffle, and
+/// decays with either baffle; 6 s each (about 7 periods) at twice the default spacing here
+/// (dp = 10 mm, a minute of CPU), 10 s each at the default 5 mm in `slosh validate free-decay`.
+#[test]
+fn free_decay_passes_and_reports_the_elastic_baffle_beside_the_rigid_one() {
+    let case = slosh::case::Case::default_case().with_dp(0.01);
+    let report = slosh::validate::free_decay::run(&case, 6.0, &mut |_| {}).unwrap();
+    check(&report);
+    let m = &report.metrics;
+    for baffle in ["rigid", "elastic"] {
+        for gauge in ["left_gauge", "right_gauge"] {
+            let g = &m[baffle][gauge];
+            assert!(g["fit"]["cycles"].as_u64().unwrap() >= 5, "{baffle} {gauge}: {m:#}");
+            let zeta = g["fit"]["damping_ratio"].as_f64().unwrap();
+            assert!(zeta > 0.0 && zeta < 1.0, "{baffle} {gauge}: {m:#}");
+            assert!(g["transient_to_5_percent_s"].as_f64().unwrap() > 0.0, "{m:#}");
+        }
+        let shift = m["elastic_frequency_shift_vs_rigid_rel"]["left_gauge"].as_f64().unwrap();
+        assert!(shift.is_finite(), "{m:#}");
+    }
 }
 
 #[test]

@@ -258,7 +258,7 @@ fn minimal_case_takes_the_documented_defaults() {
     assert!(case.fluid.blocks.is_empty());
     assert_eq!(case.resolution.smoothing_ratio, 1.3);
     assert_eq!(case.gravity, Gravity { g: 9.81, ramp_time: 0.0 });
-    assert_eq!(case.excitation, Excitation { amplitude: 0.0, frequency: 1.1 });
+    assert_eq!(case.excitation, Excitation { amplitude: 0.0, frequency: 1.1, ramp_time: 0.0 });
     assert!(case.baffle.is_none());
     assert_eq!(case.probes, Probes::default());
     assert_eq!(case.output, Output::default());

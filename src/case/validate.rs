@@ -194,7 +194,8 @@ impl Excitation {
     pub(super) fn validate(&self, tank: &Tank) -> Result<(), CaseError> {
         let half = named("tank.length/2", closed(tank.length / 2.0));
         check("excitation.amplitude", self.amplitude, closed(0.0), half)?;
-        check("excitation.frequency", self.frequency, open(0.0), closed(100.0))
+        check("excitation.frequency", self.frequency, open(0.0), closed(100.0))?;
+        check("excitation.ramp_time", self.ramp_time, closed(0.0), closed(1e3))
     }
 }
 

@@ -251,7 +251,7 @@ pub struct GpuBatch {
 
 /// `SimParams` with the per-tank fields (excitation) cleared, to compare tanks of a batch.
 fn shared_part(p: &SimParams) -> SimParams {
-    SimParams { excitation_amplitude: 0.0, excitation_omega: 0.0, ..*p }
+    SimParams { excitation_amplitude: 0.0, excitation_omega: 0.0, excitation_ramp: 0.0, ..*p }
 }
 
 impl GpuBatch {

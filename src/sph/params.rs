@@ -39,9 +39,20 @@ pub struct SimParams {
     pub excitation_amplitude: f32,
     /// Excitation angular frequency ω_e (rad/s).
     pub excitation_omega: f32,
+    /// Ramp time of the excitation's amplitude (s; 0: none).
+    pub excitation_ramp: f32,
     /// Clip the wall-pressure extrapolation at zero as SPEC §3.2 writes it (default: false; see
     /// `acoustic_first_half`).
     pub clip_wall_pressure: bool,
+}
+
+/// The start-up ramp `(1 - cos(π t / T)) / 2` for `t < T`, else 1 (1 throughout for `T = 0`).
+fn ramp(t: f64, ramp_time: f64) -> f64 {
+    if ramp_time > 0.0 && t < ramp_time {
+        0.5 * (1.0 - (std::f64::consts::PI * t / ramp_time).cos())
+    } else {
+        1.0
+    }
 }
 
 impl SimParams {
@@ -78,6 +89,7 @@ impl SimParams {
             gravity_ramp: case.gravity.ramp_time as f32,
             excitation_amplitude: case.excitation.amplitude as f32,
             excitation_omega: (2.0 * std::f64::consts::PI * case.excitation.frequency) as f32,
+            excitation_ramp: case.excitation.ramp_time as f32,
             clip_wall_pressure: case.fluid.clip_wall_pressure,
         }
     }
@@ -104,20 +116,44 @@ impl SimParams {
         self.rho0 * self.c0 * u * (3.0 * u.max(0.0) / self.c0).min(1.0)
     }
 
-    /// Body acceleration at time t (m/s²): gravity (ramped) plus the excitation of SPEC §1.
-    /// The clock is `f64` on the host so that a long run keeps its phase.
+    /// Body acceleration at time t (m/s²): gravity plus the excitation of SPEC §1, each scaled
+    /// by its smooth start-up ramp. The clock is `f64` on the host so that a long run keeps its
+    /// phase.
     pub fn body_acceleration(&self, t: f64) -> crate::math::Vec2 {
-        let ramp_time = self.gravity_ramp as f64;
-        let ramp = if ramp_time > 0.0 && t < ramp_time {
-            0.5 * (1.0 - (std::f64::consts::PI * t / ramp_time).cos())
-        } else {
-            1.0
-        };
         let w = self.excitation_omega as f64;
-        let a = self.excitation_amplitude as f64;
+        let a = self.excitation_amplitude as f64 * ramp(t, self.excitation_ramp as f64);
         crate::math::Vec2::new(
             (-a * w * w * (w * t).sin()) as f32,
-            (-(self.gravity as f64) * ramp) as f32,
+            (-(self.gravity as f64) * ramp(t, self.gravity_ramp as f64)) as f32,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The excitation's ramp scales its acceleration by (1 - cos(π t / T_r)) / 2, from 0 at t = 0
+    /// to the full forcing from T_r on; without a ramp the forcing is full from the start, and the
+    /// ramp leaves gravity alone.
+    #[test]
+    fn the_excitation_ramp_starts_the_forcing_smoothly() {
+        let mut case = Case::default_case();
+        case.excitation.amplitude = 0.01;
+        case.gravity.ramp_time = 0.0;
+        let full = SimParams::from_case(&case);
+        case.excitation.ramp_time = 2.0;
+        let ramped = SimParams::from_case(&case);
+        let (w, a) = (full.excitation_omega as f64, 0.01f64);
+        for t in [0.1, 0.7, 1.0, 1.9, 2.0, 2.6, 30.3] {
+            let ax = -a * w * w * (w * t).sin();
+            let r =
+                if t < 2.0 { 0.5 * (1.0 - (std::f64::consts::PI * t / 2.0).cos()) } else { 1.0 };
+            assert!((full.body_acceleration(t).x as f64 - ax).abs() <= 1e-6 * a * w * w, "{t}");
+            let got = ramped.body_acceleration(t);
+            assert!((got.x as f64 - r * ax).abs() <= 1e-6 * a * w * w, "{t}: {got:?}");
+            assert_eq!(got.y, full.body_acceleration(t).y);
+        }
+        assert_eq!(ramped.body_acceleration(0.0).x, 0.0);
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod baffle_tank;
 pub mod dam_break;
+pub mod free_decay;
 pub mod hydrostatic;
 pub mod oscillating_plate;
 pub mod standing_wave;
@@ -14,8 +15,10 @@ use crate::case::{Case, CaseError};
 use crate::sph::simulation::GuardError;
 
 /// The validation cases, by the name `slosh validate` takes.
-pub const VALIDATIONS: [&str; 5] =
-    ["hydrostatic", "dam-break", "standing-wave", "oscillating-plate", "baffle-tank"];
+pub const VALIDATIONS: [&str; 6] =
+    ["hydrostatic", "dam-break", "standing-wave", "oscillating-plate", "free-decay", "baffle-tank"];
+/// The validations that take `--duration`.
+pub const TIMED: [&str; 2] = ["free-decay", "baffle-tank"];
 
 /// The outcome of one validation.
 #[derive(Debug, Clone, Serialize)]
@@ -41,14 +44,16 @@ pub enum ValidateError {
     Guard(#[from] GuardError),
     #[error(transparent)]
     Solid(#[from] crate::solid::SolidError),
-    #[error("--duration is taken by baffle-tank only; `{0}` runs for its own fixed time")]
+    #[error(
+        "--duration is taken by free-decay and baffle-tank only; `{0}` runs for its own fixed time"
+    )]
     DurationNotTaken(String),
     #[error("--duration must be a positive number of seconds, got {0}")]
     Duration(f64),
 }
 
 /// Runs validation `name`, at `dp` if given (else the case's default), for `duration` seconds if
-/// given (baffle-tank only; else its [`baffle_tank::DURATION`]), reporting progress as a
+/// given (free-decay and baffle-tank only; else their `DURATION`), reporting progress as a
 /// fraction in [0, 1].
 pub fn run(
     name: &str,
@@ -60,7 +65,7 @@ pub fn run(
         if !VALIDATIONS.contains(&name) {
             return Err(ValidateError::Unknown(name.to_string()));
         }
-        if name != "baffle-tank" {
+        if !TIMED.contains(&name) {
             return Err(ValidateError::DurationNotTaken(name.to_string()));
         }
         if !(d.is_finite() && d > 0.0) {
@@ -72,14 +77,23 @@ pub fn run(
         "dam-break" => dam_break::run(&case(dam_break::CASE, dp)?, progress),
         "standing-wave" => standing_wave::run(&case(standing_wave::CASE, dp)?, progress),
         "oscillating-plate" => oscillating_plate::run(dp, progress),
-        "baffle-tank" => {
-            let case = match dp {
-                Some(dp) => case(crate::case::DEFAULT_CASE_TOML, Some(dp))?,
-                None => Case::default_case(),
-            };
-            baffle_tank::run(&case, duration.unwrap_or(baffle_tank::DURATION), progress)
+        "free-decay" => {
+            free_decay::run(&default_case(dp)?, duration.unwrap_or(free_decay::DURATION), progress)
         }
+        "baffle-tank" => baffle_tank::run(
+            &default_case(dp)?,
+            duration.unwrap_or(baffle_tank::DURATION),
+            progress,
+        ),
         other => Err(ValidateError::Unknown(other.to_string())),
+    }
+}
+
+/// The built-in default case, at `dp` if given.
+fn default_case(dp: Option<f64>) -> Result<Case, CaseError> {
+    match dp {
+        Some(dp) => case(crate::case::DEFAULT_CASE_TOML, Some(dp)),
+        None => Ok(Case::default_case()),
     }
 }
 
