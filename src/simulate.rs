@@ -6,8 +6,8 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::analysis::{
-    coefficient_of_variation, eta_mean, period_amplitudes, period_first_harmonics, settling,
-    Settling,
+    coefficient_of_variation, dominant_frequency, eta_mean, period_amplitudes,
+    period_first_harmonics, settling, Settling,
 };
 use crate::case::Case;
 use crate::output::csv::CsvWriter;
@@ -74,7 +74,14 @@ pub struct Summary {
     pub settling: Settling,
     /// Largest |η - d| at either gauge over the run (m).
     pub max_elevation: f64,
+    /// Frequency of the largest spectral peak of the left gauge's η over the last
+    /// [`RESPONSE_RECORD_S`] of the run (all of it when shorter), as `validate baffle-tank`'s
+    /// `response_frequency_hz` (Hz); null for a record too short or constant.
+    pub response_frequency_hz: Option<f64>,
 }
+
+/// The record (s) at the end of a run over which `summary.json` takes the response frequency.
+pub const RESPONSE_RECORD_S: f64 = 20.0;
 
 /// Errors of a simulate run.
 #[derive(Debug, thiserror::Error)]
@@ -234,6 +241,11 @@ pub fn summarize(
         period_first_harmonic_left: first_l,
         period_first_harmonic_right: first_r,
         max_elevation,
+        response_frequency_hz: {
+            let end = t.last().copied().unwrap_or(0.0);
+            let tail = t.iter().position(|&ti| ti >= end - RESPONSE_RECORD_S).unwrap_or(0);
+            dominant_frequency(&t[tail..], &eta_l[tail..])
+        },
     }
 }
 
@@ -260,4 +272,34 @@ fn write_snapshot(dir: &Path, pvd: &mut PvdWriter, sim: &TankSimulation) -> std:
     ];
     write_vtp(&dir.join(&name), &pos, &fields)?;
     pvd.add(sim.time(), &name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec2;
+
+    /// The summary's response frequency is the left gauge's over the last 20 s only: a larger
+    /// start-up at another frequency before them does not enter.
+    #[test]
+    fn the_response_frequency_is_taken_over_the_last_20_s() {
+        let case = Case::default_case().with_dp(0.02);
+        let sim = TankSimulation::new(&case);
+        let d = case.fluid.depth;
+        let samples: Vec<ProbeSample> = (0..=600)
+            .map(|k| {
+                let t = k as f64 * 0.05;
+                let w = |f: f64| (2.0 * std::f64::consts::PI * f * t).sin();
+                let x = if t < 10.0 { 0.05 * w(0.7) } else { 0.01 * w(1.1) };
+                ProbeSample { t, eta: vec![(d + x) as f32; 2], velocity: vec![Vec2::ZERO] }
+            })
+            .collect();
+        let whole: Vec<f64> = samples.iter().map(|s| s.eta_left() as f64).collect();
+        let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
+        let whole = dominant_frequency(&t, &whole).unwrap();
+        assert!((whole - 0.7).abs() < 0.03, "the whole record peaks at the start-up's {whole}");
+        let summary = summarize(&case, &sim, 0, &samples, 0.0);
+        let f = summary.response_frequency_hz.unwrap();
+        assert!((f - 1.1).abs() < 0.02, "{f}");
+    }
 }

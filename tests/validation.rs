@@ -26,7 +26,7 @@ fn standing_wave_passes() {
 }
 
 #[test]
-fn duration_is_for_the_baffle_tank_only_and_must_be_positive() {
+fn duration_is_for_the_timed_validations_only_and_must_be_positive() {
     let err = run("hydrostatic", None, Some(5.0), &mut |_| {}).unwrap_err().to_string();
     assert!(
         err.contains("free-decay and baffle-tank only") && err.contains("hydrostatic"),

@@ -25,7 +25,7 @@ use crate::analysis::{
 };
 use crate::case::Case;
 use crate::probes::ProbeLayout;
-use crate::simulate::ETA_MEAN_PERIODS;
+use crate::simulate::{ETA_MEAN_PERIODS, RESPONSE_RECORD_S};
 use crate::sph::simulation::TankSimulation;
 
 /// Default forcing duration (s): the start-up, then the spectrum's record (which holds the two
@@ -92,7 +92,8 @@ pub fn run(
     let record = t.iter().position(|&ti| ti >= t.last().unwrap_or(&0.0) - SPECTRUM_RECORD);
     let record = record.unwrap_or(0);
     let eta_l_spectrum = spectrum(&t[record..], &eta_l[record..], SPECTRUM_MAX_HZ);
-    let tail = t.iter().position(|&ti| ti >= t.last().unwrap_or(&0.0) - 20.0).unwrap_or(0);
+    let end = t.last().copied().unwrap_or(0.0);
+    let tail = t.iter().position(|&ti| ti >= end - RESPONSE_RECORD_S).unwrap_or(0);
     let response = dominant_frequency(&t[tail..], &eta_l[tail..]);
     let peaks = spectral_peaks(&t[tail..], &eta_l[tail..], PEAKS, PEAK_MIN_RELATIVE);
     let modes: Vec<f64> = (1..=MODES)
