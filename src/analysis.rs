@@ -5,10 +5,16 @@
 //! times must be sorted in ascending order; `t` and the signal must have the same length
 //! (a mismatch is a programming error and panics).
 
-use std::cmp::Ordering;
 use std::f64::consts::PI;
 
 use serde::Serialize;
+
+mod decay;
+mod spectrum;
+pub use decay::{fit_decay, Decay};
+pub use spectrum::{dominant_frequency, spectral_peaks, spectrum, SpectralPeak, SpectrumReport};
+#[cfg(test)]
+use spectrum::{fft, resample_uniform};
 
 /// Wave amplitude per excitation period (SPEC §4): `a_k = (max η - min η) / 2` over the window
 /// `[t_start + kT, t_start + (k+1)T)`, for every window fully covered by the samples.
@@ -168,47 +174,6 @@ pub fn settling(amplitudes: &[f64], first_harmonics: &[f64], periods: usize) -> 
     }
 }
 
-/// A magnitude spectrum at the record's own resolution, for a report.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SpectrumReport {
-    /// The record's duration (s).
-    pub record_s: f64,
-    /// Frequency resolution 1 / record (Hz): components closer than this are not told apart.
-    pub resolution_hz: f64,
-    /// Bin frequencies from `resolution_hz` up to the largest asked for (Hz).
-    pub frequency_hz: Vec<f64>,
-    /// Magnitude at each bin relative to the largest one (Hann window, mean removed).
-    pub magnitude_relative: Vec<f64>,
-}
-
-/// The spectrum of `x` (taken as in [`dominant_frequency`]; its zero-padded bins interpolated at
-/// the multiples of 1 / record) from 1 / record up to `max_hz`. `None` where
-/// [`dominant_frequency`] gives `None`.
-pub fn spectrum(t: &[f64], x: &[f64], max_hz: f64) -> Option<SpectrumReport> {
-    assert_eq!(t.len(), x.len(), "spectrum: t and x lengths differ");
-    let spectrum = Spectrum::of(t, x)?;
-    let record = t[t.len() - 1] - t[0];
-    let resolution = 1.0 / record;
-    // Magnitude at frequency f, linear between the padded spectrum's bins.
-    let at = |f: f64| {
-        let k = f * spectrum.span;
-        let k0 = (k.floor() as usize).min(spectrum.mag.len() - 2);
-        let s = k - k0 as f64;
-        spectrum.mag[k0] * (1.0 - s) + spectrum.mag[k0 + 1] * s
-    };
-    let bins = (max_hz / resolution).floor() as usize;
-    let frequency_hz: Vec<f64> = (1..=bins).map(|k| k as f64 * resolution).collect();
-    let magnitude: Vec<f64> = frequency_hz.iter().map(|&f| at(f)).collect();
-    let largest = magnitude.iter().copied().fold(0.0f64, f64::max);
-    let magnitude_relative = magnitude.iter().map(|m| m / largest).collect();
-    Some(SpectrumReport {
-        record_s: record,
-        resolution_hz: resolution,
-        frequency_hz,
-        magnitude_relative,
-    })
-}
-
 /// `η_mean` (SPEC §4): mean of the last `last` amplitudes (10 in the spec), in the amplitudes'
 /// unit. `None` if `last` is zero or fewer than `last` amplitudes are given.
 pub fn eta_mean(amplitudes: &[f64], last: usize) -> Option<f64> {
@@ -249,205 +214,6 @@ pub fn zero_crossing_period(t: &[f64], x: &[f64]) -> Option<(f64, usize)> {
     Some(((last - first) / periods as f64, periods))
 }
 
-/// A damped oscillation fitted to a record: `x ≈ c + A e^{-ζ ω_n t} cos(ω_d t + φ)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Decay {
-    /// Damped frequency f_d (Hz).
-    pub damped_frequency_hz: f64,
-    /// Undamped natural frequency f_n = f_d / sqrt(1 - ζ²) (Hz).
-    pub natural_frequency_hz: f64,
-    /// Damping ratio ζ (dimensionless; negative for a growing record).
-    pub damping_ratio: f64,
-    /// Full cycles the fit used (half the extrema).
-    pub cycles: usize,
-    /// Half the crest-to-trough height of the first and the last pair of extrema (the signal's
-    /// unit).
-    pub first_amplitude: f64,
-    pub last_amplitude: f64,
-}
-
-/// Fits a freely ringing-down oscillation to `x(t)`, whatever its still level `c`.
-///
-/// The record is cut into lobes where `x - mean(x)` changes sign, with a dead band of a tenth of
-/// its largest excursion so that noise near a crossing does not cut a lobe in two; each lobe's
-/// extremum (crest or trough) is taken. A damped cosine's extrema are evenly spaced by half the
-/// damped period, so `T_d / 2` is the least-squares slope of the extremum times against their
-/// index (the record's mean, which a decaying record shifts, does not enter). Each pair of
-/// neighbouring extrema gives an amplitude, half its crest-to-trough height, and the decay rate
-/// `σ = ζ ω_n` is the least-squares slope of its logarithm against the pair's mid-time;
-/// `ζ = σ / sqrt(σ² + ω_d²)`. `None` with fewer than 3 full cycles (6 extrema).
-pub fn fit_decay(t: &[f64], x: &[f64]) -> Option<Decay> {
-    assert_eq!(t.len(), x.len(), "fit_decay: t and x lengths differ");
-    if t.len() < 2 || x.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
-    let mean = x.iter().sum::<f64>() / x.len() as f64;
-    let band = 0.1 * x.iter().fold(0.0f64, |m, v| m.max((v - mean).abs()));
-    // Extrema of the lobes: (time, value), alternating crest and trough.
-    let mut extrema: Vec<(f64, f64)> = Vec::new();
-    let mut lobe: Option<(bool, usize)> = None; // (crest?, index of the extremum so far)
-    for (i, &v) in x.iter().enumerate() {
-        let above = v - mean > band;
-        let below = v - mean < -band;
-        match lobe {
-            Some((crest, k)) if (crest && below) || (!crest && above) => {
-                extrema.push((t[k], x[k]));
-                lobe = Some((!crest, i));
-            }
-            Some((crest, k)) if (crest && v > x[k]) || (!crest && v < x[k]) => {
-                lobe = Some((crest, i));
-            }
-            Some(_) => {}
-            None if above || below => lobe = Some((above, i)),
-            None => {}
-        }
-    }
-    // The first lobe may be cut by the record's start and the last is still open: drop both.
-    if extrema.len() < 7 {
-        return None;
-    }
-    let extrema = &extrema[1..];
-    let slope = |points: &[(f64, f64)]| {
-        let n = points.len() as f64;
-        let (mx, my) = points.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
-        let (sxy, sxx) = points.iter().fold((0.0, 0.0), |(sxy, sxx), p| {
-            (sxy + (p.0 - mx) * (p.1 - my), sxx + (p.0 - mx).powi(2))
-        });
-        sxy / sxx
-    };
-    let times: Vec<(f64, f64)> = extrema.iter().enumerate().map(|(k, e)| (k as f64, e.0)).collect();
-    let period = 2.0 * slope(&times);
-    let pairs: Vec<(f64, f64)> = extrema
-        .windows(2)
-        .map(|w| (0.5 * (w[0].0 + w[1].0), 0.5 * (w[0].1 - w[1].1).abs()))
-        .collect();
-    if pairs.iter().any(|p| p.1 <= 0.0) {
-        return None;
-    }
-    let log: Vec<(f64, f64)> = pairs.iter().map(|p| (p.0, p.1.ln())).collect();
-    let sigma = -slope(&log);
-    let omega_d = 2.0 * PI / period;
-    let zeta = sigma / sigma.hypot(omega_d);
-    Some(Decay {
-        damped_frequency_hz: 1.0 / period,
-        natural_frequency_hz: 1.0 / period / (1.0 - zeta * zeta).sqrt(),
-        damping_ratio: zeta,
-        cycles: extrema.len() / 2,
-        first_amplitude: pairs[0].1,
-        last_amplitude: pairs[pairs.len() - 1].1,
-    })
-}
-
-/// Frequency (Hz) of the largest spectral peak of `x`, excluding DC.
-///
-/// Non-uniform samples are first resampled linearly onto a uniform grid with the same number of
-/// points; the mean is removed, a Hann window applied, the record zero-padded to a power of two
-/// of at least four times its length, and the peak bin refined by a parabola through the log
-/// magnitudes of it and its neighbours. `None` for fewer than 4 samples, times that are not
-/// strictly increasing, non-finite values, or a constant signal.
-pub fn dominant_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
-    assert_eq!(t.len(), x.len(), "dominant_frequency: t and x lengths differ");
-    let spectrum = Spectrum::of(t, x)?;
-    let (k, _) = spectrum.mag.iter().enumerate().skip(1).max_by(|a, b| a.1.total_cmp(b.1))?;
-    Some(spectrum.refined_frequency(k))
-}
-
-/// A local maximum of a signal's spectrum (see [`spectral_peaks`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct SpectralPeak {
-    /// Frequency (Hz), refined as in [`dominant_frequency`].
-    pub frequency_hz: f64,
-    /// Magnitude relative to the largest peak (1 for the largest).
-    pub relative_amplitude: f64,
-}
-
-/// The `count` largest local maxima of the spectrum of `x` (DC excluded, the spectrum taken as in
-/// [`dominant_frequency`]) whose magnitude is at least `min_relative` times the largest one,
-/// largest first. A sinusoid's relative amplitude is its amplitude relative to the largest one's;
-/// the Hann window's side lobes stay below 0.03, so a `min_relative` above that lists only real
-/// components. Empty where [`dominant_frequency`] gives `None`.
-pub fn spectral_peaks(t: &[f64], x: &[f64], count: usize, min_relative: f64) -> Vec<SpectralPeak> {
-    assert_eq!(t.len(), x.len(), "spectral_peaks: t and x lengths differ");
-    let Some(spectrum) = Spectrum::of(t, x) else {
-        return Vec::new();
-    };
-    let mag = &spectrum.mag;
-    let mut peaks: Vec<usize> =
-        (1..mag.len() - 1).filter(|&k| mag[k] > mag[k - 1] && mag[k] >= mag[k + 1]).collect();
-    peaks.sort_by(|&a, &b| mag[b].total_cmp(&mag[a]));
-    let Some(&largest) = peaks.first() else {
-        return Vec::new();
-    };
-    peaks
-        .into_iter()
-        .take_while(|&k| mag[k] >= min_relative * mag[largest])
-        .take(count)
-        .map(|k| SpectralPeak {
-            frequency_hz: spectrum.refined_frequency(k),
-            relative_amplitude: mag[k] / mag[largest],
-        })
-        .collect()
-}
-
-/// Magnitude spectrum of a windowed, zero-padded record (bins 0 ..= size/2).
-struct Spectrum {
-    mag: Vec<f64>,
-    /// The padded record's duration (s): bin k is at k / span Hz.
-    span: f64,
-}
-
-impl Spectrum {
-    fn of(t: &[f64], x: &[f64]) -> Option<Self> {
-        let n = t.len();
-        if n < 4
-            || t.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(Ordering::Greater))
-            || x.iter().any(|v| !v.is_finite())
-        {
-            return None;
-        }
-        let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
-        if !dt.is_finite() {
-            return None;
-        }
-        let uniform = t.windows(2).all(|w| (w[1] - w[0] - dt).abs() <= 1e-6 * dt);
-        let mut y = if uniform { x.to_vec() } else { resample_uniform(t, x, n) };
-
-        let mean = y.iter().sum::<f64>() / n as f64;
-        let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let spread = y.iter().fold(0.0f64, |m, v| m.max((v - mean).abs()));
-        if spread <= 1e-12 * scale {
-            return None;
-        }
-        for (i, v) in y.iter_mut().enumerate() {
-            let hann = 0.5 - 0.5 * (2.0 * PI * i as f64 / (n - 1) as f64).cos();
-            *v = (*v - mean) * hann;
-        }
-
-        let size = (4 * n).next_power_of_two();
-        y.resize(size, 0.0);
-        let mut im = vec![0.0; size];
-        fft(&mut y, &mut im);
-        let mag = (0..=size / 2).map(|k| y[k].hypot(im[k])).collect();
-        Some(Self { mag, span: size as f64 * dt })
-    }
-
-    /// Frequency of bin `k` refined by a parabola through the log magnitudes of it and its
-    /// neighbours.
-    fn refined_frequency(&self, k: usize) -> f64 {
-        let mag = &self.mag;
-        let mut delta = 0.0;
-        if k >= 1 && k + 1 < mag.len() {
-            let ln = |m: f64| m.max(f64::MIN_POSITIVE).ln();
-            let (a, b, c) = (ln(mag[k - 1]), ln(mag[k]), ln(mag[k + 1]));
-            let curvature = a - 2.0 * b + c;
-            if curvature < 0.0 {
-                delta = (0.5 * (a - c) / curvature).clamp(-0.5, 0.5);
-            }
-        }
-        (k as f64 + delta) / self.span
-    }
-}
-
 /// Natural frequency (Hz) of linear sloshing mode `mode` (1, 2, ...) in an open rectangular tank
 /// of length `length` and depth `depth` (m) under gravity `g` (m/s²): `ω² = g k tanh(k d)`,
 /// `k = n π / L`. The even modes are those of each half of the tank (a dividing wall at the
@@ -486,78 +252,23 @@ pub fn settled(amplitudes: &[f64], last: usize, tol: f64) -> (bool, f64) {
     (max_change < tol, max_change)
 }
 
-/// Linear interpolation of `(t, x)` onto `n` evenly spaced times from `t[0]` to the last time.
-fn resample_uniform(t: &[f64], x: &[f64], n: usize) -> Vec<f64> {
-    let (t0, t1) = (t[0], t[t.len() - 1]);
-    let mut j = 0;
-    (0..n)
-        .map(|i| {
-            let ti = t0 + (t1 - t0) * i as f64 / (n - 1) as f64;
-            while j + 2 < t.len() && t[j + 1] < ti {
-                j += 1;
-            }
-            let s = ((ti - t[j]) / (t[j + 1] - t[j])).clamp(0.0, 1.0);
-            x[j] + s * (x[j + 1] - x[j])
-        })
-        .collect()
-}
-
-/// In-place iterative radix-2 decimation-in-time FFT, `X_k = Σ x_j e^{-2πi jk/N}`.
-///
-/// # Panics
-/// If the lengths differ or are not a power of two.
-fn fft(re: &mut [f64], im: &mut [f64]) {
-    let n = re.len();
-    assert!(n.is_power_of_two() && im.len() == n, "fft needs equal power-of-two lengths");
-    if n < 2 {
-        return;
-    }
-    let shift = usize::BITS - n.trailing_zeros();
-    for i in 0..n {
-        let j = i.reverse_bits() >> shift;
-        if j > i {
-            re.swap(i, j);
-            im.swap(i, j);
-        }
-    }
-    let twiddles: Vec<(f64, f64)> = (0..n / 2)
-        .map(|k| {
-            let angle = -2.0 * PI * k as f64 / n as f64;
-            (angle.cos(), angle.sin())
-        })
-        .collect();
-    let mut len = 2;
-    while len <= n {
-        let stride = n / len;
-        for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let (wr, wi) = twiddles[k * stride];
-                let (a, b) = (start + k, start + k + len / 2);
-                let tr = wr * re[b] - wi * im[b];
-                let ti = wr * im[b] + wi * re[b];
-                re[b] = re[a] - tr;
-                im[b] = im[a] - ti;
-                re[a] += tr;
-                im[a] += ti;
-            }
-        }
-        len *= 2;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     /// Samples `f` at `rate` Hz from 0 to `duration` s inclusive.
-    fn sampled(rate: f64, duration: f64, f: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>) {
+    pub(super) fn sampled(
+        rate: f64,
+        duration: f64,
+        f: impl Fn(f64) -> f64,
+    ) -> (Vec<f64>, Vec<f64>) {
         let n = (duration * rate).round() as usize;
         let t: Vec<f64> = (0..=n).map(|i| i as f64 / rate).collect();
         let x = t.iter().map(|&t| f(t)).collect();
         (t, x)
     }
 
-    fn rel(a: f64, b: f64) -> f64 {
+    pub(super) fn rel(a: f64, b: f64) -> f64 {
         (a / b - 1.0).abs()
     }
 
@@ -637,36 +348,6 @@ mod tests {
             s.magnitude_relative.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap();
         assert!((s.frequency_hz[k] - F).abs() <= 0.5 * s.resolution_hz, "{}", s.frequency_hz[k]);
         assert_eq!(s.magnitude_relative[k], 1.0);
-    }
-
-    #[test]
-    fn a_damped_cosine_gives_back_its_frequency_and_damping_ratio() {
-        for zeta in [0.005, 0.02, 0.08] {
-            let wn = 2.0 * PI * 1.15;
-            let wd = wn * (1.0f64 - zeta * zeta).sqrt();
-            let (t, x) = sampled(200.0, 10.0, |t| {
-                0.2 + 0.01 * (-zeta * wn * t).exp() * (wd * t + 0.4).cos()
-            });
-            let d = fit_decay(&t, &x).unwrap();
-            assert!(rel(d.damped_frequency_hz, wd / (2.0 * PI)) < 2e-3, "{d:?}");
-            assert!(rel(d.natural_frequency_hz, 1.15) < 2e-3, "{d:?}");
-            assert!(rel(d.damping_ratio, zeta) < 0.05, "{zeta}: {d:?}");
-            // The dead band (a tenth of the first excursion) ends the count once the decay
-            // passes it: after about 4 cycles at ζ = 0.08.
-            let cycles = if zeta < 0.05 { 9 } else { 3 };
-            assert!(d.cycles >= cycles && d.last_amplitude < d.first_amplitude, "{d:?}");
-        }
-        // Noise of a twentieth of the amplitude (a particle-level gauge) changes little.
-        let noise = |t: f64| 5e-4 * ((t * 1e3).sin() * 43758.5453).fract();
-        let (wn, zeta) = (2.0 * PI * 1.15, 0.01);
-        let (t, x) = sampled(200.0, 8.0, |t| {
-            0.2 + 0.01 * (-zeta * wn * t).exp() * (wn * t).cos() + noise(t)
-        });
-        let d = fit_decay(&t, &x).unwrap();
-        assert!(rel(d.damped_frequency_hz, 1.15) < 5e-3, "{d:?}");
-        assert!((d.damping_ratio - zeta).abs() < 0.003, "{d:?}");
-        let (t, x) = sampled(100.0, 2.0, |t| (2.0 * PI * 1.1 * t).sin());
-        assert!(fit_decay(&t, &x).is_none(), "two cycles are too few");
     }
 
     #[test]
