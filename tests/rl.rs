@@ -366,3 +366,60 @@ fn a_blow_up_in_training_is_logged_counted_and_the_tank_reset() {
     assert_eq!(blow_ups, ["0", "0", "0", "1", "0", "0"], "{text}");
     assert!(rows.iter().all(|r| r[col("length")] == "10"), "{text}");
 }
+
+/// `warmup_policy = "random"` with every later addition at its neutral value is the loop as it
+/// was before demonstrations, behaviour cloning and layer normalisation existed: the figures below
+/// were printed by that code (commit 1ceb2d3) with this same configuration. Counters must match
+/// exactly; returns within 1e-4 (relative), which allows for another CPU's float kernels in torch
+/// and nothing more.
+#[test]
+fn random_warmup_reproduces_the_loop_before_demonstrations() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = small_config();
+    let s =
+        train(&mut PointMassVecEnv::new(3), &config, &options(dir.path(), 5), &mut |_| {}).unwrap();
+    let c = &s.counters;
+    let returns: Vec<f64> = progress_without_time(dir.path())
+        .iter()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap().parse().unwrap())
+        .collect();
+    let expected_returns = [
+        -53.96941041946411,
+        -3.5090285991318524,
+        -23.23275786265731,
+        -94.03110075742006,
+        -88.78991380520165,
+        -97.86575520131737,
+        -170.15600806474686,
+        -14.973151995800436,
+        -31.597056180238724,
+        -22.505336586385965,
+        -111.96953529119492,
+        -16.52371825836599,
+        -74.96037956420332,
+        -79.94458799809217,
+        -82.37702089548111,
+        -61.16900219023228,
+        -61.71427517384291,
+        -63.862830363214016,
+    ];
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-4 * b.abs().max(1.0);
+    assert_eq!(
+        (c.rounds, c.episodes, c.env_steps, c.transitions, c.gradient_steps, c.eval_rounds),
+        (6, 18, 801, 801, 651, 3),
+        "{c:?}"
+    );
+    assert!(close(c.best_eval_return.unwrap(), -71.39032775660355), "{c:?}");
+    assert_eq!(returns.len(), expected_returns.len());
+    for (k, (got, want)) in returns.iter().zip(expected_returns).enumerate() {
+        assert!(close(*got, want), "episode {}: return {got}, before {want}", k + 1);
+    }
+    let policy = TrainedPolicy::load(&s.best_policy).unwrap();
+    for (o, want) in
+        [([0.5f32, 0.0], -0.64936906), ([-1.0, 0.3], -0.56729096), ([0.2, -0.4], -0.49951804)]
+    {
+        let got = policy.act(&o)[0] as f64;
+        assert!((got - want).abs() < 1e-4, "best actor at {o:?}: {got}, before {want}");
+    }
+}
