@@ -286,3 +286,33 @@ fn the_expert_policy_reduces_eta_mean() {
     let cv = r.first_harmonic_coefficient_of_variation_uncontrolled.unwrap();
     assert!(cv.is_finite() && cv >= 0.0, "{r:?}");
 }
+
+/// The environment's expert (the learner's demonstrator) steps the command to the SPEC §5 cosine
+/// `A_b cos(ω_e t)` at every interval's end; a fixed baffle has no expert.
+#[test]
+fn the_environments_expert_follows_the_cosine_and_a_fixed_baffle_has_none() {
+    // The whole 10 s warm-up: control starts after whole periods, where the cosine is at the
+    // first command 0.15 m/s, so no action needs clipping.
+    let case = tiny();
+    let mut e = one(&case);
+    let obs = e.reset(0).unwrap();
+    assert_eq!(obs.len(), 1);
+    let amplitude = slosh::control::ExpertPolicy::default_amplitude(case.excitation.frequency);
+    let omega = 2.0 * std::f64::consts::PI * case.excitation.frequency;
+    for k in 0..6 {
+        let actions = e.expert_actions().expect("a moving baffle has an expert");
+        let t_end = e.tanks()[0].context().time + slosh::env::tank::ACTION_INTERVAL;
+        let step = e.step(&actions).unwrap().remove(0);
+        let want = amplitude * (omega * t_end).cos();
+        assert!(!step.info.action_clipped, "action {k}: {actions:?}");
+        assert!(
+            (step.info.command - want).abs() < 1e-6, // the action is an f32
+            "action {k}: command {} against the cosine's {want}",
+            step.info.command
+        );
+    }
+    let mut fixed = quick();
+    fixed.name = "test_quick_fixed".into();
+    fixed.baffle.as_mut().unwrap().mode = BaffleMode::Fixed;
+    assert_eq!(one(&fixed).expert_actions(), None);
+}

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use common::progress_without_time;
 use slosh::env::VecEnv;
-use slosh::rl::config::TrainConfig;
+use slosh::rl::config::{TrainConfig, WarmupPolicy};
 use slosh::rl::normalizer::Normalizer;
 use slosh::rl::point_mass::PointMassVecEnv;
 use slosh::rl::policy::{PolicyMeta, TrainedPolicy};
@@ -55,6 +55,7 @@ fn td3_learns_to_bring_the_point_mass_to_rest() {
         eval_every_rounds: 5,
         checkpoint_every_rounds: 1000,
         torch_threads: 1,
+        warmup_policy: WarmupPolicy::Random, // TD3 alone: no demonstrations
         ..TrainConfig::default()
     };
     let summary =
@@ -320,6 +321,9 @@ impl VecEnv for PlantedBlowUp {
         }
         self.inner.step(actions)
     }
+    fn expert_actions(&self) -> Option<Vec<Vec<f32>>> {
+        self.inner.expert_actions()
+    }
 }
 
 #[test]
@@ -375,7 +379,7 @@ fn a_blow_up_in_training_is_logged_counted_and_the_tank_reset() {
 #[test]
 fn random_warmup_reproduces_the_loop_before_demonstrations() {
     let dir = tempfile::tempdir().unwrap();
-    let config = small_config();
+    let config = TrainConfig { warmup_policy: WarmupPolicy::Random, ..small_config() };
     let s =
         train(&mut PointMassVecEnv::new(3), &config, &options(dir.path(), 5), &mut |_| {}).unwrap();
     let c = &s.counters;
@@ -422,4 +426,71 @@ fn random_warmup_reproduces_the_loop_before_demonstrations() {
         let got = policy.act(&o)[0] as f64;
         assert!((got - want).abs() < 1e-4, "best actor at {o:?}: {got}, before {want}");
     }
+}
+
+/// With `warmup_policy = "expert"` and no noise the warm-up episodes are the expert's (the point
+/// mass's PD controller) exactly; then pre-training clones it, so the first policy after the
+/// warm-up already acts close to the expert, where the random warm-up's first policy does not.
+#[test]
+fn the_expert_warm_up_is_the_experts_episodes_and_pretraining_clones_it() {
+    let n = 2;
+    let pd = |o: &[f32]| (-1.5 * o[0] - 1.2 * o[1]).clamp(-1.0, 1.0);
+    let config = TrainConfig {
+        hidden: vec![32, 32],
+        batch_size: 64,
+        warmup_transitions: 2 * n as u64 * PointMassVecEnv::EPISODE_LEN as u64,
+        warmup_noise: 0.0,
+        pretrain_steps: 600,
+        bc_weight: 0.4,
+        episodes: 3 * n as u64,
+        eval_every_rounds: 1,
+        torch_threads: 1,
+        ..TrainConfig::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let s =
+        train(&mut PointMassVecEnv::new(n), &config, &options(dir.path(), 3), &mut |_| {}).unwrap();
+    let rows = progress_without_time(dir.path());
+    let returns: Vec<f64> =
+        rows.iter().skip(1).map(|l| l.split(',').nth(4).unwrap().parse().unwrap()).collect();
+    // The warm-up rounds 0 and 1 reset with the loop's round seeds; the PD controller on the same
+    // start states gives the same returns.
+    assert_eq!(s.counters.pretrain_steps, 600);
+    assert_eq!(
+        s.counters.gradient_steps,
+        600 + s.counters.transitions - config.warmup_transitions,
+        "pre-training, then one step per transition"
+    );
+    let header: Vec<&str> = rows[0].split(',').collect();
+    assert_eq!(&header[header.len() - 2..], ["gradient_steps", "bc_weight"]);
+    for round in 0..2 {
+        let mut env = PointMassVecEnv::new(n);
+        let mut obs = env.reset(slosh::rl::train::round_seed(3, round)).unwrap();
+        let mut expert = vec![0.0f64; n];
+        for _ in 0..PointMassVecEnv::EPISODE_LEN {
+            let actions: Vec<Vec<f32>> = obs.iter().map(|o| vec![pd(o)]).collect();
+            let steps = env.step(&actions).unwrap();
+            steps.iter().enumerate().for_each(|(k, s)| expert[k] += s.reward as f64);
+            obs = steps.into_iter().map(|s| s.obs).collect();
+        }
+        for (k, want) in expert.iter().enumerate() {
+            let got = returns[round as usize * n + k];
+            // The env's expert reads its f64 state, `pd` here the f32 observation.
+            let close = (got - want).abs() < 1e-5 * want.abs();
+            assert!(close, "round {round}, env {k}: {got} vs expert {want}");
+        }
+    }
+    // The best (evaluated) policy acts like the expert on fresh states.
+    let policy = TrainedPolicy::load(&s.best_policy).unwrap();
+    let mut rng = Rng::new(21);
+    let mut worst = 0.0f32;
+    for _ in 0..64 {
+        let o = [rng.uniform_in(-1.0, 1.0) as f32, rng.uniform_in(-0.5, 0.5) as f32];
+        worst = worst.max((policy.act(&o)[0] - pd(&o)).abs());
+    }
+    let learned = round_return(16, 99, |o| policy.act(o)[0]);
+    let expert = round_return(16, 99, pd);
+    eprintln!("largest gap to the expert's action {worst:.3}; returns {learned:.3} vs {expert:.3}");
+    assert!(worst < 0.35, "the cloned policy is far from the expert: {worst}");
+    assert!(learned > 1.25 * expert, "learned {learned:.3}, expert {expert:.3}");
 }

@@ -316,6 +316,15 @@ impl VecEnv for GpuVecEnv {
             .collect()
     }
 
+    fn expert_actions(&self) -> Option<Vec<Vec<f32>>> {
+        (0..self.tanks.len())
+            .map(|k| {
+                let case = &self.tanks[k].prototype.case;
+                super::policy::expert_action(case, &self.context(k)).map(|a| vec![a])
+            })
+            .collect()
+    }
+
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
         let n_tanks = self.tanks.len();
         check_actions(actions, n_tanks)?;

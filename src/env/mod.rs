@@ -48,6 +48,12 @@ pub trait VecEnv {
     /// Steps every environment with its action (`actions[k]` has `action_len` values in
     /// `[-1, 1]`; values outside are clipped and reported).
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>>;
+    /// The expert's action for the coming interval of every environment, where the environment
+    /// has an expert (the tank's is the cosine of SPEC §5, defined for a moving baffle); `None`
+    /// where it has none. The learner's demonstrations come from here.
+    fn expert_actions(&self) -> Option<Vec<Vec<f32>>> {
+        None
+    }
 }
 
 /// A boxed environment of either backend (chosen at run time by `--backend`).
@@ -66,6 +72,9 @@ impl<E: VecEnv + ?Sized> VecEnv for Box<E> {
     }
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
         (**self).step(actions)
+    }
+    fn expert_actions(&self) -> Option<Vec<Vec<f32>>> {
+        (**self).expert_actions()
     }
 }
 

@@ -95,6 +95,12 @@ impl Policy for Expert {
     }
 }
 
+/// The expert's action for a tank of `case` in the context `ctx`, or `None` where the case's
+/// baffle does not move its base (the expert is defined for the moving modes only).
+pub fn expert_action(case: &Case, ctx: &PolicyContext) -> Option<f32> {
+    ctx.actuator.moves_base().then(|| Expert::for_case(case, None).act(&[], ctx))
+}
+
 /// Loads a trained checkpoint for a case (registered by the learner).
 pub type CheckpointLoader = fn(&Path, &Case) -> anyhow::Result<Box<dyn Policy>>;
 

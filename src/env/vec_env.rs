@@ -338,6 +338,13 @@ impl VecEnv for TankVecEnv {
         Ok(out)
     }
 
+    fn expert_actions(&self) -> Option<Vec<Vec<f32>>> {
+        self.tanks
+            .iter()
+            .map(|t| super::policy::expert_action(t.case(), &t.context()).map(|a| vec![a]))
+            .collect()
+    }
+
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
         check_actions(actions, self.tanks.len())?;
         let protos = &self.prototypes;

@@ -14,6 +14,17 @@ pub enum ReplayChoice {
     Uniform,
 }
 
+/// Where the warm-up transitions come from (`warmup_policy = "expert" | "random"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarmupPolicy {
+    /// The environment's expert (the SPEC §5 cosine on the tank) with Gaussian noise of
+    /// `warmup_noise` on its actions: demonstrations.
+    Expert,
+    /// Uniformly random actions in `[-1, 1]`: the paper's pure TD3.
+    Random,
+}
+
 /// TD3 (Fujimoto et al. 2018) with prioritised replay, and the training loop around it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -46,11 +57,35 @@ pub struct TrainConfig {
     pub policy_delay: u64,
     /// Mini-batch size (default: 256).
     pub batch_size: usize,
-    /// Transitions collected with uniformly random actions before the policy acts and learning
-    /// starts (default: 1000).
+    /// Transitions collected by the warm-up policy before the policy acts and learning starts
+    /// (default: 1000).
     pub warmup_transitions: u64,
-    /// Gradient steps per transition collected (default: 1).
+    /// Gradient steps per transition collected after the warm-up (default: 1).
     pub updates_per_transition: u64,
+
+    // --- demonstrations (TD3 from demonstrations, TD3+BC) ---
+    /// `expert` (default): the warm-up transitions are the environment's expert with noise;
+    /// `random`: uniformly random, and then `pretrain_steps`, `bc_weight` are not used (the
+    /// paper's pure TD3).
+    pub warmup_policy: WarmupPolicy,
+    /// Standard deviation of the Gaussian noise on the expert's actions in the warm-up, in
+    /// action units (default: 0.2).
+    pub warmup_noise: f64,
+    /// Gradient steps on the warm-up transitions alone once they are collected, before the
+    /// policy acts: TD updates of the critics and behaviour cloning of the actor
+    /// (`mean (π(s) - a)²`), the delayed actor step and targets as in TD3 (default: 0).
+    pub pretrain_steps: u64,
+    /// Behaviour-cloning weight β of TD3+BC (Fujimoto & Gu 2021): after pre-training the actor
+    /// minimises `-mean q_φ1(s, π(s)) / mean|q_φ1| + β mean (π(s) - a)²` over the replayed
+    /// `(s, a)` (their λ = α / mean|Q| with β = 1/α); 0 gives TD3's `-mean q_φ1` (default: 0).
+    pub bc_weight: f64,
+    /// β falls linearly from `bc_weight` to 0 over this many transitions after the warm-up;
+    /// 0 keeps it constant (default: 0).
+    pub bc_decay_transitions: u64,
+    /// Layer normalisation (no learned gain or bias) after every hidden layer of both critics
+    /// and their targets, which keeps TD3 stable at high `updates_per_transition` (default:
+    /// false).
+    pub critic_layer_norm: bool,
 
     // --- replay ---
     /// `prioritized` (default) or `uniform`.
@@ -103,6 +138,12 @@ impl Default for TrainConfig {
             batch_size: 256,
             warmup_transitions: 1000,
             updates_per_transition: 1,
+            warmup_policy: WarmupPolicy::Expert,
+            warmup_noise: 0.2,
+            pretrain_steps: 0,
+            bc_weight: 0.0,
+            bc_decay_transitions: 0,
+            critic_layer_norm: false,
             replay: ReplayChoice::Prioritized,
             replay_capacity: 200_000,
             per_alpha: 0.6,
@@ -131,6 +172,25 @@ impl TrainConfig {
             }
             ReplayChoice::Uniform => ReplayKind::Uniform,
         }
+    }
+
+    /// Whether the warm-up comes from the expert (and so pre-training and BC apply).
+    pub fn demonstrations(&self) -> bool {
+        self.warmup_policy == WarmupPolicy::Expert
+    }
+
+    /// The behaviour-cloning weight β once `transitions` transitions were collected: 0 without
+    /// demonstrations, else `bc_weight` falling linearly to 0 over `bc_decay_transitions` after
+    /// the warm-up.
+    pub fn bc_weight_at(&self, transitions: u64) -> f64 {
+        if !self.demonstrations() || self.bc_weight == 0.0 {
+            return 0.0;
+        }
+        if self.bc_decay_transitions == 0 {
+            return self.bc_weight;
+        }
+        let after = transitions.saturating_sub(self.warmup_transitions) as f64;
+        self.bc_weight * (1.0 - after / self.bc_decay_transitions as f64).max(0.0)
     }
 
     /// Reads the `[train]` section of a TOML document (other sections are ignored; unknown keys
@@ -184,6 +244,14 @@ impl TrainConfig {
         nonneg("target_noise", self.target_noise)?;
         nonneg("target_noise_clip", self.target_noise_clip)?;
         nonneg("obs_clip", self.obs_clip)?;
+        nonneg("warmup_noise", self.warmup_noise)?;
+        nonneg("bc_weight", self.bc_weight)?;
+        if self.pretrain_steps > 10_000_000 {
+            return Err(format!(
+                "train.pretrain_steps must be in 0..=10000000, got {}",
+                self.pretrain_steps
+            ));
+        }
         if self.obs_clip == 0.0 {
             return Err("train.obs_clip must be > 0, got 0".into());
         }
@@ -238,6 +306,27 @@ mod tests {
         assert_eq!((c.policy_delay, c.batch_size, c.warmup_transitions), (2, 256, 1000));
         assert_eq!(c.replay_kind(), ReplayKind::Prioritized { alpha: 0.6, beta: 0.4 });
         c.validate().unwrap();
+    }
+
+    #[test]
+    fn the_bc_weight_decays_linearly_after_the_warm_up_and_is_zero_without_demonstrations() {
+        let c = TrainConfig {
+            warmup_transitions: 100,
+            bc_weight: 0.4,
+            bc_decay_transitions: 200,
+            ..TrainConfig::default()
+        };
+        assert_eq!(c.bc_weight_at(0), 0.4);
+        assert_eq!(c.bc_weight_at(100), 0.4);
+        assert!((c.bc_weight_at(200) - 0.2).abs() < 1e-12);
+        assert_eq!(c.bc_weight_at(300), 0.0);
+        assert_eq!(c.bc_weight_at(10_000), 0.0);
+        let constant = TrainConfig { bc_decay_transitions: 0, ..c.clone() };
+        assert_eq!(constant.bc_weight_at(10_000), 0.4);
+        let random = TrainConfig { warmup_policy: WarmupPolicy::Random, ..c };
+        assert_eq!(random.bc_weight_at(0), 0.0);
+        let err = TrainConfig::from_toml_str("[train]\nwarmup_policy = \"cosine\"\n").unwrap_err();
+        assert!(err.contains("cosine"), "{err}");
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! Euler with `dt = 0.1 s`; observation `(x, v)`; reward `-(x² + 0.1 v²)`; an episode is
 //! [`PointMassVecEnv::EPISODE_LEN`] steps (then *truncated*); leaving `|x| > 3` *terminates* it with
 //! a reward of -10. Starts uniform in `x ∈ [-1, 1]`, `v ∈ [-0.5, 0.5]`, from the reset seed.
+//! Its expert (for demonstrations) is the PD controller `a = clip(-1.5 x - 1.2 v, -1, 1)`.
 
 use crate::env::{Step, StepInfo, VecEnv};
 
@@ -60,6 +61,11 @@ impl VecEnv for PointMassVecEnv {
         self.rng = Rng::new(seed);
         (0..self.num_envs()).for_each(|k| self.start(k));
         Ok((0..self.num_envs()).map(|k| self.obs(k)).collect())
+    }
+
+    fn expert_actions(&self) -> Option<Vec<Vec<f32>>> {
+        let pd = |x: f64, v: f64| (-1.5 * x - 1.2 * v).clamp(-1.0, 1.0) as f32;
+        Some(self.x.iter().zip(&self.v).map(|(&x, &v)| vec![pd(x, v)]).collect())
     }
 
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {

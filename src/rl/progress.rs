@@ -12,7 +12,7 @@ pub const CURVE_FILE: &str = "learning_curve.png";
 
 /// Columns of `progress.csv`.
 pub const PROGRESS_HEADER: &str = "episode,round,env,env_steps,wall_time_s,return,length,\
-critic_loss,actor_loss,blow_ups,eval_return,eval_eta_mean_m";
+critic_loss,actor_loss,blow_ups,eval_return,eval_eta_mean_m,gradient_steps,bc_weight";
 
 /// One finished training episode (a row of `progress.csv`).
 #[derive(Debug, Clone, PartialEq)]
@@ -29,13 +29,17 @@ pub struct EpisodeRecord {
     pub blow_ups: u64,
     pub eval_return: Option<f64>,
     pub eval_eta_mean: Option<f64>,
+    /// Gradient steps so far (pre-training included), at the end of the episode's round.
+    pub gradient_steps: u64,
+    /// The behaviour-cloning weight β at the end of the round (0 for pure TD3).
+    pub bc_weight: f64,
 }
 
 impl EpisodeRecord {
     pub(crate) fn csv_row(&self) -> String {
         let opt = |v: Option<f64>| v.map(|x| format!("{x}")).unwrap_or_default();
         format!(
-            "{},{},{},{},{:.3},{},{},{},{},{},{},{}",
+            "{},{},{},{},{:.3},{},{},{},{},{},{},{},{},{}",
             self.episode,
             self.round,
             self.env,
@@ -47,7 +51,9 @@ impl EpisodeRecord {
             opt(self.actor_loss),
             self.blow_ups,
             opt(self.eval_return),
-            opt(self.eval_eta_mean)
+            opt(self.eval_eta_mean),
+            self.gradient_steps,
+            self.bc_weight
         )
     }
 }
@@ -85,8 +91,8 @@ pub fn read_progress(path: &Path) -> Result<Vec<(u64, f64, Option<f64>)>> {
     for (i, line) in text.lines().enumerate().skip(1) {
         let cols: Vec<&str> = line.split(',').collect();
         ensure!(
-            cols.len() == 12,
-            "{}:{}: {} columns, expected 12",
+            cols.len() == 14,
+            "{}:{}: {} columns, expected 14",
             path.display(),
             i + 1,
             cols.len()

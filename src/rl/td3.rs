@@ -30,11 +30,14 @@ pub struct Linear {
     pub bias: Tensor,
 }
 
-/// A multi-layer perceptron with ReLU between layers and a linear last layer.
+/// A multi-layer perceptron with ReLU between layers and a linear last layer; with
+/// `layer_norm`, every hidden layer's pre-activation is normalised over its units (zero mean,
+/// unit variance, ε = 1e-5, no learned gain or bias) before the ReLU.
 #[derive(Debug)]
 pub struct Mlp {
     pub sizes: Vec<usize>,
     pub layers: Vec<Linear>,
+    pub layer_norm: bool,
 }
 
 impl Mlp {
@@ -70,7 +73,13 @@ impl Mlp {
                 }
             })
             .collect();
-        Self { sizes: sizes.to_vec(), layers }
+        Self { sizes: sizes.to_vec(), layers, layer_norm: false }
+    }
+
+    /// The same network with hidden-layer normalisation on or off.
+    pub fn with_layer_norm(mut self, on: bool) -> Self {
+        self.layer_norm = on;
+        self
     }
 
     pub fn forward(&self, x: &Tensor) -> Tensor {
@@ -79,6 +88,10 @@ impl Mlp {
         for (k, layer) in self.layers.iter().enumerate() {
             h = h.matmul(&layer.weight) + &layer.bias;
             if k < last {
+                if self.layer_norm {
+                    let width = self.sizes[k + 1] as i64;
+                    h = h.layer_norm([width], None::<Tensor>, None::<Tensor>, 1e-5, false);
+                }
                 h = h.relu();
             }
         }
@@ -95,6 +108,7 @@ impl Mlp {
         let values: Vec<(Vec<f32>, Vec<f32>)> =
             self.layers.iter().map(|l| (to_vec(&l.weight), to_vec(&l.bias))).collect();
         Self::from_values(&self.sizes, &values, self.layers[0].weight.device())
+            .with_layer_norm(self.layer_norm)
     }
 
     /// `self ← τ src + (1 - τ) self`, parameter by parameter.
@@ -211,6 +225,18 @@ pub struct UpdateStats {
     pub td_errors: Vec<f32>,
 }
 
+/// What the delayed actor step minimises.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ActorObjective {
+    /// TD3: `-mean q_φ1(s, π(s))`.
+    Td3,
+    /// TD3+BC: `-mean q_φ1(s, π(s)) / mean|q_φ1(s, π(s))| + β mean (π(s) - a)²`, the
+    /// normalisation held constant in the gradient.
+    Td3Bc { beta: f64 },
+    /// Behaviour cloning alone: `mean (π(s) - a)²` (pre-training on demonstrations).
+    Clone,
+}
+
 /// The hyper-parameters an update uses.
 #[derive(Debug, Clone, Copy)]
 pub struct Td3Params {
@@ -271,8 +297,9 @@ impl Td3 {
             .chain([1])
             .collect();
         let actor = Mlp::new(&actor_sizes, device, rng);
-        let critic1 = Mlp::new(&critic_sizes, device, rng);
-        let critic2 = Mlp::new(&critic_sizes, device, rng);
+        let ln = config.critic_layer_norm;
+        let critic1 = Mlp::new(&critic_sizes, device, rng).with_layer_norm(ln);
+        let critic2 = Mlp::new(&critic_sizes, device, rng).with_layer_norm(ln);
         let params =
             Td3Params { gamma: config.gamma, tau: config.tau, policy_delay: config.policy_delay };
         Self::from_networks(actor, critic1, critic2, params, config, device, obs_len, action_len)
@@ -347,6 +374,26 @@ impl Td3 {
 
     /// One TD3 update (steps 1–4 above).
     pub fn update(&mut self, b: &BatchTensors) -> UpdateStats {
+        self.update_with(b, ActorObjective::Td3)
+    }
+
+    /// The delayed actor step's loss on the batch for `objective`.
+    fn actor_loss(&self, b: &BatchTensors, objective: ActorObjective) -> Tensor {
+        let pi = self.policy(&b.obs);
+        let clone = || (&pi - &b.actions).square().mean(Kind::Float);
+        match objective {
+            ActorObjective::Td3 => -Self::q(&self.critic1, &b.obs, &pi).mean(Kind::Float),
+            ActorObjective::Td3Bc { beta } => {
+                let q = Self::q(&self.critic1, &b.obs, &pi);
+                let scale = q.abs().mean(Kind::Float).detach().clamp_min(1e-6);
+                -q.mean(Kind::Float) / scale + clone() * beta
+            }
+            ActorObjective::Clone => clone(),
+        }
+    }
+
+    /// One update (steps 1–4) whose delayed actor step minimises `objective`'s loss.
+    pub fn update_with(&mut self, b: &BatchTensors, objective: ActorObjective) -> UpdateStats {
         let y = self.target(b);
 
         // Step 3: critics.
@@ -365,7 +412,7 @@ impl Td3 {
         // Step 4: delayed actor and target updates.
         let mut actor_loss = None;
         if self.critic_updates.is_multiple_of(self.params.policy_delay) {
-            let loss = -Self::q(&self.critic1, &b.obs, &self.policy(&b.obs)).mean(Kind::Float);
+            let loss = self.actor_loss(b, objective);
             let actor_params = self.actor.parameters();
             zero_grads(&actor_params);
             loss.backward();
@@ -556,5 +603,60 @@ mod tests {
             last = agent.update(&b).critic_loss;
         }
         assert!(last < 0.02 * first, "critic loss {first} -> {last}");
+    }
+
+    #[test]
+    fn layer_norm_normalises_each_hidden_layer_before_the_relu() {
+        let cpu = Device::Cpu;
+        // One hidden layer of 3 units: pre-activations (1, 2, 6) for x = 1.
+        let net = Mlp::from_values(
+            &[1, 3, 1],
+            &[(vec![1.0, 2.0, 6.0], vec![0.0; 3]), (vec![1.0, 1.0, 1.0], vec![0.5])],
+            cpu,
+        )
+        .with_layer_norm(true);
+        let y = to_vec(&net.forward(&Tensor::from_slice(&[1.0f32]).reshape([1, 1])))[0];
+        let (mean, var) = (3.0f64, ((4.0 + 1.0 + 9.0) / 3.0) as f64);
+        let z = |h: f64| ((h - mean) / (var + 1e-5).sqrt()).max(0.0);
+        let want = z(1.0) + z(2.0) + z(6.0) + 0.5;
+        assert!((y as f64 - want).abs() < 1e-5, "{y} vs {want}");
+        // The copy keeps the normalisation.
+        assert!(net.duplicate().layer_norm);
+    }
+
+    #[test]
+    fn behaviour_cloning_pulls_the_actor_onto_the_batch_actions() {
+        let mut rng = Rng::new(5);
+        let config = TrainConfig { actor_lr: 1e-2, policy_delay: 1, ..small_config() };
+        let mut agent = Td3::new(2, 1, &config, Device::Cpu, &mut rng);
+        let n = 32;
+        let obs: Vec<f32> = (0..2 * n).map(|_| rng.normal() as f32).collect();
+        let act: Vec<f32> =
+            (0..n).map(|j| (0.5 * obs[2 * j] - 0.3 * obs[2 * j + 1]).tanh()).collect();
+        let zeros = vec![0.0; n];
+        let ones = vec![1.0; n];
+        let b = BatchTensors::from_host(
+            n,
+            &obs,
+            &act,
+            &zeros,
+            &obs,
+            &zeros,
+            &ones,
+            &zeros,
+            Device::Cpu,
+        );
+        let gap = |agent: &Td3| {
+            let pi = agent.act(&obs, n);
+            pi.iter().zip(&act).map(|(p, a)| ((p - a) as f64).powi(2)).sum::<f64>() / n as f64
+        };
+        let first = gap(&agent);
+        let mut losses = Vec::new();
+        for _ in 0..200 {
+            losses.push(agent.update_with(&b, ActorObjective::Clone).actor_loss.unwrap());
+        }
+        let last = gap(&agent);
+        assert!(last < 0.05 * first, "behaviour-cloning gap {first} -> {last}");
+        assert!((losses[199] - last).abs() < 0.1 * first, "the loss is the gap");
     }
 }

@@ -33,7 +33,7 @@ use super::normalizer::Normalizer;
 use super::policy::{PolicyMeta, TrainedPolicy};
 use super::replay::{Batch, ReplayBuffer};
 use super::rng::Rng;
-use super::td3::{BatchTensors, Td3};
+use super::td3::{ActorObjective, BatchTensors, Td3};
 
 use super::progress::truncate_progress;
 
@@ -90,6 +90,9 @@ pub struct Counters {
     pub env_steps: u64,
     pub transitions: u64,
     pub gradient_steps: u64,
+    /// Of `gradient_steps`, those of the pre-training on the demonstrations.
+    #[serde(default)]
+    pub pretrain_steps: u64,
     pub blow_ups: u64,
     pub eval_rounds: u64,
     pub best_eval_return: Option<f64>,
@@ -159,7 +162,8 @@ struct Learner {
     norm_next: Vec<f32>,
 }
 
-fn round_seed(seed: u64, round: u64) -> u64 {
+/// The reset seed of training round `round` of a run seeded `seed`.
+pub fn round_seed(seed: u64, round: u64) -> u64 {
     let mut r = Rng::new(seed ^ round.wrapping_mul(0xA24B_AED4_963E_E407));
     r.next_u64()
 }
@@ -211,10 +215,28 @@ impl Learner {
         a.chunks(self.agent.action_len).map(|c| c.to_vec()).collect()
     }
 
-    /// Training actions: uniform during warm-up, else `clip(π(s) + N(0, σ²), -1, 1)`.
-    fn explore_actions(&mut self, obs: &[Vec<f32>]) -> Vec<Vec<f32>> {
+    /// Whether the coming transitions are warm-up ones.
+    fn warming_up(&self) -> bool {
+        self.counters.transitions < self.config.warmup_transitions
+    }
+
+    /// Training actions: during warm-up `clip(expert + N(0, σ_w²), -1, 1)` from the
+    /// environment's expert actions `expert` (demonstrations) or uniform ones (random warm-up),
+    /// else `clip(π(s) + N(0, σ²), -1, 1)`.
+    fn explore_actions(
+        &mut self,
+        obs: &[Vec<f32>],
+        expert: Option<Vec<Vec<f32>>>,
+    ) -> Vec<Vec<f32>> {
         let action_len = self.agent.action_len;
-        if self.counters.transitions < self.config.warmup_transitions {
+        if let (true, Some(mut actions)) = (self.warming_up(), expert) {
+            let sigma = self.config.warmup_noise;
+            for a in actions.iter_mut().flatten() {
+                *a = (*a as f64 + sigma * self.rng.normal()).clamp(-1.0, 1.0) as f32;
+            }
+            return actions;
+        }
+        if self.warming_up() {
             return obs
                 .iter()
                 .map(|_| (0..action_len).map(|_| self.rng.uniform_in(-1.0, 1.0) as f32).collect())
@@ -228,8 +250,28 @@ impl Learner {
         actions
     }
 
+    /// The actor's objective for the next update after the warm-up (TD3, or TD3+BC while β > 0).
+    fn objective(&self) -> ActorObjective {
+        match self.config.bc_weight_at(self.counters.transitions) {
+            beta if beta > 0.0 => ActorObjective::Td3Bc { beta },
+            _ => ActorObjective::Td3,
+        }
+    }
+
+    /// Pre-training on the demonstrations once the warm-up is complete: the `pretrain_steps`
+    /// not yet done (a round that resumes from a checkpoint redoes them).
+    fn pretrain(&mut self) -> (f64, u64) {
+        let mut critic_sum = 0.0;
+        let todo = self.config.pretrain_steps.saturating_sub(self.counters.pretrain_steps);
+        for _ in 0..todo {
+            critic_sum += self.gradient_step(ActorObjective::Clone).0;
+            self.counters.pretrain_steps += 1;
+        }
+        (critic_sum, todo)
+    }
+
     /// One gradient step on a sampled mini-batch; returns (critic loss, actor loss).
-    fn gradient_step(&mut self) -> (f64, Option<f64>) {
+    fn gradient_step(&mut self, objective: ActorObjective) -> (f64, Option<f64>) {
         let b = self.config.batch_size;
         let mut batch = std::mem::take(&mut self.batch);
         self.replay.sample_into(b, &mut self.rng, &mut batch);
@@ -252,7 +294,7 @@ impl Learner {
             &noise,
             self.agent.device,
         );
-        let stats = self.agent.update(&tensors);
+        let stats = self.agent.update_with(&tensors, objective);
         self.replay.update_priorities(&batch.indices, &stats.td_errors);
         self.counters.gradient_steps += 1;
         self.batch = batch;
@@ -383,6 +425,12 @@ pub fn train<E: VecEnv>(
         )?;
         l
     };
+    ensure!(
+        !learner.config.demonstrations() || env.expert_actions().is_some(),
+        "train.warmup_policy = \"expert\" needs the environment's expert, and this environment \
+         has none (the tank's expert moves the baffle's base: a fixed or active-strain baffle has \
+         no expert); set warmup_policy = \"random\""
+    );
     if learner.config.torch_threads > 0 {
         tch::set_num_threads(learner.config.torch_threads as i32);
     }
@@ -420,7 +468,10 @@ pub fn train<E: VecEnv>(
         let mut blow_ups_round = 0u64;
 
         while finished.iter().any(|f| f.is_none()) {
-            let actions = learner.explore_actions(&obs);
+            let expert = (learner.config.demonstrations() && learner.warming_up())
+                .then(|| env.expert_actions())
+                .flatten();
+            let actions = learner.explore_actions(&obs, expert);
             let t_env = Instant::now();
             let steps = env.step(&actions).with_context(|| failed(saved))?;
             learner.counters.env_time_s += t_env.elapsed().as_secs_f64();
@@ -462,16 +513,27 @@ pub fn train<E: VecEnv>(
             learner.normalizer.update(&next_obs);
             obs = next_obs;
 
-            // One gradient step per transition collected after the warm-up ones.
+            // Pre-training once the demonstrations are in, then `updates_per_transition`
+            // gradient steps per transition collected after the warm-up ones.
             let t_learn = Instant::now();
             let after = learner.counters.transitions;
+            if learner.config.demonstrations()
+                && after >= learner.config.warmup_transitions
+                && learner.counters.pretrain_steps < learner.config.pretrain_steps
+                && learner.replay.len() >= learner.config.batch_size.min(learner.replay.capacity)
+            {
+                let (c, k) = learner.pretrain();
+                critic_sum += c;
+                critic_count += k;
+            }
             let learned =
                 after.saturating_sub((after - collected).max(learner.config.warmup_transitions));
             if learned > 0
                 && learner.replay.len() >= learner.config.batch_size.min(learner.replay.capacity)
             {
                 for _ in 0..learned * learner.config.updates_per_transition {
-                    let (c, a) = learner.gradient_step();
+                    let objective = learner.objective();
+                    let (c, a) = learner.gradient_step(objective);
                     critic_sum += c;
                     critic_count += 1;
                     if let Some(a) = a {
@@ -528,6 +590,8 @@ pub fn train<E: VecEnv>(
                 blow_ups: if is_last { blow_ups_round } else { 0 },
                 eval_return: if is_last { eval_now.map(|e| e.0) } else { None },
                 eval_eta_mean: if is_last { eval_now.and_then(|e| e.1) } else { None },
+                gradient_steps: learner.counters.gradient_steps,
+                bc_weight: learner.config.bc_weight_at(learner.counters.transitions),
             };
             rows.push_str(&rec.csv_row());
             rows.push('\n');

@@ -15,6 +15,15 @@ use crate::rl::td3::to_vec;
 
 use super::{Counters, Learner, CHECKPOINT_KIND};
 
+/// The learner's format: 2 since demonstrations, BC and the critics' layer normalisation
+/// (the `[train]` fields they added take other defaults than a run before them used); a
+/// checkpoint without it is format 1.
+const LEARNER_FORMAT: u32 = 2;
+
+fn format_one() -> u32 {
+    1
+}
+
 /// Everything but tensors and replay arrays, as the checkpoint's JSON metadata.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct CheckpointMeta {
@@ -37,6 +46,8 @@ struct CheckpointMeta {
     /// [`TrainOptions::environment`] of the run that wrote it.
     #[serde(default)]
     environment: Option<String>,
+    #[serde(default = "format_one")]
+    learner_format: u32,
 }
 
 impl Learner {
@@ -60,6 +71,7 @@ impl Learner {
             replay_max_priority: self.replay.max_priority,
             tensor_names: tensors.iter().map(|(n, t)| (n.clone(), t.size())).collect(),
             environment: self.environment.clone(),
+            learner_format: LEARNER_FORMAT,
         };
         let mut arrays: Vec<(String, Array)> =
             tensors.iter().map(|(n, t)| (n.clone(), Array::F32(to_vec(t)))).collect();
@@ -79,6 +91,14 @@ impl Learner {
         let archive = checkpoint::load(path, CHECKPOINT_KIND)?;
         let meta: CheckpointMeta = archive.meta()?;
         let bad = |reason: String| checkpoint::CheckpointError { path: path.to_path_buf(), reason };
+        if meta.learner_format != LEARNER_FORMAT {
+            return Err(bad(format!(
+                "written by a slosh whose learner has format {} (this one: {LEARNER_FORMAT}); \
+                 its run cannot go on here: start a new one",
+                meta.learner_format
+            ))
+            .into());
+        }
         meta.config.validate().map_err(|e| bad(format!("stored config: {e}")))?;
         let mut learner =
             Self::new(meta.config.clone(), meta.seed, meta.obs_len, meta.action_len, device);
