@@ -616,7 +616,7 @@ mod tests {
         )
         .with_layer_norm(true);
         let y = to_vec(&net.forward(&Tensor::from_slice(&[1.0f32]).reshape([1, 1])))[0];
-        let (mean, var) = (3.0f64, (4.0 + 1.0 + 9.0) / 3.0);
+        let (mean, var): (f64, f64) = (3.0, (4.0 + 1.0 + 9.0) / 3.0);
         let z = |h: f64| ((h - mean) / (var + 1e-5).sqrt()).max(0.0);
         let want = z(1.0) + z(2.0) + z(6.0) + 0.5;
         assert!((y as f64 - want).abs() < 1e-5, "{y} vs {want}");
