@@ -33,6 +33,14 @@ impl Progress {
         self.bar.is_hidden()
     }
 
+    /// A new total (the work shrank: some of it was found done, e.g. a cached run).
+    pub fn set_total(&mut self, total: f64) {
+        if total != self.total {
+            self.total = total;
+            self.bar.set_length((total * 1000.0).round() as u64);
+        }
+    }
+
     pub fn set(&mut self, x: f64, message: String) {
         self.bar.set_position((x * 1000.0).round() as u64);
         let tenth = (10.0 * x / self.total).floor() as u64;

@@ -162,12 +162,15 @@ fn eval_one(
         cache_dir: cache.to_path_buf(),
         out: Some(out.to_path_buf()),
         show_progress: true,
+        ..Default::default()
     };
     // The uncontrolled and the controlled run side by side.
     let total = 2 * actions;
     let bar = std::sync::Mutex::new(Progress::new(total as f64, &c.name, " actions"));
-    let r = slosh::env::eval::eval_on(gpu, c, p.as_mut(), &opts, |k, _| {
-        bar.lock().expect("progress").set(k as f64, format!("{k}/{total}"))
+    let r = slosh::env::eval::eval_on(gpu, c, p.as_mut(), &opts, |k, t| {
+        let mut bar = bar.lock().expect("progress");
+        bar.set_total(t as f64);
+        bar.set(k as f64, format!("{k}/{t}"))
     })?;
     bar.into_inner().expect("progress").finish();
     if !r.baffle_driven {

@@ -232,6 +232,9 @@ struct TrainCmd {
     /// Actions of the final evaluation runs.
     #[arg(long, default_value_t = 400)]
     eval_actions: usize,
+    /// Excitation periods averaged in the final evaluation's eta_mean (the last ones).
+    #[arg(long, default_value_t = 10)]
+    eval_periods: usize,
     /// Actions per training episode (SPEC §5: 200); shorter for quick checks.
     #[arg(long, default_value_t = 200)]
     episode_actions: usize,
@@ -593,6 +596,7 @@ fn train(cmd: TrainCmd) -> Result<()> {
         set: cmd.set,
         no_eval: cmd.no_eval,
         eval_actions: cmd.eval_actions,
+        eval_periods: cmd.eval_periods,
         episode_actions: cmd.episode_actions,
         cache: cmd.cache,
         gpu: cmd.backend == Backend::Gpu,

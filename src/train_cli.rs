@@ -24,6 +24,7 @@ pub struct TrainArgs {
     pub set: Vec<String>,
     pub no_eval: bool,
     pub eval_actions: usize,
+    pub eval_periods: usize,
     pub episode_actions: usize,
     pub cache: PathBuf,
     /// Run the tanks on the GPU backend (default: the CPU backend).
@@ -212,19 +213,23 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
         return Ok(());
     }
     drop(env);
-    final_eval(case, &summary.best_policy, args, &out, runtime.as_ref())
+    final_eval(case, &summary, args, &out, runtime.as_ref())
 }
 
 /// `slosh eval` of the best policy and of the expert, each against no control, as one table
-/// (on the training's device, if it trained on one).
+/// (on the training's device, if it trained on one); `OUT/eval/final.json` with the figures and
+/// the run's counters; the learning curve redrawn with the expert's and the uncontrolled
+/// episode returns as reference lines. The uncontrolled and the expert runs are deterministic:
+/// they are read from the cache when a run before stored them.
 fn final_eval(
     case: &Case,
-    best: &std::path::Path,
+    summary: &train::TrainSummary,
     args: &TrainArgs,
     out: &std::path::Path,
     gpu: Option<&std::sync::Arc<slosh::gpu::GpuRuntime>>,
 ) -> Result<()> {
-    let best = best.display().to_string();
+    let started = std::time::Instant::now();
+    let best = summary.best_policy.display().to_string();
     let labels = ["trained (best)", "expert"];
     let mut trained = slosh::env::policy::from_arg(&best, case, None)?;
     let mut expert = slosh::env::policy::from_arg("expert", case, None)?;
@@ -235,23 +240,27 @@ fn final_eval(
     ];
     let opts = slosh::env::eval::EvalOptions {
         actions: args.eval_actions,
+        periods: args.eval_periods,
         cache_dir: args.cache.clone(),
         show_progress: true,
+        episode_actions: args.episode_actions,
         ..Default::default()
     };
-    // The uncontrolled run is shared: three runs side by side, not four.
+    // The uncontrolled run is shared: three runs side by side, not four (fewer when cached).
     let total = 3 * args.eval_actions;
     let bar = Progress::new(total as f64, "final evaluation", " actions");
     if bar.is_hidden() {
         eprintln!(
             "final evaluation: no control, the best policy and the expert side by side, {} \
-             actions each",
+             actions each (no control and the expert from the cache when stored there)",
             args.eval_actions
         );
     }
     let bar = std::sync::Mutex::new(bar);
-    let reports = slosh::env::eval::eval_many_on(gpu, case, &mut policies, &opts, |k, _| {
-        bar.lock().expect("progress").set(k as f64, format!("{k}/{total}"))
+    let reports = slosh::env::eval::eval_many_on(gpu, case, &mut policies, &opts, |k, t| {
+        let mut bar = bar.lock().expect("progress");
+        bar.set_total(t as f64);
+        bar.set(k as f64, format!("{k}/{t}"))
     })?;
     bar.into_inner().expect("progress").finish();
     let rows: Vec<_> = labels.into_iter().zip(reports).collect();
@@ -265,12 +274,53 @@ fn final_eval(
     );
     for (label, r) in &rows {
         println!(
-            "{:<16} {:>22.3} {:>20.3} {:>9.1}%",
+            "{:<16} {:>22.3} {:>20.3} {:>9.1}%{}",
             label,
             r.eta_mean_uncontrolled * 1e3,
             r.eta_mean_controlled * 1e3,
-            r.reduction * 100.0
+            r.reduction * 100.0,
+            if r.cached_controlled { " (cached run)" } else { "" }
         );
     }
+    let final_eval_s = started.elapsed().as_secs_f64();
+    let (t, e) = (&rows[0].1, &rows[1].1);
+    let c = &summary.counters;
+    let side = |r: &slosh::env::eval::EvalReport| {
+        serde_json::json!({
+            "eta_mean_controlled": r.eta_mean_controlled,
+            "reduction": r.reduction,
+            "eta_mean_first_harmonic_controlled": r.eta_mean_first_harmonic_controlled,
+            "episode_return": r.episode_return_controlled,
+            "cached": r.cached_controlled,
+        })
+    };
+    let json = serde_json::json!({
+        "case": case.name,
+        "seed": args.seed,
+        "eval_actions": args.eval_actions,
+        "periods": t.periods,
+        "eta_mean_uncontrolled": t.eta_mean_uncontrolled,
+        "eta_mean_first_harmonic_uncontrolled": t.eta_mean_first_harmonic_uncontrolled,
+        "episode_return_uncontrolled": t.episode_return_uncontrolled,
+        "uncontrolled_cached": t.cached_uncontrolled,
+        "episode_actions": args.episode_actions,
+        "trained": side(t),
+        "expert": side(e),
+        "env_steps": c.env_steps,
+        "gradient_steps": c.gradient_steps,
+        "pretrain_steps": c.pretrain_steps,
+        "episodes": c.episodes,
+        "wall_time_s": c.wall_time_s + final_eval_s,
+        "training_wall_time_s": c.wall_time_s,
+        "final_eval_wall_time_s": final_eval_s,
+    });
+    std::fs::create_dir_all(&eval_dir)?;
+    let path = eval_dir.join(train::FINAL_FILE);
+    std::fs::write(&path, serde_json::to_string_pretty(&json)? + "\n")
+        .with_context(|| format!("writing {}", path.display()))?;
+    if let Err(e) = train::write_learning_curve(out) {
+        tracing::warn!("learning curve not redrawn: {e:#}");
+    }
+    eprintln!("wrote {}", path.display());
     Ok(())
 }

@@ -336,3 +336,57 @@ fn soak_reports_trips_and_memory_and_passes_on_a_healthy_run() {
     assert!(r["last"]["rss_bytes"].as_u64().unwrap() > 1 << 20, "Linux reports the resident set");
     assert!(err.contains("soak: step 6/6"), "progress is shown: {err}");
 }
+
+/// `slosh train` ends with `OUT/eval/final.json` (the trained policy and the expert against no
+/// control, the run's counters) and a learning curve; a second run on the same case reads the
+/// uncontrolled and the expert run from the cache and says so.
+#[test]
+fn train_writes_final_json_and_reuses_the_cached_uncontrolled_and_expert_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = short_case(dir.path(), 0.2);
+    let train = |out: &str, seed: &str| {
+        let mut c = slosh();
+        c.arg("train").arg(&case).args(["--envs", "1", "--episodes", "2", "--seed", seed]);
+        c.args(["--episode-actions", "4", "--eval-actions", "20", "--eval-periods", "1"]);
+        c.args(["--set", "hidden=[16,16]", "--set", "batch_size=4", "--set", "torch_threads=1"]);
+        c.args(["--set", "warmup_transitions=4", "--set", "pretrain_steps=5"]);
+        c.arg("--out").arg(dir.path().join(out)).arg("--cache").arg(dir.path().join("cache"));
+        let (ok, stdout, err) = run(&mut c);
+        assert!(ok, "{err}");
+        let text = std::fs::read_to_string(dir.path().join(out).join("eval/final.json")).unwrap();
+        (stdout, serde_json::from_str::<serde_json::Value>(&text).unwrap())
+    };
+    let (stdout, a) = train("a", "1");
+    assert!(stdout.contains("trained (best)") && stdout.contains("expert"), "{stdout}");
+    for key in ["eta_mean_uncontrolled", "wall_time_s", "training_wall_time_s"] {
+        assert!(a[key].as_f64().unwrap() > 0.0, "{key}: {a}");
+    }
+    assert_eq!((a["seed"].as_u64(), a["env_steps"].as_u64()), (Some(1), Some(8)), "{a}");
+    assert_eq!(a["pretrain_steps"].as_u64(), Some(5), "{a}");
+    assert_eq!(a["gradient_steps"].as_u64(), Some(5 + 4), "pre-training, then 1 per transition");
+    for side in ["trained", "expert"] {
+        let r = &a[side]["reduction"].as_f64().unwrap();
+        let (u, c) = (
+            a["eta_mean_uncontrolled"].as_f64().unwrap(),
+            a[side]["eta_mean_controlled"].as_f64().unwrap(),
+        );
+        assert!((r - (1.0 - c / u)).abs() < 1e-12, "{side}: {a}");
+        assert!(a[side]["episode_return"].as_f64().is_some(), "{side}: {a}");
+    }
+    assert_eq!(
+        (a["uncontrolled_cached"].as_bool(), a["expert"]["cached"].as_bool()),
+        (Some(false), Some(false))
+    );
+    assert_eq!(a["trained"]["cached"].as_bool(), Some(false));
+    assert!(dir.path().join("a/learning_curve.png").exists());
+
+    let (stdout, b) = train("b", "2");
+    assert!(stdout.contains("(cached run)"), "{stdout}");
+    assert_eq!(
+        (b["uncontrolled_cached"].as_bool(), b["expert"]["cached"].as_bool()),
+        (Some(true), Some(true))
+    );
+    assert_eq!(b["trained"]["cached"].as_bool(), Some(false), "a trained policy is never cached");
+    assert_eq!(b["expert"]["eta_mean_controlled"], a["expert"]["eta_mean_controlled"]);
+    assert_eq!(b["eta_mean_uncontrolled"], a["eta_mean_uncontrolled"]);
+}

@@ -271,6 +271,7 @@ fn the_expert_policy_reduces_eta_mean() {
         cache_dir: cache_dir().into(),
         out: None,
         show_progress: false,
+        ..Default::default()
     };
     drop(env(&case, EnvOptions::default()));
     let mut expert = from_arg("expert", &case, None).unwrap();
@@ -315,4 +316,73 @@ fn the_environments_expert_follows_the_cosine_and_a_fixed_baffle_has_none() {
     fixed.name = "test_quick_fixed".into();
     fixed.baffle.as_mut().unwrap().mode = BaffleMode::Fixed;
     assert_eq!(one(&fixed).expert_actions(), None);
+}
+
+/// The uncontrolled and the expert runs are deterministic, so an evaluation stores them in the
+/// cache and the next one reads them (a stored run is what the report then shows, so tampering
+/// with it shows through); a case that differs in anything gets runs of its own.
+#[test]
+fn the_uncontrolled_and_expert_runs_are_cached_reused_and_invalidated_by_the_case() {
+    let cache = tempfile::tempdir().unwrap();
+    let case = quick();
+    let options = EvalOptions {
+        actions: 40,
+        periods: 1,
+        cache_dir: cache.path().into(),
+        show_progress: false,
+        episode_actions: 30,
+        ..Default::default()
+    };
+    let run = |case: &Case| {
+        let mut expert = from_arg("expert", case, None).unwrap();
+        eval(case, expert.as_mut(), &options, |_, _| {}).unwrap()
+    };
+    let stored = |policy: &str| -> Vec<std::path::PathBuf> {
+        let mut v: Vec<_> = std::fs::read_dir(cache.path())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| {
+                let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                name.starts_with("eval-") && name.contains(&format!("-{policy}-"))
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let first = run(&case);
+    assert!(!first.cached_uncontrolled && !first.cached_controlled);
+    assert_eq!((stored("none").len(), stored("expert").len()), (1, 1));
+    let ret = first.episode_return_controlled.unwrap();
+    assert!(ret.is_finite() && ret != 0.0);
+    assert!(first.episode_return_uncontrolled.unwrap() != ret);
+
+    let again = run(&case);
+    assert!(again.cached_uncontrolled && again.cached_controlled);
+    let strip = |r: &slosh::env::eval::EvalReport| slosh::env::eval::EvalReport {
+        cached_uncontrolled: false,
+        cached_controlled: false,
+        wall_time_s: 0.0,
+        ..r.clone()
+    };
+    assert_eq!(strip(&again), strip(&first), "the stored runs give the same report");
+
+    // Double every stored reward of the expert run: the next report shows it.
+    let path = &stored("expert")[0];
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    for r in v["rewards"].as_array_mut().unwrap() {
+        *r = serde_json::json!(2.0 * r.as_f64().unwrap());
+    }
+    std::fs::write(path, v.to_string()).unwrap();
+    let tampered = run(&case);
+    let want = 2.0 * first.mean_reward_controlled;
+    assert!((tampered.mean_reward_controlled - want).abs() < 1e-6 * want.abs(), "{tampered:?}");
+
+    // Another case (the elastic baffle on the same warm start): runs of its own, stored beside.
+    let mut elastic = quick();
+    elastic.baffle.as_mut().unwrap().mode = BaffleMode::MovingElastic;
+    let other = run(&elastic);
+    assert!(!other.cached_uncontrolled && !other.cached_controlled);
+    assert_eq!((stored("none").len(), stored("expert").len()), (2, 2));
+    assert_ne!(other.eta_mean_controlled, first.eta_mean_controlled);
 }

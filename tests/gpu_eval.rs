@@ -39,6 +39,7 @@ fn eval(
         cache_dir: dir.join("cache"),
         out: Some(dir.join(if gpu.is_some() { "gpu" } else { "cpu" })),
         show_progress: false,
+        ..Default::default()
     };
     eval_on(gpu, case, expert.as_mut(), &options, |_, _| {}).unwrap()
 }

@@ -34,6 +34,8 @@ pub struct EvalOptions {
     pub out: Option<PathBuf>,
     /// Show progress bars (default: true).
     pub show_progress: bool,
+    /// Actions of a training episode (default: 200, SPEC §5), for the reports' episode returns.
+    pub episode_actions: usize,
 }
 
 impl Default for EvalOptions {
@@ -44,6 +46,7 @@ impl Default for EvalOptions {
             cache_dir: PathBuf::from("cache"),
             out: None,
             show_progress: true,
+            episode_actions: super::tank::EPISODE_ACTIONS,
         }
     }
 }
@@ -81,13 +84,86 @@ pub struct EvalReport {
     pub mean_reward_controlled: f64,
     /// Whether the case drives its baffle (false for a fixed baffle or none).
     pub baffle_driven: bool,
+    /// The return (sum of rewards) of each run's first `episode_actions` actions: a training
+    /// episode's return from the same warm start; `None` for a shorter run.
+    pub episode_return_uncontrolled: Option<f64>,
+    pub episode_return_controlled: Option<f64>,
+    /// Whether the run was read from the evaluation cache instead of being simulated (the
+    /// deterministic `none` and expert runs are stored there, keyed like the warm start).
+    pub cached_uncontrolled: bool,
+    pub cached_controlled: bool,
     pub wall_time_s: f64,
 }
 
-/// One run of a policy from the warm start: its trace and mean reward.
+/// One run of a policy from the warm start: its trace and per-action rewards.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct Run {
     trace: Vec<TraceSample>,
-    mean_reward: f64,
+    rewards: Vec<f32>,
+    #[serde(skip)]
+    cached: bool,
+}
+
+impl Run {
+    fn mean_reward(&self) -> f64 {
+        self.rewards.iter().map(|&r| r as f64).sum::<f64>() / self.rewards.len().max(1) as f64
+    }
+
+    fn episode_return(&self, actions: usize) -> Option<f64> {
+        (self.rewards.len() >= actions)
+            .then(|| self.rewards[..actions].iter().map(|&r| r as f64).sum())
+    }
+}
+
+/// Version of the stored runs' format and of what their key covers.
+const RUN_CACHE_FORMAT: u32 = 1;
+
+/// Where the run of the deterministic policy `key` on `case` is stored: named after the case
+/// and the policy, keyed by a hash of the whole case (its output interval sets the trace's
+/// samples), the warm start's key, the physics version, the number of actions and the backend
+/// (and adapter) that ran it.
+fn run_cache_path(dir: &Path, case: &Case, key: &str, actions: usize, backend: &str) -> PathBuf {
+    use super::warmup::{fnv1a64, warmup_key, PHYSICS_VERSION};
+    let text = format!(
+        "slosh eval run\nformat {RUN_CACHE_FORMAT}\nphysics {PHYSICS_VERSION}\nwarm start \
+         {:016x}\npolicy {key}\nactions {actions}\nbackend {backend}\ncase\n{}",
+        warmup_key(case),
+        toml::to_string(case).expect("a case serializes to TOML")
+    );
+    let policy: String =
+        key.split(' ').next().unwrap_or("run").chars().filter(|c| c.is_alphanumeric()).collect();
+    dir.join(format!("eval-{}-{policy}-{:016x}.json", case.name, fnv1a64(text.as_bytes())))
+}
+
+/// The stored run at `path`, if it is there, parses and has `actions` rewards.
+fn load_run(path: &Path, actions: usize) -> Option<Run> {
+    let text = std::fs::read_to_string(path).ok()?;
+    match serde_json::from_str::<Run>(&text) {
+        Ok(run) if run.rewards.len() == actions => Some(Run { cached: true, ..run }),
+        Ok(_) | Err(_) => {
+            tracing::warn!(
+                "{}: not a stored run of {actions} actions; running it again",
+                path.display()
+            );
+            None
+        }
+    }
+}
+
+/// Stores `run` at `path` (atomically; a failure is only logged: the cache is an optimisation).
+fn store_run(path: &Path, run: &Run) {
+    let write = || -> anyhow::Result<()> {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+        std::fs::write(&tmp, serde_json::to_vec(run)?)?;
+        std::fs::rename(&tmp, path)?;
+        Ok(())
+    };
+    if let Err(e) = write() {
+        tracing::warn!("evaluation run not cached at {}: {e:#}", path.display());
+    }
 }
 
 fn run(
@@ -105,17 +181,17 @@ fn run(
     }
     let mut obs = env.reset(None);
     policy.reset();
-    let mut total = 0.0;
+    let mut rewards = Vec::with_capacity(actions);
     for k in 0..actions {
         let a = policy.act(&obs, &env.context());
         let step = env.step(a).with_context(|| {
             format!("{} run of case {} blew up at action {k}", policy.name(), env.case().name)
         })?;
-        total += step.reward as f64;
+        rewards.push(step.reward);
         obs = step.obs;
         progress(k + 1);
     }
-    Ok(Run { trace: env.trace.take().unwrap_or_default(), mean_reward: total / actions as f64 })
+    Ok(Run { trace: env.trace.take().unwrap_or_default(), rewards, cached: false })
 }
 
 /// The runs of `policies` (the uncontrolled one first) as the tanks of one GPU batch, all from
@@ -144,7 +220,7 @@ fn runs_on_gpu(
     }
     let mut obs = env.reset(0)?;
     policies.iter_mut().for_each(|p| p.reset());
-    let mut totals = vec![0.0f64; policies.len()];
+    let mut rewards = vec![Vec::with_capacity(options.actions); policies.len()];
     for a in 0..options.actions {
         let actions: Vec<Vec<f32>> = policies
             .iter_mut()
@@ -160,15 +236,13 @@ fn runs_on_gpu(
                     case.name
                 );
             }
-            totals[k] += step.reward as f64;
+            rewards[k].push(step.reward);
         }
         obs = steps.into_iter().map(|s| s.obs).collect();
         progress(a + 1);
     }
-    let runs = env.take_traces().into_iter().zip(totals);
-    Ok(runs
-        .map(|(trace, total)| Run { trace, mean_reward: total / options.actions as f64 })
-        .collect())
+    let runs = env.take_traces().into_iter().zip(rewards);
+    Ok(runs.map(|(trace, rewards)| Run { trace, rewards, cached: false }).collect())
 }
 
 /// The left gauge's measures over the last `periods` excitation periods after `t0`.
@@ -258,27 +332,43 @@ pub fn eval_many_on(
         options.actions,
         options.periods
     );
-    let runs = policies.len() + 1;
-    let total = runs * options.actions;
-    let done: Vec<AtomicUsize> = (0..runs).map(|_| AtomicUsize::new(0)).collect();
+    // Run 0 is the uncontrolled one, run i + 1 the i-th policy's. The deterministic ones
+    // (`none`, the expert) are read from the cache when stored there.
+    let mut none = NoPolicy;
+    let all: Vec<&mut dyn Policy> = std::iter::once(&mut none as &mut dyn Policy)
+        .chain(policies.iter_mut().map(|(p, _)| &mut **p as &mut dyn Policy))
+        .collect();
+    let backend = match gpu {
+        Some(runtime) => format!("gpu {}", runtime.ctx.adapter.name),
+        None => "cpu".to_string(),
+    };
+    let cache_paths: Vec<Option<PathBuf>> = all
+        .iter()
+        .map(|p| {
+            let key = p.cache_key()?;
+            Some(run_cache_path(&options.cache_dir, case, &key, options.actions, &backend))
+        })
+        .collect();
+    let mut stored: Vec<Option<Run>> =
+        cache_paths.iter().map(|p| p.as_ref().and_then(|p| load_run(p, options.actions))).collect();
+    let (mut todo, mut pending): (Vec<usize>, Vec<&mut dyn Policy>) =
+        all.into_iter().enumerate().filter(|(i, _)| stored[*i].is_none()).unzip();
+    let total = todo.len() * options.actions;
+    let done: Vec<AtomicUsize> = (0..todo.len()).map(|_| AtomicUsize::new(0)).collect();
     let report = |i: usize, k: usize| {
         done[i].store(k, Ordering::Relaxed);
         progress(done.iter().map(|d| d.load(Ordering::Relaxed)).sum(), total);
     };
-    // Run 0 is the uncontrolled one, run i + 1 the i-th policy's.
-    let mut none = NoPolicy;
-    let mut all: Vec<&mut dyn Policy> = std::iter::once(&mut none as &mut dyn Policy)
-        .chain(policies.iter_mut().map(|(p, _)| &mut **p as &mut dyn Policy))
-        .collect();
-    let results = match gpu {
-        Some(runtime) => {
-            let report = |k: usize| (0..runs).for_each(|i| report(i, k));
-            runs_on_gpu(runtime, case, options, &mut all, report)?
+    let fresh: Vec<Run> = match (gpu, pending.is_empty()) {
+        (_, true) => Vec::new(),
+        (Some(runtime), false) => {
+            let report = |k: usize| (0..done.len()).for_each(|i| report(i, k));
+            runs_on_gpu(runtime, case, options, &mut pending, report)?
         }
-        None => {
+        (None, false) => {
             use rayon::prelude::*;
             let mut jobs: Vec<(TankEnv, &mut dyn Policy)> =
-                all.into_iter().map(|p| (TankEnv::new(proto.clone()), p)).collect();
+                pending.into_iter().map(|p| (TankEnv::new(proto.clone()), p)).collect();
             let results: Vec<anyhow::Result<Run>> = jobs
                 .par_iter_mut()
                 .enumerate()
@@ -287,6 +377,14 @@ pub fn eval_many_on(
             results.into_iter().collect::<anyhow::Result<Vec<Run>>>()?
         }
     };
+    for (i, run) in todo.drain(..).zip(fresh) {
+        if let Some(path) = &cache_paths[i] {
+            store_run(path, &run);
+        }
+        stored[i] = Some(run);
+    }
+    let results: Vec<Run> =
+        stored.into_iter().map(|r| r.expect("every run ran or was stored")).collect();
     let mut results = results.into_iter();
     let uncontrolled = results.next().expect("the uncontrolled run");
     let t0 = proto.control_start;
@@ -319,9 +417,13 @@ pub fn eval_many_on(
             eta_b: proto.eta_b,
             actions: options.actions,
             periods: options.periods,
-            mean_reward_uncontrolled: uncontrolled.mean_reward,
-            mean_reward_controlled: controlled.mean_reward,
+            mean_reward_uncontrolled: uncontrolled.mean_reward(),
+            mean_reward_controlled: controlled.mean_reward(),
             baffle_driven: proto.sim.baffle.is_some(),
+            episode_return_uncontrolled: uncontrolled.episode_return(options.episode_actions),
+            episode_return_controlled: controlled.episode_return(options.episode_actions),
+            cached_uncontrolled: uncontrolled.cached,
+            cached_controlled: controlled.cached,
             wall_time_s: started.elapsed().as_secs_f64(),
         };
         if let Some(out) = out {
@@ -597,6 +699,10 @@ mod tests {
             mean_reward_uncontrolled: 0.0,
             mean_reward_controlled: 0.0,
             baffle_driven: true,
+            episode_return_uncontrolled: None,
+            episode_return_controlled: None,
+            cached_uncontrolled: false,
+            cached_controlled: false,
             wall_time_s: 0.0,
         })
     }

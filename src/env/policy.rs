@@ -38,6 +38,11 @@ pub trait Policy: Send {
     fn first_command(&self, _ctx: &PolicyContext) -> Option<f64> {
         None
     }
+    /// For a deterministic policy defined by its parameters alone (`none`, the expert), text
+    /// naming them, so that an evaluation may reuse its stored run; `None` for a trained one.
+    fn cache_key(&self) -> Option<String> {
+        None
+    }
 }
 
 /// No control: the base stays at rest (χ stays 0.03) from the start of control.
@@ -53,6 +58,9 @@ impl Policy for NoPolicy {
     }
     fn first_command(&self, ctx: &PolicyContext) -> Option<f64> {
         Some(ctx.actuator.neutral())
+    }
+    fn cache_key(&self) -> Option<String> {
+        Some("none".into())
     }
 }
 
@@ -92,6 +100,9 @@ impl Policy for Expert {
     /// (20 s at 0.9, 1.1 and 1.3 Hz), equal to the SPEC's first command 0.15 m/s at 1.1 Hz.
     fn first_command(&self, ctx: &PolicyContext) -> Option<f64> {
         Some(self.command_at(ctx.time))
+    }
+    fn cache_key(&self) -> Option<String> {
+        Some(format!("expert {:e} {:e}", self.cosine.amplitude, self.cosine.omega))
     }
 }
 

@@ -264,7 +264,7 @@ impl TankPrototype {
 }
 
 /// One sample of a tank's trace (for evaluation outputs), every `output.interval`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TraceSample {
     /// Simulated time (s).
     pub t: f64,

@@ -47,6 +47,17 @@ const PALETTE: [Rgb; 8] = [
     [23, 190, 207],
 ];
 
+/// How [`chart`] draws beyond [`line_chart`]: which series are markers instead of lines, and
+/// whether the x ticks are whole numbers (episodes, counts).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ChartStyle<'a> {
+    /// Indices into the series of those drawn as separate square markers (7 px) at their points:
+    /// a series of one point is then visible.
+    pub markers: &'a [usize],
+    /// X ticks on whole numbers only (a step of at least 1).
+    pub integer_x: bool,
+}
+
 /// Draws `series` as a line chart and writes it to `path` as a PNG (1000 × 600 pixels). The
 /// axes span the finite points of all series, rounded out to tick values.
 pub fn line_chart(
@@ -56,6 +67,18 @@ pub fn line_chart(
     y_label: &str,
     series: &[Series],
 ) -> anyhow::Result<()> {
+    chart(path, title, x_label, y_label, series, ChartStyle::default())
+}
+
+/// [`line_chart`] with a [`ChartStyle`].
+pub fn chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    style: ChartStyle,
+) -> anyhow::Result<()> {
     let mut canvas = Canvas::new(WIDTH, HEIGHT);
     let finite = || {
         series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite())
@@ -64,7 +87,7 @@ pub fn line_chart(
         Some(_) => (range(finite().map(|p| p.0)), range(finite().map(|p| p.1))),
         None => ((0.0, 1.0), (0.0, 1.0)),
     };
-    let x_axis = Axis::new(x_range, 8);
+    let x_axis = if style.integer_x { Axis::whole(x_range, 8) } else { Axis::new(x_range, 8) };
     let y_axis = Axis::new(y_range, 6);
     let (x0, x1, y0, y1) = (LEFT, WIDTH - RIGHT, TOP, HEIGHT - BOTTOM);
     let to_px = |x: f64, y: f64| {
@@ -106,6 +129,12 @@ pub fn line_chart(
     canvas.clip = (x0 + 1, y0 + 1, x1 - 1, y1 - 1);
     for (k, s) in series.iter().enumerate() {
         let colour = PALETTE[k % PALETTE.len()];
+        if style.markers.contains(&k) {
+            for &(x, y) in s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
+                canvas.marker(to_px(x, y), colour);
+            }
+            continue;
+        }
         let mut last: Option<(f64, f64)> = None;
         for &(x, y) in s.points {
             if !(x.is_finite() && y.is_finite()) {
@@ -128,7 +157,7 @@ pub fn line_chart(
     canvas.text(xl.saturating_sub(text_width(x_label) / 2), HEIGHT - 34, x_label, BLACK);
     let yl = y0 + (y1 - y0) / 2 + text_width(y_label) / 2;
     canvas.text_vertical(14, yl.min(HEIGHT - 1), y_label, BLACK);
-    draw_legend(&mut canvas, series, (x0, y0, x1, y1));
+    draw_legend(&mut canvas, series, style.markers, (x0, y0, x1, y1));
 
     write_png(path, &canvas).with_context(|| format!("cannot write plot {}", path.display()))
 }
@@ -138,6 +167,7 @@ pub fn line_chart(
 fn draw_legend(
     canvas: &mut Canvas,
     series: &[Series],
+    markers: &[usize],
     (x0, y0, x1, y1): (usize, usize, usize, usize),
 ) {
     if series.is_empty() {
@@ -160,7 +190,11 @@ fn draw_legend(
         let y = by + 8 + k * row;
         let colour = PALETTE[k % PALETTE.len()];
         let mid = (y + GLYPH / 2) as f64;
-        canvas.line(((bx + 8) as f64, mid), ((bx + 40) as f64, mid), colour);
+        if markers.contains(&k) {
+            canvas.marker(((bx + 24) as f64, mid), colour);
+        } else {
+            canvas.line(((bx + 8) as f64, mid), ((bx + 40) as f64, mid), colour);
+        }
         canvas.text(bx + 50, y, s.label, BLACK);
     }
 }
@@ -196,6 +230,17 @@ impl Axis {
         let n = ((hi - lo) / step).round() as usize;
         let ticks = (0..=n).map(|k| lo + k as f64 * step).collect();
         Self { lo, hi, step, ticks }
+    }
+
+    /// As [`Axis::new`] with a step of at least 1, for whole-number data.
+    fn whole((min, max): (f64, f64), target: usize) -> Self {
+        let axis = Self::new((min, max), target);
+        if axis.step >= 1.0 {
+            return axis;
+        }
+        let (lo, hi) = (min.floor().min(max.floor() - 1.0), max.ceil().max(min.floor() + 1.0));
+        let ticks = (0..=((hi - lo) as usize)).map(|k| lo + k as f64).collect();
+        Self { lo, hi, step: 1.0, ticks }
     }
 
     /// A tick value with as many decimals as the step needs ("0.25", "-0.010", "1e-05").
@@ -279,6 +324,16 @@ impl Canvas {
     fn fill(&mut self, x0: usize, y0: usize, x1: usize, y1: usize, c: Rgb) {
         for y in y0..=y1 {
             self.hline(x0, x1, y, c);
+        }
+    }
+
+    /// A filled 7 × 7 square centred on a point (pixel coordinates).
+    fn marker(&mut self, (x, y): (f64, f64), c: Rgb) {
+        let (x, y) = (x.round() as i64, y.round() as i64);
+        for dy in -3..=3 {
+            for dx in -3..=3 {
+                self.put(x + dx, y + dy, c);
+            }
         }
     }
 
@@ -366,5 +421,35 @@ mod tests {
         assert_eq!(b.format(-0.01), "-0.010");
         let flat = Axis::new((2.0, 2.0), 6);
         assert!(flat.lo < 2.0 && flat.hi > 2.0);
+    }
+
+    #[test]
+    fn whole_number_ticks_never_fall_between_integers() {
+        assert_eq!(Axis::whole((1.0, 2.0), 8).ticks, vec![1.0, 2.0]);
+        assert_eq!(Axis::whole((3.0, 3.0), 8).ticks, vec![2.0, 3.0, 4.0]);
+        let six = Axis::whole((1.0, 6.0), 8);
+        assert!(six.ticks.iter().all(|t| t.fract() == 0.0), "{:?}", six.ticks);
+        assert_eq!(Axis::whole((0.0, 400.0), 8).step, Axis::new((0.0, 400.0), 8).step);
+    }
+
+    #[test]
+    fn a_one_point_marker_series_is_drawn() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.png");
+        let line = [(1.0, 0.0), (3.0, 1.0)];
+        let one = [(2.0, 0.5)];
+        let series =
+            [Series { label: "line", points: &line }, Series { label: "one", points: &one }];
+        let style = ChartStyle { markers: &[1], integer_x: true };
+        chart(&path, "t", "x", "y", &series, style).unwrap();
+        let decoder =
+            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        reader.next_frame(&mut buf).unwrap();
+        let colour = PALETTE[1];
+        let n = buf.chunks(3).filter(|p| p == &colour).count();
+        // The 7 × 7 marker and the legend's marker.
+        assert!(n >= 2 * 49, "{n} pixels of the marker's colour");
     }
 }

@@ -9,6 +9,8 @@ use super::checkpoint;
 
 pub const PROGRESS_FILE: &str = "progress.csv";
 pub const CURVE_FILE: &str = "learning_curve.png";
+/// The final evaluation's figures, `DIR/eval/final.json` (written by `slosh train`).
+pub const FINAL_FILE: &str = "final.json";
 
 /// Columns of `progress.csv`.
 pub const PROGRESS_HEADER: &str = "episode,round,env,env_steps,wall_time_s,return,length,\
@@ -106,11 +108,32 @@ pub fn read_progress(path: &Path) -> Result<Vec<(u64, f64, Option<f64>)>> {
     Ok(out)
 }
 
-/// `DIR/learning_curve.png` from `DIR/progress.csv`: episode returns, their running mean, and
-/// evaluation returns.
+/// The reference returns in `DIR/eval/final.json`, when it is there: the expert's and the
+/// uncontrolled run's return over their first training episode's worth of actions.
+fn reference_returns(dir: &Path) -> Vec<(String, f64)> {
+    let path = dir.join("eval").join(FINAL_FILE);
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Vec::new();
+    };
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+        tracing::warn!("{}: not JSON; the curve has no reference lines", path.display());
+        return Vec::new();
+    };
+    let n = v["episode_actions"].as_u64().unwrap_or(0);
+    [("expert", &v["expert"]["episode_return"]), ("no control", &v["episode_return_uncontrolled"])]
+        .into_iter()
+        .filter_map(|(label, x)| {
+            Some((format!("{label} (final evaluation, {n} actions)"), x.as_f64()?))
+        })
+        .collect()
+}
+
+/// `DIR/learning_curve.png` from `DIR/progress.csv`: episode returns, their running mean, the
+/// evaluation returns as markers, and (after the final evaluation) the expert's and the
+/// uncontrolled episode returns as horizontal lines.
 pub fn write_learning_curve(dir: &Path) -> Result<PathBuf> {
     let rows = read_progress(&dir.join(PROGRESS_FILE))?;
     let path = dir.join(CURVE_FILE);
-    super::curve::plot(&path, &rows)?;
+    super::curve::plot(&path, &rows, &reference_returns(dir))?;
     Ok(path)
 }

@@ -39,7 +39,8 @@ use super::progress::truncate_progress;
 
 mod snapshot;
 pub use super::progress::{
-    read_progress, write_learning_curve, EpisodeRecord, CURVE_FILE, PROGRESS_FILE, PROGRESS_HEADER,
+    read_progress, write_learning_curve, EpisodeRecord, CURVE_FILE, FINAL_FILE, PROGRESS_FILE,
+    PROGRESS_HEADER,
 };
 
 /// Archive kind of a training checkpoint.
