@@ -82,6 +82,10 @@ pub struct TrainConfig {
     /// β falls linearly from `bc_weight` to 0 over this many transitions after the warm-up;
     /// 0 keeps it constant (default: 0).
     pub bc_decay_transitions: u64,
+    /// n-step returns: a stored transition carries `Σ_{i<n} γ^i r_i` and bootstraps from the
+    /// state n actions later with `γ^n` (shorter at an episode's end); 1 is TD3's one-step
+    /// target (default: 1).
+    pub n_step: u64,
     /// Layer normalisation (no learned gain or bias) after every hidden layer of both critics
     /// and their targets, which keeps TD3 stable at high `updates_per_transition` (default:
     /// false).
@@ -144,6 +148,7 @@ impl Default for TrainConfig {
             bc_weight: 0.0,
             bc_decay_transitions: 0,
             critic_layer_norm: false,
+            n_step: 1,
             replay: ReplayChoice::Prioritized,
             replay_capacity: 200_000,
             per_alpha: 0.6,
@@ -245,6 +250,9 @@ impl TrainConfig {
         nonneg("target_noise_clip", self.target_noise_clip)?;
         nonneg("obs_clip", self.obs_clip)?;
         nonneg("warmup_noise", self.warmup_noise)?;
+        if self.n_step == 0 || self.n_step > 100 {
+            return Err(format!("train.n_step must be in 1..=100, got {}", self.n_step));
+        }
         nonneg("bc_weight", self.bc_weight)?;
         if self.pretrain_steps > 10_000_000 {
             return Err(format!(

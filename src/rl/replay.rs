@@ -110,13 +110,27 @@ impl ReplayBuffer {
         next_obs: &[f32],
         terminated: bool,
     ) {
+        self.push_weighted(obs, action, reward, next_obs, if terminated { 1.0 } else { 0.0 });
+    }
+
+    /// Stores one transition whose `terminated` column is `done`: the learner's target is
+    /// `r + γ (1 - done) min q'`, so an m-step transition (reward `Σ γ^i r_i`, not terminated)
+    /// stores `done = 1 - γ^(m-1)` to bootstrap with `γ^m`; 0 and 1 are the one-step cases.
+    pub fn push_weighted(
+        &mut self,
+        obs: &[f32],
+        action: &[f32],
+        reward: f32,
+        next_obs: &[f32],
+        done: f32,
+    ) {
         let i = self.next;
         let (o, a) = (self.obs_len, self.action_len);
         self.obs[i * o..(i + 1) * o].copy_from_slice(obs);
         self.actions[i * a..(i + 1) * a].copy_from_slice(action);
         self.rewards[i] = reward;
         self.next_obs[i * o..(i + 1) * o].copy_from_slice(next_obs);
-        self.terminated[i] = if terminated { 1.0 } else { 0.0 };
+        self.terminated[i] = done;
         self.set_tree(i, self.max_priority.powf(self.alpha()));
         self.next = (i + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
