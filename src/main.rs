@@ -197,8 +197,8 @@ enum Command {
 /// The arguments of `slosh train` (parsed in every build; run only with the `learner` feature).
 #[derive(clap::Args)]
 struct TrainCmd {
-    /// Case file or shipped case name (default: the built-in coarse baseline; `scripts/main`
-    /// uses the coarse baseline with the moving rigid baffle, whose coupling is stable).
+    /// Case file or shipped case name (default: the built-in coarse baseline with its moving
+    /// elastic baffle, which `scripts/main` trains on).
     case: Option<PathBuf>,
     /// Number of tanks stepped together (one transition each per step).
     #[arg(long, default_value_t = 2)]

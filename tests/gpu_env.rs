@@ -177,6 +177,12 @@ fn compare(cpu: &mut TankVecEnv, gpu: &mut GpuVecEnv, steps: usize, depth: f32) 
         worst = max_parts(worst, obs_difference(a, b, depth));
     }
     for s in 0..steps {
+        // The demonstrator's actions agree too (the expert reads the clock and the command).
+        let (ce, ge) = (cpu.expert_actions(), gpu.expert_actions());
+        assert_eq!(ce.is_some(), ge.is_some(), "both envs have an expert, or neither");
+        for (a, b) in ce.iter().flatten().flatten().zip(ge.iter().flatten().flatten()) {
+            assert!((a - b).abs() < 1e-4, "step {s}: expert actions {ce:?} on the CPU, {ge:?}");
+        }
         let act = actions(s, n);
         let (cs, gs) = (cpu.step(&act).unwrap(), gpu.step(&act).unwrap());
         for k in 0..n {
