@@ -261,14 +261,15 @@ impl Learner {
 
     /// Pre-training on the demonstrations once the warm-up is complete: the `pretrain_steps`
     /// not yet done (a round that resumes from a checkpoint redoes them).
-    fn pretrain(&mut self) -> (f64, u64) {
-        let mut critic_sum = 0.0;
+    /// Returns the sums and counts of the critic and the (cloning) actor losses.
+    fn pretrain(&mut self) -> LossSums {
+        let mut sums = LossSums::default();
         let todo = self.config.pretrain_steps.saturating_sub(self.counters.pretrain_steps);
         for _ in 0..todo {
-            critic_sum += self.gradient_step(ActorObjective::Clone).0;
+            sums.add(self.gradient_step(ActorObjective::Clone));
             self.counters.pretrain_steps += 1;
         }
-        (critic_sum, todo)
+        sums
     }
 
     /// One gradient step on a sampled mini-batch; returns (critic loss, actor loss).
@@ -313,6 +314,34 @@ impl Learner {
             episodes: self.counters.episodes,
             eval_return: self.counters.last_eval_return,
         }
+    }
+}
+
+/// Running sums of the losses of a round's gradient steps, for `progress.csv`.
+#[derive(Debug, Default, Clone, Copy)]
+struct LossSums {
+    critic: f64,
+    critic_count: u64,
+    actor: f64,
+    actor_count: u64,
+}
+
+impl LossSums {
+    fn add(&mut self, (critic, actor): (f64, Option<f64>)) {
+        self.critic += critic;
+        self.critic_count += 1;
+        if let Some(a) = actor {
+            self.actor += a;
+            self.actor_count += 1;
+        }
+    }
+
+    fn mean_critic(&self) -> Option<f64> {
+        (self.critic_count > 0).then(|| self.critic / self.critic_count as f64)
+    }
+
+    fn mean_actor(&self) -> Option<f64> {
+        (self.actor_count > 0).then(|| self.actor / self.actor_count as f64)
     }
 }
 
@@ -512,8 +541,7 @@ pub fn train<E: VecEnv>(
         let mut returns = vec![0.0f64; n];
         let mut lengths = vec![0u64; n];
         let mut finished: Vec<Option<(f64, u64)>> = vec![None; n];
-        let (mut critic_sum, mut critic_count, mut actor_sum, mut actor_count) =
-            (0.0, 0u64, 0.0, 0u64);
+        let mut losses = LossSums::default();
         let mut blow_ups_round = 0u64;
         let mut n_step: Vec<NStep> = (0..n).map(|_| NStep::default()).collect();
         let (steps_n, gamma) = (learner.config.n_step as usize, learner.config.gamma);
@@ -583,9 +611,11 @@ pub fn train<E: VecEnv>(
                 && learner.counters.pretrain_steps < learner.config.pretrain_steps
                 && learner.replay.len() >= learner.config.batch_size.min(learner.replay.capacity)
             {
-                let (c, k) = learner.pretrain();
-                critic_sum += c;
-                critic_count += k;
+                let pre = learner.pretrain();
+                losses.critic += pre.critic;
+                losses.critic_count += pre.critic_count;
+                losses.actor += pre.actor;
+                losses.actor_count += pre.actor_count;
             }
             let learned =
                 after.saturating_sub((after - collected).max(learner.config.warmup_transitions));
@@ -594,13 +624,7 @@ pub fn train<E: VecEnv>(
             {
                 for _ in 0..learned * learner.config.updates_per_transition {
                     let objective = learner.objective();
-                    let (c, a) = learner.gradient_step(objective);
-                    critic_sum += c;
-                    critic_count += 1;
-                    if let Some(a) = a {
-                        actor_sum += a;
-                        actor_count += 1;
-                    }
+                    losses.add(learner.gradient_step(objective));
                 }
             }
             learner.counters.learner_time_s += t_learn.elapsed().as_secs_f64();
@@ -650,8 +674,8 @@ pub fn train<E: VecEnv>(
                 wall_time_s: wall,
                 episode_return: ret,
                 length: len,
-                critic_loss: (critic_count > 0).then(|| critic_sum / critic_count as f64),
-                actor_loss: (actor_count > 0).then(|| actor_sum / actor_count as f64),
+                critic_loss: losses.mean_critic(),
+                actor_loss: losses.mean_actor(),
                 blow_ups: if is_last { blow_ups_round } else { 0 },
                 eval_return: if is_last { eval_now.map(|e| e.0) } else { None },
                 eval_eta_mean: if is_last { eval_now.and_then(|e| e.1) } else { None },
