@@ -37,7 +37,8 @@ pub struct EvalArgs {
     /// Output folder (series, plots, summary; one subfolder per variant with --sweep).
     #[arg(long, default_value = "out/eval")]
     pub out: PathBuf,
-    /// Warm-start cache folder.
+    /// Cache folder: warm starts, and the deterministic uncontrolled and expert runs, which a
+    /// later evaluation of the same case reads instead of simulating.
     #[arg(long, default_value = "cache")]
     pub cache: PathBuf,
     /// Override the particle spacing dp (m).

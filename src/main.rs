@@ -238,7 +238,7 @@ struct TrainCmd {
     /// Actions per training episode (SPEC §5: 200); shorter for quick checks.
     #[arg(long, default_value_t = 200)]
     episode_actions: usize,
-    /// Warm-start cache folder.
+    /// Cache folder: warm starts, and the final evaluation's uncontrolled and expert runs.
     #[arg(long, default_value = "cache")]
     cache: PathBuf,
     /// Override the particle spacing dp (m).
