@@ -350,6 +350,7 @@ fn train_writes_final_json_and_reuses_the_cached_uncontrolled_and_expert_runs() 
         c.args(["--episode-actions", "4", "--eval-actions", "20", "--eval-periods", "1"]);
         c.args(["--set", "hidden=[16,16]", "--set", "batch_size=4", "--set", "torch_threads=1"]);
         c.args(["--set", "warmup_transitions=4", "--set", "pretrain_steps=5"]);
+        c.args(["--set", "updates_per_transition=2"]);
         c.arg("--out").arg(dir.path().join(out)).arg("--cache").arg(dir.path().join("cache"));
         let (ok, stdout, err) = run(&mut c);
         assert!(ok, "{err}");
@@ -363,7 +364,11 @@ fn train_writes_final_json_and_reuses_the_cached_uncontrolled_and_expert_runs() 
     }
     assert_eq!((a["seed"].as_u64(), a["env_steps"].as_u64()), (Some(1), Some(8)), "{a}");
     assert_eq!(a["pretrain_steps"].as_u64(), Some(5), "{a}");
-    assert_eq!(a["gradient_steps"].as_u64(), Some(5 + 4), "pre-training, then 1 per transition");
+    assert_eq!(
+        a["gradient_steps"].as_u64(),
+        Some(5 + 2 * 4),
+        "pre-training, then 2 per transition"
+    );
     for side in ["trained", "expert"] {
         let r = &a[side]["reduction"].as_f64().unwrap();
         let (u, c) = (

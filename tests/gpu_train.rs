@@ -50,6 +50,7 @@ fn train(dir: &Path, out: &Path, resume: bool, episodes: u64) -> Command {
         .args(["--episode-actions", &EPISODE_ACTIONS.to_string(), "--seed", "5", "--no-eval"])
         .args(["--set", "hidden=[16, 16]", "--set", "batch_size=4", "--set", "torch_threads=1"])
         .args(["--set", "warmup_transitions=6", "--set", "checkpoint_every_rounds=1"])
+        .args(["--set", "pretrain_steps=20"])
         .arg("--cache")
         .arg(dir.join("cache"))
         .env("RUST_BACKTRACE", "0")

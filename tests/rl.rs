@@ -55,7 +55,10 @@ fn td3_learns_to_bring_the_point_mass_to_rest() {
         eval_every_rounds: 5,
         checkpoint_every_rounds: 1000,
         torch_threads: 1,
-        warmup_policy: WarmupPolicy::Random, // TD3 alone: no demonstrations
+        // The paper's TD3 alone: no demonstrations, one update per transition, plain critics.
+        warmup_policy: WarmupPolicy::Random,
+        updates_per_transition: 1,
+        critic_layer_norm: false,
         ..TrainConfig::default()
     };
     let summary =
@@ -121,6 +124,7 @@ fn small_config() -> TrainConfig {
         eval_every_rounds: 2,
         replay_capacity: 500, // smaller than the run, so the ring wraps
         torch_threads: 1,
+        pretrain_steps: 100,
         ..TrainConfig::default()
     }
 }
@@ -247,6 +251,8 @@ fn end_to_end_training_on_the_tiny_tank_then_eval_of_the_best_policy() {
         hidden: vec![32, 32],
         batch_size: 16,
         warmup_transitions: 20,
+        pretrain_steps: 30,
+        updates_per_transition: 2,
         episodes: 2 * 3,
         eval_every_rounds: 1,
         torch_threads: 1,
@@ -267,7 +273,7 @@ fn end_to_end_training_on_the_tiny_tank_then_eval_of_the_best_policy() {
     .unwrap();
     assert!(summary.finished);
     assert_eq!((summary.counters.episodes, summary.counters.env_steps), (6, 60));
-    assert_eq!(summary.counters.gradient_steps, 60 - 20);
+    assert_eq!(summary.counters.gradient_steps, 30 + 2 * (60 - 20));
     assert_eq!(evals, 3);
     let rows = progress_without_time(out.path());
     assert_eq!(rows.len(), 7);
@@ -371,15 +377,21 @@ fn a_blow_up_in_training_is_logged_counted_and_the_tank_reset() {
     assert!(rows.iter().all(|r| r[col("length")] == "10"), "{text}");
 }
 
-/// `warmup_policy = "random"` with every later addition at its neutral value is the loop as it
-/// was before demonstrations, behaviour cloning and layer normalisation existed: the figures below
+/// `warmup_policy = "random"` with one update per transition and plain critics (every later
+/// addition at its neutral value) is the loop as it was before demonstrations, behaviour cloning,
+/// layer normalisation and n-step returns existed: the figures below
 /// were printed by that code (commit 1ceb2d3) with this same configuration. Counters must match
 /// exactly; returns within 1e-4 (relative), which allows for another CPU's float kernels in torch
 /// and nothing more.
 #[test]
 fn random_warmup_reproduces_the_loop_before_demonstrations() {
     let dir = tempfile::tempdir().unwrap();
-    let config = TrainConfig { warmup_policy: WarmupPolicy::Random, ..small_config() };
+    let config = TrainConfig {
+        warmup_policy: WarmupPolicy::Random,
+        updates_per_transition: 1,
+        critic_layer_norm: false,
+        ..small_config()
+    };
     let s =
         train(&mut PointMassVecEnv::new(3), &config, &options(dir.path(), 5), &mut |_| {}).unwrap();
     let c = &s.counters;
@@ -442,6 +454,7 @@ fn the_expert_warm_up_is_the_experts_episodes_and_pretraining_clones_it() {
         warmup_noise: 0.0,
         pretrain_steps: 600,
         bc_weight: 0.4,
+        updates_per_transition: 1,
         episodes: 3 * n as u64,
         eval_every_rounds: 1,
         torch_threads: 1,

@@ -58,9 +58,12 @@ pub struct TrainConfig {
     /// Mini-batch size (default: 256).
     pub batch_size: usize,
     /// Transitions collected by the warm-up policy before the policy acts and learning starts
-    /// (default: 1000).
+    /// (default: 400, one round of the default 2 tanks; SPEC §6's 1000 random ones are the
+    /// paper's, set them with `warmup_policy = "random"` for its pure TD3).
     pub warmup_transitions: u64,
-    /// Gradient steps per transition collected after the warm-up (default: 1).
+    /// Gradient steps per transition collected after the warm-up (default: 4; the learner costs
+    /// about 2 s per 100 steps on one core beside the solver, the physics about 1 s per
+    /// transition, so a high ratio is nearly free; README "Training" has what was measured).
     pub updates_per_transition: u64,
 
     // --- demonstrations (TD3 from demonstrations, TD3+BC) ---
@@ -73,14 +76,15 @@ pub struct TrainConfig {
     pub warmup_noise: f64,
     /// Gradient steps on the warm-up transitions alone once they are collected, before the
     /// policy acts: TD updates of the critics and behaviour cloning of the actor
-    /// (`mean (π(s) - a)²`), the delayed actor step and targets as in TD3 (default: 0).
+    /// (`mean (π(s) - a)²`), the delayed actor step and targets as in TD3 (default: 2000).
     pub pretrain_steps: u64,
     /// Behaviour-cloning weight β of TD3+BC (Fujimoto & Gu 2021): after pre-training the actor
     /// minimises `-mean q_φ1(s, π(s)) / mean|q_φ1| + β mean (π(s) - a)²` over the replayed
-    /// `(s, a)` (their λ = α / mean|Q| with β = 1/α); 0 gives TD3's `-mean q_φ1` (default: 0).
+    /// `(s, a)` (their λ = α / mean|Q| with β = 1/α); 0 gives TD3's `-mean q_φ1` (default: 0.4,
+    /// their α = 2.5).
     pub bc_weight: f64,
     /// β falls linearly from `bc_weight` to 0 over this many transitions after the warm-up;
-    /// 0 keeps it constant (default: 0).
+    /// 0 keeps it constant (default: 800, two rounds of the default 2 tanks).
     pub bc_decay_transitions: u64,
     /// n-step returns: a stored transition carries `Σ_{i<n} γ^i r_i` and bootstraps from the
     /// state n actions later with `γ^n` (shorter at an episode's end); 1 is TD3's one-step
@@ -88,7 +92,7 @@ pub struct TrainConfig {
     pub n_step: u64,
     /// Layer normalisation (no learned gain or bias) after every hidden layer of both critics
     /// and their targets, which keeps TD3 stable at high `updates_per_transition` (default:
-    /// false).
+    /// true).
     pub critic_layer_norm: bool,
 
     // --- replay ---
@@ -108,14 +112,18 @@ pub struct TrainConfig {
     // --- loop ---
     /// The run stops after this many finished training episodes, counted over all tanks
     /// (default: 6). Sized for about an hour on a 2-core machine without a GPU on the default
-    /// case (2 tanks): `./scripts/main` on a fresh clone took 1 h 03 min, of which set-up and
-    /// build ~5 min, warm start ~13 min, three rounds of 2 episodes 28 min (one evaluation round
-    /// included), the final evaluation (3 runs of 400 actions) ~17 min. Learning starts at the
-    /// 1000th transition, in the third round. Train longer with `--episodes`; on a GPU, name the
-    /// paper case and many tanks.
+    /// case (2 tanks): before demonstrations, `./scripts/main` on a fresh clone took 1 h 03 min
+    /// (set-up and build ~5 min, warm start ~13 min, three rounds of 2 episodes with one
+    /// evaluation round 28 min, the final evaluation of 3 runs ~17 min). Now the first round is
+    /// the expert's, learning starts in the second, and two evaluation rounds run (after rounds
+    /// 2 and 3), about 7 min more; a later run on the same cache skips two of the final
+    /// evaluation's three runs. Train longer with `--episodes`; on a GPU, name the paper case and
+    /// many tanks.
     pub episodes: u64,
     /// A deterministic evaluation round (every tank, no noise, no learning) after every this
-    /// many training rounds; 0 disables it (default: 4).
+    /// many training rounds and after the last; 0 disables it (default: 2: with the default
+    /// settings the policy after round 2 evaluated better than the one after round 3, so the
+    /// best is kept only when round 2 is evaluated; README "Training" has the figures).
     pub eval_every_rounds: u64,
     /// A checkpoint after every this many training rounds (default: 1).
     pub checkpoint_every_rounds: u64,
@@ -140,14 +148,14 @@ impl Default for TrainConfig {
             target_noise_clip: 0.5,
             policy_delay: 2,
             batch_size: 256,
-            warmup_transitions: 1000,
-            updates_per_transition: 1,
+            warmup_transitions: 400,
+            updates_per_transition: 4,
             warmup_policy: WarmupPolicy::Expert,
             warmup_noise: 0.2,
-            pretrain_steps: 0,
-            bc_weight: 0.0,
-            bc_decay_transitions: 0,
-            critic_layer_norm: false,
+            pretrain_steps: 2000,
+            bc_weight: 0.4,
+            bc_decay_transitions: 800,
+            critic_layer_norm: true,
             n_step: 1,
             replay: ReplayChoice::Prioritized,
             replay_capacity: 200_000,
@@ -155,7 +163,7 @@ impl Default for TrainConfig {
             per_beta: 0.4,
             obs_clip: 10.0,
             episodes: 6,
-            eval_every_rounds: 4,
+            eval_every_rounds: 2,
             checkpoint_every_rounds: 1,
             torch_threads: 1,
         }
@@ -311,7 +319,13 @@ mod tests {
         assert_eq!((c.actor_lr, c.critic_lr), (3e-4, 3e-4));
         assert_eq!((c.gamma, c.tau), (0.99, 0.005));
         assert_eq!((c.exploration_noise, c.target_noise, c.target_noise_clip), (0.1, 0.2, 0.5));
-        assert_eq!((c.policy_delay, c.batch_size, c.warmup_transitions), (2, 256, 1000));
+        assert_eq!((c.policy_delay, c.batch_size, c.warmup_transitions), (2, 256, 400));
+        assert_eq!(
+            (c.warmup_policy, c.updates_per_transition, c.n_step),
+            (WarmupPolicy::Expert, 4, 1)
+        );
+        assert_eq!((c.pretrain_steps, c.bc_weight, c.bc_decay_transitions), (2000, 0.4, 800));
+        assert!(c.critic_layer_norm);
         assert_eq!(c.replay_kind(), ReplayKind::Prioritized { alpha: 0.6, beta: 0.4 });
         c.validate().unwrap();
     }
