@@ -38,10 +38,12 @@ use super::td3::{ActorObjective, BatchTensors, Td3};
 use super::progress::truncate_progress;
 
 mod snapshot;
+mod steps;
 pub use super::progress::{
     read_progress, write_learning_curve, EpisodeRecord, CURVE_FILE, FINAL_FILE, PROGRESS_FILE,
     PROGRESS_HEADER,
 };
+use steps::{LossSums, NStep};
 
 /// Archive kind of a training checkpoint.
 pub const CHECKPOINT_KIND: &str = "slosh-train-checkpoint";
@@ -317,82 +319,6 @@ impl Learner {
     }
 }
 
-/// Running sums of the losses of a round's gradient steps, for `progress.csv`.
-#[derive(Debug, Default, Clone, Copy)]
-struct LossSums {
-    critic: f64,
-    critic_count: u64,
-    actor: f64,
-    actor_count: u64,
-}
-
-impl LossSums {
-    fn add(&mut self, (critic, actor): (f64, Option<f64>)) {
-        self.critic += critic;
-        self.critic_count += 1;
-        if let Some(a) = actor {
-            self.actor += a;
-            self.actor_count += 1;
-        }
-    }
-
-    fn mean_critic(&self) -> Option<f64> {
-        (self.critic_count > 0).then(|| self.critic / self.critic_count as f64)
-    }
-
-    fn mean_actor(&self) -> Option<f64> {
-        (self.actor_count > 0).then(|| self.actor / self.actor_count as f64)
-    }
-}
-
-/// One tank's transitions not yet stored, folded into n-step ones (`n_step`): the oldest is
-/// stored once n are pending, all of them when the episode ends (or the round does, or a
-/// blow-up drops the step that would follow), each bootstrapping from the last state reached.
-#[derive(Default)]
-struct NStep {
-    pending: std::collections::VecDeque<(Vec<f32>, Vec<f32>, f32)>,
-}
-
-impl NStep {
-    /// Stores the oldest pending transition as an m-step one (m = pending) ending in `next`.
-    fn store_oldest(&mut self, replay: &mut ReplayBuffer, gamma: f64, next: &[f32], done: bool) {
-        let m = self.pending.len();
-        let ret: f64 =
-            self.pending.iter().enumerate().map(|(i, p)| gamma.powi(i as i32) * p.2 as f64).sum();
-        let (obs, action, _) = self.pending.pop_front().expect("a pending transition");
-        let weight = if done { 1.0 } else { 1.0 - gamma.powi(m as i32 - 1) };
-        replay.push_weighted(&obs, &action, ret as f32, next, weight as f32);
-    }
-
-    /// Adds a transition; stores what is complete. `end`: the episode ended with this one.
-    #[allow(clippy::too_many_arguments)]
-    fn add(
-        &mut self,
-        replay: &mut ReplayBuffer,
-        n: usize,
-        gamma: f64,
-        (obs, action, reward): (&[f32], &[f32], f32),
-        next: &[f32],
-        terminated: bool,
-        end: bool,
-    ) {
-        self.pending.push_back((obs.to_vec(), action.to_vec(), reward));
-        if self.pending.len() == n {
-            self.store_oldest(replay, gamma, next, terminated);
-        }
-        if end {
-            self.flush(replay, gamma, next, terminated);
-        }
-    }
-
-    /// Stores every pending transition, bootstrapping from `next` (terminal when `done`).
-    fn flush(&mut self, replay: &mut ReplayBuffer, gamma: f64, next: &[f32], done: bool) {
-        while !self.pending.is_empty() {
-            self.store_oldest(replay, gamma, next, done);
-        }
-    }
-}
-
 /// Per-period amplitude mean of `eta_l` samples taken every `dt` (SPEC §4's η_mean over the last
 /// 10 periods, or all complete ones when fewer).
 fn eta_mean(eta: &[f64], timing: &EnvTiming) -> Option<f64> {
@@ -611,11 +537,7 @@ pub fn train<E: VecEnv>(
                 && learner.counters.pretrain_steps < learner.config.pretrain_steps
                 && learner.replay.len() >= learner.config.batch_size.min(learner.replay.capacity)
             {
-                let pre = learner.pretrain();
-                losses.critic += pre.critic;
-                losses.critic_count += pre.critic_count;
-                losses.actor += pre.actor;
-                losses.actor_count += pre.actor_count;
+                losses.merge(&learner.pretrain());
             }
             let learned =
                 after.saturating_sub((after - collected).max(learner.config.warmup_transitions));
@@ -744,50 +666,4 @@ fn failure_note(out: &Path, ckpt_path: &Path, saved: Option<(u64, u64)>) -> Stri
 #[derive(Serialize)]
 struct TrainSection {
     train: TrainConfig,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::rl::replay::ReplayKind;
-
-    #[test]
-    fn n_step_transitions_sum_discounted_rewards_and_bootstrap_from_n_later() {
-        let mut replay = ReplayBuffer::new(ReplayKind::Uniform, 16, 1, 1);
-        let mut pending = NStep::default();
-        let gamma = 0.5;
-        // States 0, 1, ..., 5; rewards 1, 2, 4, 8, 16; the episode is truncated after 5 steps.
-        for t in 0..5 {
-            let (s, a, r) = ([t as f32], [0.1 * t as f32], (1u32 << t) as f32);
-            pending.add(&mut replay, 3, gamma, (&s, &a, r), &[t as f32 + 1.0], false, t == 4);
-        }
-        assert_eq!(replay.len(), 5);
-        assert!(pending.pending.is_empty());
-        // Transition t: R = r_t + γ r_{t+1} + γ² r_{t+2} (fewer at the end), next = s_{t+m},
-        // bootstrap γ^m, stored as done = 1 - γ^(m-1).
-        let want = [
-            (1.0 + 1.0 + 1.0, 3.0, 0.75),
-            (2.0 + 2.0 + 2.0, 4.0, 0.75),
-            (4.0 + 4.0 + 4.0, 5.0, 0.75),
-            (8.0 + 8.0, 5.0, 0.5),
-            (16.0, 5.0, 0.0),
-        ];
-        for (i, (r, next, done)) in want.iter().enumerate() {
-            assert_eq!(replay.obs[i], i as f32);
-            assert_eq!(replay.actions[i], 0.1 * i as f32);
-            assert_eq!(replay.rewards[i], *r, "reward of {i}");
-            assert_eq!(replay.next_obs[i], *next, "next state of {i}");
-            assert_eq!(replay.terminated[i], *done, "done weight of {i}");
-        }
-        // A terminated episode bootstraps from nothing.
-        let mut replay = ReplayBuffer::new(ReplayKind::Uniform, 16, 1, 1);
-        pending.add(&mut replay, 3, gamma, (&[0.0], &[0.0], 1.0), &[1.0], false, false);
-        pending.add(&mut replay, 3, gamma, (&[1.0], &[0.0], 2.0), &[2.0], true, true);
-        assert_eq!((replay.rewards[0], replay.terminated[0]), (2.0, 1.0));
-        assert_eq!((replay.rewards[1], replay.terminated[1]), (2.0, 1.0));
-        // n = 1 is TD3's transition, stored at once.
-        let mut replay = ReplayBuffer::new(ReplayKind::Uniform, 16, 1, 1);
-        pending.add(&mut replay, 1, gamma, (&[0.0], &[0.0], 3.0), &[1.0], false, false);
-        assert_eq!((replay.len(), replay.rewards[0], replay.terminated[0]), (1, 3.0, 0.0));
-    }
 }
