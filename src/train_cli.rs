@@ -264,24 +264,9 @@ fn final_eval(
     })?;
     bar.into_inner().expect("progress").finish();
     let rows: Vec<_> = labels.into_iter().zip(reports).collect();
-    println!(
-        "evaluation on {} ({} actions, eta_mean over the last {} periods):",
-        case.name, args.eval_actions, rows[0].1.periods
-    );
-    println!(
-        "{:<16} {:>22} {:>20} {:>10}",
-        "policy", "eta_mean none (mm)", "eta_mean ctrl (mm)", "reduction"
-    );
-    for (label, r) in &rows {
-        println!(
-            "{:<16} {:>22.3} {:>20.3} {:>9.1}%{}",
-            label,
-            r.eta_mean_uncontrolled * 1e3,
-            r.eta_mean_controlled * 1e3,
-            r.reduction * 100.0,
-            if r.cached_controlled { " (cached run)" } else { "" }
-        );
-    }
+    let table: Vec<(&str, &slosh::env::eval::EvalReport)> =
+        rows.iter().map(|(label, r)| (*label, r)).collect();
+    print!("{}", slosh::env::eval::comparison_table(&case.name, &table));
     let final_eval_s = started.elapsed().as_secs_f64();
     let (t, e) = (&rows[0].1, &rows[1].1);
     let c = &summary.counters;

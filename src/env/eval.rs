@@ -501,6 +501,34 @@ fn write_outputs(
     Ok(())
 }
 
+/// The evaluation table `slosh train` ends with (and `slosh.evaluate` in Python prints): one
+/// row per labelled report, each policy's `η_mean` against the shared uncontrolled run, in mm.
+/// The reports must come from one evaluation (same case, actions and periods).
+pub fn comparison_table(case: &str, rows: &[(&str, &EvalReport)]) -> String {
+    let mut s = String::new();
+    if let Some((_, first)) = rows.first() {
+        s.push_str(&format!(
+            "evaluation on {case} ({} actions, eta_mean over the last {} periods):\n",
+            first.actions, first.periods
+        ));
+    }
+    s.push_str(&format!(
+        "{:<16} {:>22} {:>20} {:>10}\n",
+        "policy", "eta_mean none (mm)", "eta_mean ctrl (mm)", "reduction"
+    ));
+    for (label, r) in rows {
+        s.push_str(&format!(
+            "{:<16} {:>22.3} {:>20.3} {:>9.1}%{}\n",
+            label,
+            r.eta_mean_uncontrolled * 1e3,
+            r.eta_mean_controlled * 1e3,
+            r.reduction * 100.0,
+            if r.cached_controlled { " (cached run)" } else { "" }
+        ));
+    }
+    s
+}
+
 /// The sweep's variants: the case's `[sweep]` list, or by default SPEC §1's frequencies 0.9,
 /// 1.1 and 1.3 Hz at the case's depth, then depths 0.15 and 0.25 m at its frequency (the
 /// baseline row is shared). A variant with its own reference speed is named `..._uref{U}`.
@@ -637,6 +665,24 @@ mod tests {
             cached_controlled: false,
             wall_time_s: 0.0,
         })
+    }
+
+    #[test]
+    fn the_comparison_table_has_a_row_per_report_in_mm() {
+        let case = Case::default_case();
+        let trained = report(&case, 0.05, 0.0125).unwrap();
+        let expert = EvalReport { cached_controlled: true, ..report(&case, 0.05, 0.01).unwrap() };
+        let table =
+            comparison_table("baseline_coarse", &[("trained", &trained), ("expert", &expert)]);
+        let lines: Vec<&str> = table.lines().collect();
+        assert_eq!(
+            lines[0],
+            "evaluation on baseline_coarse (400 actions, eta_mean over the last 10 periods):"
+        );
+        let cells = |l: &str| l.split_whitespace().map(String::from).collect::<Vec<_>>();
+        assert_eq!(cells(lines[2]), ["trained", "50.000", "12.500", "75.0%"]);
+        assert_eq!(cells(lines[3]), ["expert", "50.000", "10.000", "80.0%", "(cached", "run)"]);
+        assert_eq!(lines.len(), 4);
     }
 
     #[test]
