@@ -83,7 +83,7 @@ fn runtime(backend: &str, adapter: Option<&str>) -> PyResult<Option<Arc<GpuRunti
 }
 
 /// Actions as a numpy array of shape `(n,)` or `(n, 1)`, one per tank, checked as the engine
-/// checks them (finite; values outside `[-1, 1]` are clipped and reported by the step).
+/// checks them, and finite (values outside `[-1, 1]` are clipped and reported by the step).
 fn actions_from(actions: &PyReadonlyArrayDyn<'_, f32>, n: usize) -> PyResult<Vec<Vec<f32>>> {
     let shape = actions.shape();
     let fits = matches!(shape, [m] if *m == n) || matches!(shape, [m, 1] if *m == n);
@@ -95,6 +95,14 @@ fn actions_from(actions: &PyReadonlyArrayDyn<'_, f32>, n: usize) -> PyResult<Vec
     }
     let out: Vec<Vec<f32>> = actions.as_array().iter().map(|&a| vec![a]).collect();
     check_actions(&out, n).map_err(input_error)?;
+    // The engine applies a NaN action as 0 and flags it clipped (a learner's slip must not stop
+    // a training run); from Python it is refused: it is almost always a bug upstream.
+    if let Some((k, a)) = out.iter().enumerate().find(|(_, a)| !a[0].is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "action {k} is {}: actions must be finite numbers in [-1, 1]",
+            a[0]
+        )));
+    }
     Ok(out)
 }
 

@@ -289,16 +289,11 @@ impl TankVecEnv {
     }
 }
 
-/// Checks that there is one finite action of one value per tank (both backends).
+/// Checks that there is one action of one value per tank (both backends).
 pub fn check_actions(actions: &[Vec<f32>], tanks: usize) -> anyhow::Result<()> {
     anyhow::ensure!(actions.len() == tanks, "got {} actions for {tanks} tanks", actions.len());
     for (k, a) in actions.iter().enumerate() {
         anyhow::ensure!(a.len() == 1, "action {k} has {} values, expected 1", a.len());
-        anyhow::ensure!(
-            a[0].is_finite(),
-            "action {k} is {}: actions must be finite numbers in [-1, 1]",
-            a[0]
-        );
     }
     Ok(())
 }
@@ -405,15 +400,13 @@ mod tests {
     use super::check_actions;
 
     #[test]
-    fn actions_must_be_one_finite_value_per_tank() {
+    fn actions_must_be_one_value_per_tank() {
         assert!(check_actions(&[vec![0.5], vec![-2.0]], 2).is_ok(), "out of range is clipped");
         let count = check_actions(&[vec![0.5]], 2).unwrap_err().to_string();
         assert_eq!(count, "got 1 actions for 2 tanks");
         let width = check_actions(&[vec![0.5, 0.1]], 1).unwrap_err().to_string();
         assert_eq!(width, "action 0 has 2 values, expected 1");
-        let nan = check_actions(&[vec![0.0], vec![f32::NAN]], 2).unwrap_err().to_string();
-        assert_eq!(nan, "action 1 is NaN: actions must be finite numbers in [-1, 1]");
-        let inf = check_actions(&[vec![f32::INFINITY]], 1).unwrap_err().to_string();
-        assert_eq!(inf, "action 0 is inf: actions must be finite numbers in [-1, 1]");
+        // A NaN is the env's to apply (as 0, flagged clipped; tests/env.rs), not refused here.
+        assert!(check_actions(&[vec![f32::NAN]], 1).is_ok());
     }
 }
