@@ -40,6 +40,10 @@ INFO_KEYS = (
 )
 
 
+def _path(p: str | os.PathLike[str] | None) -> str | None:
+    return None if p is None else os.fspath(p)
+
+
 def _raw_env(
     case: str | os.PathLike[str] | None,
     case_toml: str | None,
@@ -51,12 +55,12 @@ def _raw_env(
     progress: bool,
 ) -> _slosh.RawVecEnv:
     return _slosh.RawVecEnv(
-        case=None if case is None else os.fspath(case),
+        case=_path(case),
         case_toml=case_toml,
         num_envs=int(num_envs),
         backend=backend,
         adapter=adapter,
-        cache_dir=None if cache_dir is None else os.fspath(cache_dir),
+        cache_dir=_path(cache_dir),
         episode_actions=int(episode_actions),
         progress=progress,
     )

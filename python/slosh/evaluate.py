@@ -10,6 +10,7 @@ from typing import Any, Callable, Mapping, Union
 import numpy as np
 
 from . import _slosh
+from .env import _path
 
 #: A policy: ``"none"``, ``"expert"``, or a callable ``act(obs, ctx) -> action`` with ``obs``
 #: the observation (float32 array) and ``ctx`` a dict of ``time`` (s, on the excitation's
@@ -61,13 +62,13 @@ def evaluate(
     ]
     reports, table = _slosh.evaluate(
         listed,
-        case=None if case is None else os.fspath(case),
+        case=_path(case),
         case_toml=case_toml,
         actions=int(actions),
         periods=int(periods),
         backend=backend,
         adapter=adapter,
-        cache_dir=None if cache_dir is None else os.fspath(cache_dir),
+        cache_dir=_path(cache_dir),
         progress=progress,
     )
     return Evaluation({label: json.loads(r) for label, r in reports}, table)
@@ -88,12 +89,12 @@ def bench_env(
     step; the report's ``env_steps_per_s`` is tanks · steps / wall time."""
     return json.loads(
         _slosh.bench_env(
-            case=None if case is None else os.fspath(case),
+            case=_path(case),
             case_toml=case_toml,
             num_envs=int(num_envs),
             steps=int(steps),
             backend=backend,
             adapter=adapter,
-            cache_dir=None if cache_dir is None else os.fspath(cache_dir),
+            cache_dir=_path(cache_dir),
         )
     )

@@ -12,8 +12,8 @@ use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
-use numpy::ndarray::{Array1, Array2};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::ndarray::Array1;
+use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -219,11 +219,11 @@ impl RawVecEnv {
     }
 
     /// Restarts every tank from its warm start; the first observations, shape `(n, obs_len)`.
-    fn reset<'py>(&self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    fn reset<'py>(&self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
         let mut tanks = self.env.lock().map_err(|_| poisoned())?;
         let env = tanks.env();
         let obs = py.detach(|| guarded(|| env.reset(seed).map_err(engine_error)))?;
-        rows(py, obs, self.observation_len)
+        shaped(py, obs.concat(), &[self.num_envs, self.observation_len])
     }
 
     /// One action interval of every tank. Returns `(obs, reward, terminated, truncated,
@@ -244,9 +244,13 @@ impl RawVecEnv {
 
     /// The expert's actions for the coming interval, shape `(n, 1)`, or `None` where the case's
     /// baffle has no expert (a fixed baffle, active strain).
-    fn expert_actions<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f32>>>> {
+    fn expert_actions<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyArrayDyn<f32>>>> {
         let mut tanks = self.env.lock().map_err(|_| poisoned())?;
-        tanks.env().expert_actions().map(|a| rows(py, a, 1)).transpose()
+        let n = self.num_envs;
+        tanks.env().expert_actions().map(|a| shaped(py, a.concat(), &[n, 1])).transpose()
     }
 
     /// For tests: plants a blow-up in CPU tank `k` (its speed guard far below the sloshing's
@@ -293,7 +297,7 @@ fn shaped<'py, T: numpy::Element>(
     py: Python<'py>,
     values: Vec<T>,
     dims: &[usize],
-) -> PyResult<Bound<'py, numpy::PyArrayDyn<T>>> {
+) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
     numpy::ndarray::ArrayD::from_shape_vec(dims, values)
         .map(|a| a.into_pyarray(py))
         .map_err(|e| SloshError::new_err(format!("internal error: {e}")))
@@ -349,19 +353,6 @@ fn poisoned() -> PyErr {
     SloshError::new_err("the environment is unusable: an earlier call panicked while stepping it")
 }
 
-/// Equal-length rows as one `(rows, len)` array.
-fn rows<'py>(
-    py: Python<'py>,
-    rows: Vec<Vec<f32>>,
-    len: usize,
-) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let n = rows.len();
-    let flat: Vec<f32> = rows.into_iter().flatten().collect();
-    let array = Array2::from_shape_vec((n, len), flat)
-        .map_err(|e| SloshError::new_err(format!("internal error: rows of unequal length: {e}")))?;
-    Ok(array.into_pyarray(py))
-}
-
 /// A step of all tanks as the tuple `RawVecEnv.step` returns.
 fn step_tuple<'py>(py: Python<'py>, steps: &[Step], len: usize) -> PyResult<Bound<'py, PyTuple>> {
     let n = steps.len();
@@ -375,11 +366,6 @@ fn step_tuple<'py>(py: Python<'py>, steps: &[Step], len: usize) -> PyResult<Boun
         }
         has_final.push(s.final_obs.is_some());
     }
-    let to_2d = |v: Vec<f32>| {
-        Array2::from_shape_vec((n, len), v)
-            .map(|a| a.into_pyarray(py))
-            .map_err(|e| SloshError::new_err(format!("internal error: observation length: {e}")))
-    };
     let column = |f: &dyn Fn(&Step) -> f64| Array1::from_iter(steps.iter().map(f)).into_pyarray(py);
     let flag = |f: &dyn Fn(&Step) -> bool| Array1::from_iter(steps.iter().map(f)).into_pyarray(py);
     let info = PyDict::new(py);
@@ -394,11 +380,11 @@ fn step_tuple<'py>(py: Python<'py>, steps: &[Step], len: usize) -> PyResult<Boun
     let messages: Vec<Option<&str>> = steps.iter().map(|s| s.info.blow_up.as_deref()).collect();
     info.set_item("blow_up_message", messages)?;
     let items: Vec<Bound<'py, PyAny>> = vec![
-        to_2d(obs)?.into_any(),
+        shaped(py, obs, &[n, len])?.into_any(),
         Array1::from_iter(steps.iter().map(|s| s.reward)).into_pyarray(py).into_any(),
         flag(&|s| s.terminated).into_any(),
         flag(&|s| s.truncated).into_any(),
-        to_2d(final_obs)?.into_any(),
+        shaped(py, final_obs, &[n, len])?.into_any(),
         Array1::from_vec(has_final).into_pyarray(py).into_any(),
         info.into_any(),
     ];
