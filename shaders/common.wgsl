@@ -171,10 +171,7 @@ struct SolidNeighbor {
 @group(0) @binding(34) var<storage, read_write> baffle_vel: array<vec2<f32>>;
 @group(0) @binding(35) var<storage, read_write> baffle_displacement_gradient: array<mat2x2<f32>>;
 @group(0) @binding(36) var<storage, read_write> baffle_deformation_rate: array<mat2x2<f32>>;
-// Corrected first Piola–Kirchhoff stress P̃ = P B0ᵀ and the internal force of a sub-step.
-@group(0) @binding(37) var<storage, read_write> baffle_stress: array<mat2x2<f32>>;
-@group(0) @binding(38) var<storage, read_write> baffle_elastic_force: array<vec2<f32>>;
-@group(0) @binding(39) var<storage, read_write> baffle_displacement_step_start: array<vec2<f32>>;
+// Bindings 37–39 are free (the sub-cycle's scratch lives in workgroup memory and registers).
 // Velocity averaged over the last acoustic step (for ā), and the acceleration the fluid sees (ā of
 // the prescribed particles, zero for the free ones). The fluid sees baffle_vel, the velocity at
 // the end of the acoustic step (see src/sph/passes/solid_sub_cycle.rs).

@@ -386,10 +386,13 @@ fn main() -> Result<()> {
                         if a.usable { "" } else { " (not usable for compute)" }
                     );
                     println!(
-                        "  storage binding {} MiB, {} storage buffers/stage, workgroup {} threads",
+                        "  storage binding {} MiB, {} storage buffers/stage, workgroup {} threads \
+                         and {} KiB (a baffle of up to {} particles per tank)",
                         a.max_storage_buffer_binding_size >> 20,
                         a.max_storage_buffers_per_shader_stage,
-                        a.max_compute_invocations_per_workgroup
+                        a.max_compute_invocations_per_workgroup,
+                        a.max_compute_workgroup_storage_size >> 10,
+                        slosh::gpu::shaders::solid_capacity(a.max_compute_workgroup_storage_size)
                     );
                 }
                 if let Some(d) = &report.default_adapter {

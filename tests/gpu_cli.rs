@@ -226,14 +226,14 @@ fn gpu_bench_repeats_report_their_median_and_the_commands_the_encoder_counted() 
     // The small tank's baffle is fixed (a wall), so an advection step of A acoustic steps is
     // one compute pass of: cell binning (6 dispatches: count, scan, scatter, sort, reorder,
     // commit); neighbour search, density, kernel correction and viscous force (one each); per
-    // acoustic step the first half (2) and the second half (1); the guards (1). No copies: the
-    // step's tank parameters are bound at an offset.
+    // acoustic step the first half (2) and the second half (1), the last with the guards. No
+    // copies: the step's tank parameters are bound at an offset.
     let a = v["acoustic_steps_per_advection_step"].as_u64().unwrap();
     let c = &v["commands_per_advection_step"];
     assert_eq!(c["copies"], 0, "{c}");
     assert_eq!(c["compute_passes"], 1, "{c}");
-    assert_eq!(c["dispatches"], 6 + 4 + 3 * a + 1, "{c}");
-    let total = (1 + 11 + 3 * a) as f64;
+    assert_eq!(c["dispatches"], 6 + 4 + 3 * a, "{c}");
+    let total = (1 + 10 + 3 * a) as f64;
     let per_acoustic = v["commands_per_acoustic_step"].as_f64().unwrap();
     assert!((per_acoustic - total / a as f64).abs() < 1e-12, "{per_acoustic} vs {total}/{a}");
 }

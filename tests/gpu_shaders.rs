@@ -7,7 +7,7 @@ use std::collections::BTreeSet;
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use slosh::gpu::layout::shared_layouts;
 use slosh::gpu::pipelines::{used_bindings, with_read_only_bindings};
-use slosh::gpu::shaders::{all_files, COMMON, PASSES_WITHOUT_KERNEL, PASS_FILES};
+use slosh::gpu::shaders::{all_files, pass_file_named, COMMON, PASSES_WITHOUT_KERNEL, PASS_FILES};
 use slosh::sph::passes::PASS_NAMES;
 
 fn parse(path: &str, source: &str) -> naga::Module {
@@ -26,7 +26,11 @@ fn every_wgsl_file_parses_and_validates() {
                 panic!("{} does not validate:\n{}", file.path, e.emit_to_string(&source))
             });
         let defined: BTreeSet<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
-        let dispatched: BTreeSet<&str> = file.entry_points.iter().copied().collect();
+        // The file's own entry points, and those of the pass files it includes for its fused
+        // entry points (in the module, but not this file's pipelines).
+        let included = file.includes.iter().flat_map(|f| pass_file_named(f).entry_points);
+        let dispatched: BTreeSet<&str> =
+            file.entry_points.iter().chain(included).copied().collect();
         assert_eq!(defined, dispatched, "{}: entry points", file.path);
         assert!(defined.contains(file.name), "{}: an entry point named like the file", file.path);
     }
@@ -121,4 +125,35 @@ fn pod_structs_match_their_wgsl_declarations() {
             layout.fields.iter().map(|(n, o)| (n.to_string(), *o)).collect();
         assert_eq!(rust, wgsl, "{}: fields and offsets (Rust vs WGSL)", layout.wgsl_name);
     }
+}
+
+#[test]
+fn the_solid_sub_cycle_validates_at_every_capacity_the_host_can_give_it() {
+    use slosh::gpu::shaders::{device_module_source, solid_capacity};
+    assert_eq!(solid_capacity(16 * 1024), 341);
+    assert_eq!(solid_capacity(32 * 1024), 682);
+    // At most 4 particles a thread of 256.
+    assert_eq!(solid_capacity(64 * 1024), 1024);
+    let file = pass_file_named("solid_sub_cycle");
+    for bytes in [16 * 1024, 32 * 1024, 48 * 1024, 64 * 1024] {
+        let source = device_module_source(file, bytes);
+        let line = format!("const SOLID_CAPACITY: u32 = {}u;", solid_capacity(bytes));
+        assert!(source.contains(&line), "{bytes} bytes: {line}");
+        let module = parse(file.path, &source);
+        Validator::new(ValidationFlags::all(), Capabilities::default())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{bytes} bytes:\n{}", e.emit_to_string(&source)));
+        // The four workgroup arrays take 48 bytes a particle, within the device's memory.
+        let workgroup: u32 = module
+            .global_variables
+            .iter()
+            .filter(|(_, v)| v.space == naga::AddressSpace::WorkGroup)
+            .map(|(_, v)| module.types[v.ty].inner.size(module.to_ctx()))
+            .sum();
+        assert_eq!(workgroup, 48 * solid_capacity(bytes), "{bytes} bytes");
+        assert!(workgroup <= bytes);
+    }
+    // Every other file is compiled as it is.
+    let first_half = pass_file_named("acoustic_first_half");
+    assert_eq!(device_module_source(first_half, 1 << 16), first_half.module_source());
 }

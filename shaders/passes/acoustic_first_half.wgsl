@@ -21,15 +21,8 @@ fn acoustic_first_half_initialization(
     pos[i] += vel[i] * (0.5 * dt);
 }
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn acoustic_first_half(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-) {
-    let i = flat_index(gid, groups);
-    if i >= params.n_fluid {
-        return;
-    }
+// Fluid particle i of the batch.
+fn acoustic_first_half_at(i: u32) {
     let xi = pos_frozen[i];
     let pi = p[i];
     let bi = correction[i];
@@ -65,4 +58,31 @@ fn acoustic_first_half(
     force[i] = total;
     drho_dt[i] = dissipation * rhoi;
     vel[i] += (force_prior[i] + total) * (params.acoustic_dt / params.mass);
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn acoustic_first_half(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        acoustic_first_half_at(i);
+    }
+}
+
+// With a coupled baffle, the advection step runs fsi_pressure_force in the same dispatch: items
+// past the fluid are the batch's baffle particles, whose pressure force reads only what the
+// initialization wrote (p, ρ, V) and the step's frozen state, none of which this pass changes.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn acoustic_first_half_fsi(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        acoustic_first_half_at(i);
+    } else if i - params.n_fluid < params.n_baffle * params.n_tanks {
+        fsi_pressure_force_on(i - params.n_fluid);
+    }
 }

@@ -3,15 +3,8 @@
 // next first half, and ρ += ½dt Dρ. One entry point: the interaction reads only the neighbours'
 // velocity and volume, which this pass does not change.
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn acoustic_second_half(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-) {
-    let i = flat_index(gid, groups);
-    if i >= params.n_fluid {
-        return;
-    }
+// Fluid particle i of the batch.
+fn acoustic_second_half_at(i: u32) {
     let dt = params.acoustic_dt;
     let vi = vel[i];
     pos[i] += vi * (0.5 * dt);
@@ -41,4 +34,63 @@ fn acoustic_second_half(
     drho_dt[i] = rate;
     force[i] = f * volume[i];
     rho[i] += 0.5 * dt * rate;
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn acoustic_second_half(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        acoustic_second_half_at(i);
+    }
+}
+
+// With a coupled baffle, the advection step runs fsi_dissipation_force in the same dispatch:
+// items past the fluid are the batch's baffle particles, which read the fluid's velocity and
+// volume, none of which this pass changes.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn acoustic_second_half_fsi(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        acoustic_second_half_at(i);
+    } else if i - params.n_fluid < params.n_baffle * params.n_tanks {
+        fsi_dissipation_force_on(i - params.n_fluid);
+    }
+}
+
+// The last second half of an advection step, with the guards: each particle checks its own
+// state once this pass has written it (the guards read nothing else).
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn acoustic_second_half_guards(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        acoustic_second_half_at(i);
+        guard_fluid(i);
+    }
+}
+
+// The last second half of an advection step with a coupled baffle: fsi_dissipation_force and
+// the guards of the fluid and the baffle (whose state no pass of this dispatch changes).
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn acoustic_second_half_fsi_guards(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        acoustic_second_half_at(i);
+        guard_fluid(i);
+    } else if i - params.n_fluid < params.n_baffle * params.n_tanks {
+        let b = i - params.n_fluid;
+        fsi_dissipation_force_on(b);
+        guard_baffle(b);
+    }
 }

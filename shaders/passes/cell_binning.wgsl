@@ -2,9 +2,12 @@
 // particles into that tank's cells, then the fluid data reordered by cell. Cells are indexed per
 // tank (tank t owns cells cell_offset .. cell_offset + cells_per_tank), so no cell holds
 // particles of two tanks. Entry points run in this order:
-//   cell_binning_count    count per cell (cell_count is zero: the sort of the last binning
-//                         cleared it, and a new batch's buffers are zero)
-//   cell_binning_scan     exclusive prefix scan per tank (one workgroup per tank)
+//   cell_binning_count    count per cell and per block of SCAN_BLOCK cells (the counts are
+//                         zero: the sort of the last binning cleared them, and a new batch's
+//                         buffers are zero)
+//   cell_binning_scan     exclusive prefix scan of every tank's cells, one workgroup per block
+//                         of SCAN_BLOCK cells of a tank (grid: blocks × tanks): the block's
+//                         offset is the sum of the counts of its tank's blocks before it
 //   cell_binning_scatter  particles into their cells' slots
 //   cell_binning_sort     each cell's slots by particle index: the stable order of the CPU's
 //                         scatter; clears the cell's count for the next binning
@@ -31,27 +34,26 @@ fn cell_binning_count(
     let cell = tanks[t].cell_offset + c.y * params.grid_nx + c.x;
     cell_of[i] = cell;
     atomicAdd(&cell_count[cell], 1u);
+    atomicAdd(&cell_count[block_count_index(t, (c.y * params.grid_nx + c.x) / SCAN_BLOCK)], 1u);
+}
+
+// Cells per scan block: 4 per thread of a scan workgroup.
+const SCAN_BLOCK: u32 = 4u * SCAN_WORKGROUP_SIZE;
+
+fn scan_blocks_per_tank() -> u32 {
+    return (params.cells_per_tank + SCAN_BLOCK - 1u) / SCAN_BLOCK;
+}
+
+// The particle count of block `block` of tank t, kept in cell_count past every tank's cells and
+// the end entry.
+fn block_count_index(t: u32, block: u32) -> u32 {
+    return params.n_tanks * params.cells_per_tank + 1u + t * scan_blocks_per_tank() + block;
 }
 
 var<workgroup> scan_buffer: array<u32, SCAN_WORKGROUP_SIZE>;
 
-@compute @workgroup_size(SCAN_WORKGROUP_SIZE)
-fn cell_binning_scan(
-    @builtin(workgroup_id) wid: vec3<u32>,
-    @builtin(local_invocation_index) lid: u32,
-) {
-    let t = wid.x;
-    let cells = params.cells_per_tank;
-    let offset = tanks[t].cell_offset;
-    let chunk = (cells + SCAN_WORKGROUP_SIZE - 1u) / SCAN_WORKGROUP_SIZE;
-    let begin = min(lid * chunk, cells);
-    let end = min(begin + chunk, cells);
-    var sum = 0u;
-    for (var c = begin; c < end; c++) {
-        sum += atomicLoad(&cell_count[offset + c]);
-    }
-    // Inclusive Hillis–Steele scan of the chunk sums.
-    scan_buffer[lid] = sum;
+// Inclusive Hillis–Steele scan of `scan_buffer` across the workgroup.
+fn scan_workgroup(lid: u32) {
     workgroupBarrier();
     for (var stride = 1u; stride < SCAN_WORKGROUP_SIZE; stride *= 2u) {
         var add = 0u;
@@ -62,8 +64,38 @@ fn cell_binning_scan(
         scan_buffer[lid] += add;
         workgroupBarrier();
     }
+}
+
+@compute @workgroup_size(SCAN_WORKGROUP_SIZE)
+fn cell_binning_scan(
+    @builtin(workgroup_id) wid: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+) {
+    let block = wid.x;
+    let t = wid.y;
+    let cells = params.cells_per_tank;
+    let offset = tanks[t].cell_offset;
+    // The particles of the tank's blocks before this one.
+    var before = 0u;
+    for (var k = lid; k < block; k += SCAN_WORKGROUP_SIZE) {
+        before += atomicLoad(&cell_count[block_count_index(t, k)]);
+    }
+    scan_buffer[lid] = before;
+    scan_workgroup(lid);
+    let block_offset = scan_buffer[SCAN_WORKGROUP_SIZE - 1u];
+    workgroupBarrier();
+    // This block's cells, 4 per thread.
+    let chunk = SCAN_BLOCK / SCAN_WORKGROUP_SIZE;
+    let begin = min(block * SCAN_BLOCK + lid * chunk, cells);
+    let end = min(begin + chunk, cells);
+    var sum = 0u;
+    for (var c = begin; c < end; c++) {
+        sum += atomicLoad(&cell_count[offset + c]);
+    }
+    scan_buffer[lid] = sum;
+    scan_workgroup(lid);
     // Cells of tank t hold exactly its particles, so its prefix starts at its fluid offset.
-    var run = tanks[t].fluid_offset + scan_buffer[lid] - sum;
+    var run = tanks[t].fluid_offset + block_offset + scan_buffer[lid] - sum;
     for (var c = begin; c < end; c++) {
         let n = atomicLoad(&cell_count[offset + c]);
         cell_start[offset + c] = run;
@@ -71,7 +103,7 @@ fn cell_binning_scan(
         atomicStore(&cell_count[offset + c], run);
         run += n;
     }
-    if lid == SCAN_WORKGROUP_SIZE - 1u {
+    if end == cells && begin < end {
         // The end of the tank's last cell (the next tank's first start, the same value).
         cell_start[offset + cells] = run;
     }
@@ -99,8 +131,12 @@ fn cell_binning_sort(
     if c >= params.cells_per_tank * params.n_tanks {
         return;
     }
-    // The scatter cursors are spent: zero for the next binning's count.
+    // The scatter cursors and the block counts are spent: zero for the next binning's count.
     atomicStore(&cell_count[c], 0u);
+    let local = c % params.cells_per_tank;
+    if local % SCAN_BLOCK == 0u {
+        atomicStore(&cell_count[block_count_index(c / params.cells_per_tank, local / SCAN_BLOCK)], 0u);
+    }
     let start = cell_start[c];
     let end = cell_start[c + 1u];
     // Insertion sort: a cell holds a handful of particles.
@@ -184,16 +220,7 @@ fn cell_binning_baffle(
         sum += atomicLoad(&baffle_cell_count[offset + c]);
     }
     scan_buffer[lid] = sum;
-    workgroupBarrier();
-    for (var stride = 1u; stride < SCAN_WORKGROUP_SIZE; stride *= 2u) {
-        var add = 0u;
-        if lid >= stride {
-            add = scan_buffer[lid - stride];
-        }
-        workgroupBarrier();
-        scan_buffer[lid] += add;
-        workgroupBarrier();
-    }
+    scan_workgroup(lid);
     var run = first + scan_buffer[lid] - sum;
     for (var c = begin; c < end; c++) {
         let n = atomicLoad(&baffle_cell_count[offset + c]);

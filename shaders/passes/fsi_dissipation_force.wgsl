@@ -4,15 +4,8 @@
 // fluid's wall dissipation in acoustic_second_half; the baffle carries it into the next solid
 // sub-cycle.
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn fsi_dissipation_force(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-) {
-    let b = flat_index(gid, groups);
-    if b >= params.n_baffle * params.n_tanks {
-        return;
-    }
+// Baffle particle b of the batch (also called from acoustic_second_half_fsi).
+fn fsi_dissipation_force_on(b: u32) {
     let xs = baffle_wall_pos[b];
     let vs = baffle_vel[b];
     let normal = baffle_normal[b];
@@ -25,4 +18,15 @@ fn fsi_dissipation_force(
         sum -= normal * (riemann_dissipation(u) * n.dw * volume[f]);
     }
     baffle_dissipation_force[b] = sum * params.baffle_volume;
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn fsi_dissipation_force(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let b = flat_index(gid, groups);
+    if b < params.n_baffle * params.n_tanks {
+        fsi_dissipation_force_on(b);
+    }
 }

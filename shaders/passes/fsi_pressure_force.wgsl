@@ -4,15 +4,8 @@
 // (clipped at zero where the case asks), pair for pair the opposite of the fluid's wall
 // pressure term in acoustic_first_half.
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn fsi_pressure_force(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-) {
-    let b = flat_index(gid, groups);
-    if b >= params.n_baffle * params.n_tanks {
-        return;
-    }
+// Baffle particle b of the batch (also called from acoustic_first_half_fsi).
+fn fsi_pressure_force_on(b: u32) {
     let xs = baffle_wall_pos[b];
     let acc_s = baffle_wall_acc[b];
     var sum = vec2<f32>(0.0);
@@ -30,4 +23,15 @@ fn fsi_pressure_force(
         sum -= pressure * (n.dw * volume[f]);
     }
     baffle_pressure_force[b] = sum * params.baffle_volume;
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn fsi_pressure_force(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let b = flat_index(gid, groups);
+    if b < params.n_baffle * params.n_tanks {
+        fsi_pressure_force_on(b);
+    }
 }

@@ -5,15 +5,8 @@
 // neighbours are those of its tank within 2h of the frozen positions, in cell order (the CPU's
 // `fluid_neighbors` lists).
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn fsi_viscous_force(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-) {
-    let b = flat_index(gid, groups);
-    if b >= params.n_baffle * params.n_tanks {
-        return;
-    }
+// Baffle particle b of the batch (also called from viscous_force_fsi).
+fn fsi_viscous_force_on(b: u32) {
     let xs = baffle_wall_pos[b];
     let vs = baffle_vel[b];
     let mu = params.mu;
@@ -27,4 +20,15 @@ fn fsi_viscous_force(
         sum += (vs - vel[f]) * (2.0 * bfe * mu * 2.0 * n.dw * volume[f] / (n.r + eps));
     }
     baffle_viscous_force[b] = sum * params.baffle_volume;
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn fsi_viscous_force(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let b = flat_index(gid, groups);
+    if b < params.n_baffle * params.n_tanks {
+        fsi_viscous_force_on(b);
+    }
 }

@@ -6,15 +6,8 @@
 // reads these lists, so the pairs and the order of every sum are the CPU's. Past a capacity the
 // pairs are counted but not stored, and the overflow guard trips where the CPU lists overflow.
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn neighbor_search(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-) {
-    let i = flat_index(gid, groups);
-    if i >= params.n_fluid {
-        return;
-    }
+// Fluid particle i of the batch.
+fn neighbor_search_at(i: u32) {
     let t = particle_tank[i];
     let xi = pos_frozen[i];
     let win = cell_window(xi);
@@ -68,16 +61,9 @@ fn neighbor_search(
 // stored in `fsi_pairs` row by row of the 3 × 3 cells as the CPU walks them; a baffle particle
 // with more fluid neighbours than its list holds raises the overflow guard, recorded as particle
 // fluid_count + s of its tank (past the fluid: a baffle particle).
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn neighbor_search_baffle(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-) {
-    let b = flat_index(gid, groups);
+// Baffle particle b of the batch.
+fn neighbor_search_baffle_at(b: u32) {
     let n_all = params.n_baffle * params.n_tanks;
-    if b >= n_all {
-        return;
-    }
     let t = b / params.n_baffle;
     let xs = baffle_wall_pos[b];
     let win = cell_window(xs);
@@ -96,5 +82,43 @@ fn neighbor_search_baffle(
     fsi_count[b] = count;
     if count > params.fsi_capacity {
         record_trip(t, GUARD_NEIGHBOR_OVERFLOW, tanks[t].fluid_count + b % params.n_baffle);
+    }
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn neighbor_search(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        neighbor_search_at(i);
+    }
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn neighbor_search_baffle(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let b = flat_index(gid, groups);
+    if b < params.n_baffle * params.n_tanks {
+        neighbor_search_baffle_at(b);
+    }
+}
+
+// With a coupled baffle, the advection step searches both in one dispatch: items past the fluid
+// are the batch's baffle particles (each side reads the cells and the frozen positions and
+// writes only its own lists).
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn neighbor_search_fsi(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        neighbor_search_at(i);
+    } else if i - params.n_fluid < params.n_baffle * params.n_tanks {
+        neighbor_search_baffle_at(i - params.n_fluid);
     }
 }

@@ -54,10 +54,20 @@ fn active_stress_pk1(f: mat2x2<f32>, stretch: f32) -> mat2x2<f32> {
     return mat_mul(mat_mul(fe, s), inv) * stretch;
 }
 
-fn solid_barrier() {
-    storageBarrier();
-    workgroupBarrier();
-}
+// The tank's baffle in workgroup memory for the sub-cycle of one acoustic step: what a particle
+// reads of its neighbours (displacement u, velocity v, H = F - I and the corrected stress P̃).
+// Loaded once per acoustic step and stored back at its end; what only the particle itself reads
+// (Ḟ, the displacement at the step's start, the fluid force, the elastic force) stays in its
+// thread's registers. The host sets SOLID_CAPACITY from the device's workgroup memory
+// (`gpu::shaders::solid_capacity`, 48 bytes a particle; 341 fit the 16 KiB every device has)
+// and refuses a baffle with more particles per tank (`gpu::limits`).
+const SOLID_CAPACITY: u32 = 341u;
+// Particles a thread owns at most (s = lid + k SOLID_WORKGROUP_SIZE, k < SOLID_OWN).
+const SOLID_OWN: u32 = 4u;
+var<workgroup> solid_u: array<vec2<f32>, SOLID_CAPACITY>;
+var<workgroup> solid_v: array<vec2<f32>, SOLID_CAPACITY>;
+var<workgroup> solid_h: array<mat2x2<f32>, SOLID_CAPACITY>;
+var<workgroup> solid_stress: array<mat2x2<f32>, SOLID_CAPACITY>;
 
 @compute @workgroup_size(SOLID_WORKGROUP_SIZE)
 fn solid_sub_cycle(
@@ -74,97 +84,124 @@ fn solid_sub_cycle(
     let acoustic_step = baffle_clock[t];
     let table = ((tanks[t].step * params.n_tanks + t) * params.acoustic_steps + acoustic_step)
         * params.solid_sub_steps;
-    // begin_acoustic_step.
-    for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
-        baffle_displacement_step_start[first + s] = baffle_displacement[first + s];
+    // begin_acoustic_step: the state into workgroup memory and registers.
+    var rate: array<mat2x2<f32>, SOLID_OWN>;
+    var step_start: array<vec2<f32>, SOLID_OWN>;
+    var fluid: array<vec2<f32>, SOLID_OWN>;
+    var elastic: array<vec2<f32>, SOLID_OWN>;
+    for (var k = 0u; k < SOLID_OWN; k++) {
+        let s = lid + k * SOLID_WORKGROUP_SIZE;
+        if s < n {
+            let i = first + s;
+            solid_u[s] = baffle_displacement[i];
+            solid_v[s] = baffle_vel[i];
+            solid_h[s] = baffle_displacement_gradient[i];
+            rate[k] = baffle_deformation_rate[i];
+            step_start[k] = baffle_displacement[i];
+            fluid[k] = baffle_pressure_force[i] + baffle_dissipation_force[i]
+                + baffle_viscous_force[i];
+        }
     }
+    workgroupBarrier();
     let strains = active_table[tanks[t].step * params.n_tanks + t];
-    for (var k = 0u; k < params.solid_sub_steps; k++) {
-        let base = base_table[table + k];
+    for (var sub = 0u; sub < params.solid_sub_steps; sub++) {
+        let base = base_table[table + sub];
         // solid_stress: r += ½dt_s v, F += ½dt_s Ḟ (as u and H), P̃ = P B0ᵀ.
-        for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
-            let i = first + s;
-            baffle_displacement[i] += baffle_vel[i] * half;
-            let h = baffle_displacement_gradient[i] + baffle_deformation_rate[i] * half;
-            baffle_displacement_gradient[i] = h;
-            let f = identity2() + h;
-            let stretch = active_stretch(s, strains);
-            baffle_stress[i] = mat_mul(active_stress_pk1(f, stretch), transpose(baffle_correction0[s]));
+        for (var k = 0u; k < SOLID_OWN; k++) {
+            let s = lid + k * SOLID_WORKGROUP_SIZE;
+            if s < n {
+                solid_u[s] += solid_v[s] * half;
+                let h = solid_h[s] + rate[k] * half;
+                solid_h[s] = h;
+                let f = identity2() + h;
+                let stretch = active_stretch(s, strains);
+                solid_stress[s] = mat_mul(active_stress_pk1(f, stretch), transpose(baffle_correction0[s]));
+            }
         }
-        solid_barrier();
+        workgroupBarrier();
         // solid_first_half: the elastic and damping force from the old velocities ...
-        for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
-            let i = first + s;
-            let pi = baffle_position(i, s);
-            let vi = baffle_vel[i];
-            let fi = baffle_deformation(i);
-            let si = baffle_stress[i];
-            var force = vec2<f32>(0.0);
-            let count = baffle_neighbor_count[s];
-            for (var m = 0u; m < count; m++) {
-                let nb = baffle_neighbors[s * params.solid_capacity + m];
-                let j = first + nb.j;
-                let dr = pi - baffle_position(j, nb.j);
-                let dv = vi - baffle_vel[j];
-                let inv_r0 = 2.0 / nb.r;
-                let strain_rate = inv_r0 * inv_r0 * dot(dr, dv);
-                let damping_stress = (fi + baffle_deformation(j))
-                    * (0.5 * params.solid_damping * nb.w * 0.5 * params.solid_rho_c_h * strain_rate);
-                let pair = si + baffle_stress[j] + damping_stress;
-                force += mat_vec(pair, nb.e) * (nb.dw * params.baffle_volume);
+        for (var k = 0u; k < SOLID_OWN; k++) {
+            let s = lid + k * SOLID_WORKGROUP_SIZE;
+            if s < n {
+                let pi = baffle_pos0[s] + solid_u[s];
+                let vi = solid_v[s];
+                let fi = identity2() + solid_h[s];
+                let si = solid_stress[s];
+                var force = vec2<f32>(0.0);
+                let count = baffle_neighbor_count[s];
+                for (var m = 0u; m < count; m++) {
+                    let nb = baffle_neighbors[s * params.solid_capacity + m];
+                    let j = nb.j;
+                    let dr = pi - (baffle_pos0[j] + solid_u[j]);
+                    let dv = vi - solid_v[j];
+                    let inv_r0 = 2.0 / nb.r;
+                    let strain_rate = inv_r0 * inv_r0 * dot(dr, dv);
+                    let damping_stress = (fi + (identity2() + solid_h[j]))
+                        * (0.5 * params.solid_damping * nb.w * 0.5 * params.solid_rho_c_h * strain_rate);
+                    let pair = si + solid_stress[j] + damping_stress;
+                    force += mat_vec(pair, nb.e) * (nb.dw * params.baffle_volume);
+                }
+                elastic[k] = force * params.baffle_volume;
             }
-            baffle_elastic_force[i] = force * params.baffle_volume;
         }
-        solid_barrier();
+        workgroupBarrier();
         // ... then v += (f + f_fluid)/m dt_s + a_body dt_s, the base at t + ½dt_s.
-        for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
-            let i = first + s;
-            if baffle_constrained[s] != 0u {
-                baffle_vel[i] = vec2<f32>(u, 0.0);
-                baffle_displacement[i] = vec2<f32>(base.x, 0.0);
-            } else {
-                let fluid = baffle_pressure_force[i] + baffle_dissipation_force[i]
-                    + baffle_viscous_force[i];
-                baffle_vel[i] += (baffle_elastic_force[i] + fluid) * (dt_s / params.baffle_mass)
-                    + body_acc * dt_s;
+        for (var k = 0u; k < SOLID_OWN; k++) {
+            let s = lid + k * SOLID_WORKGROUP_SIZE;
+            if s < n {
+                if baffle_constrained[s] != 0u {
+                    solid_v[s] = vec2<f32>(u, 0.0);
+                    solid_u[s] = vec2<f32>(base.x, 0.0);
+                } else {
+                    solid_v[s] += (elastic[k] + fluid[k]) * (dt_s / params.baffle_mass)
+                        + body_acc * dt_s;
+                }
             }
         }
-        solid_barrier();
+        workgroupBarrier();
         // solid_second_half: r += ½dt_s v (the base at t + dt_s), Ḟ, F += ½dt_s Ḟ (as u and H).
-        for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
-            let i = first + s;
-            if baffle_constrained[s] != 0u {
-                baffle_displacement[i] = vec2<f32>(base.y, 0.0);
-            } else {
-                baffle_displacement[i] += baffle_vel[i] * half;
+        for (var k = 0u; k < SOLID_OWN; k++) {
+            let s = lid + k * SOLID_WORKGROUP_SIZE;
+            if s < n {
+                if baffle_constrained[s] != 0u {
+                    solid_u[s] = vec2<f32>(base.y, 0.0);
+                } else {
+                    solid_u[s] += solid_v[s] * half;
+                }
+                let vi = solid_v[s];
+                var grad = mat2x2<f32>(0.0, 0.0, 0.0, 0.0);
+                let count = baffle_neighbor_count[s];
+                for (var m = 0u; m < count; m++) {
+                    let nb = baffle_neighbors[s * params.solid_capacity + m];
+                    let g = nb.e * (nb.dw * params.baffle_volume);
+                    let dv = vi - solid_v[nb.j];
+                    // (v_i - v_j) ⊗ g, columns (dv g.x, dv g.y).
+                    grad += mat2x2<f32>(dv.x * g.x, dv.y * g.x, dv.x * g.y, dv.y * g.y);
+                }
+                rate[k] = mat_mul(grad, baffle_correction0[s]) * -1.0;
+                solid_h[s] += rate[k] * half;
             }
-            let vi = baffle_vel[i];
-            var grad = mat2x2<f32>(0.0, 0.0, 0.0, 0.0);
-            let count = baffle_neighbor_count[s];
-            for (var m = 0u; m < count; m++) {
-                let nb = baffle_neighbors[s * params.solid_capacity + m];
-                let g = nb.e * (nb.dw * params.baffle_volume);
-                let dv = vi - baffle_vel[first + nb.j];
-                // (v_i - v_j) ⊗ g, columns (dv g.x, dv g.y).
-                grad += mat2x2<f32>(dv.x * g.x, dv.y * g.x, dv.x * g.y, dv.y * g.y);
-            }
-            let rate = mat_mul(grad, baffle_correction0[s]) * -1.0;
-            baffle_deformation_rate[i] = rate;
-            baffle_displacement_gradient[i] += rate * half;
         }
-        solid_barrier();
+        workgroupBarrier();
     }
-    // end_acoustic_step: v̄ = Δu/dt, ā = Δv̄/dt; the fluid sees ā only where the motion is
-    // prescribed.
+    // end_acoustic_step: the state back to storage; v̄ = Δu/dt, ā = Δv̄/dt; the fluid sees ā
+    // only where the motion is prescribed.
     let dt = params.acoustic_dt;
-    for (var s = lid; s < n; s += SOLID_WORKGROUP_SIZE) {
-        let i = first + s;
-        let v = (baffle_displacement[i] - baffle_displacement_step_start[i]) / dt;
-        let a = (v - baffle_vel_ave[i]) / dt;
-        baffle_vel_ave[i] = v;
-        baffle_wall_acc[i] = select(vec2<f32>(0.0), a, baffle_constrained[s] != 0u);
+    for (var k = 0u; k < SOLID_OWN; k++) {
+        let s = lid + k * SOLID_WORKGROUP_SIZE;
+        if s < n {
+            let i = first + s;
+            baffle_displacement[i] = solid_u[s];
+            baffle_vel[i] = solid_v[s];
+            baffle_displacement_gradient[i] = solid_h[s];
+            baffle_deformation_rate[i] = rate[k];
+            let v = (solid_u[s] - step_start[k]) / dt;
+            let a = (v - baffle_vel_ave[i]) / dt;
+            baffle_vel_ave[i] = v;
+            baffle_wall_acc[i] = select(vec2<f32>(0.0), a, baffle_constrained[s] != 0u);
+        }
     }
-    solid_barrier();
+    // Every thread has read the clock (before the first barrier).
     if lid == 0u {
         baffle_clock[t] = acoustic_step + 1u;
     }

@@ -3,15 +3,8 @@
 // f_i = V_i Σ_j [e·(B_i+B_j)·e] μ (v_i - v_j)/(r_ij + 0.01h) dW_ij V_j
 //     + V_i Σ_w 2[e·B_i·e] μ 2(v_i - v_w)/(r + 0.01h) dW V_w, then f_prior = f + m (g + a_e).
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn viscous_force(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-) {
-    let i = flat_index(gid, groups);
-    if i >= params.n_fluid {
-        return;
-    }
+// Fluid particle i of the batch.
+fn viscous_force_at(i: u32) {
     let t = particle_tank[i];
     let xi = pos_frozen[i];
     let vi = vel[i];
@@ -36,4 +29,31 @@ fn viscous_force(
         sum += dv * (2.0 * bie * mu * n.dw * k.volume / (n.r + eps));
     }
     force_prior[i] = sum * volume[i] + tanks[t].body_acceleration * params.mass;
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn viscous_force(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        viscous_force_at(i);
+    }
+}
+
+// With a coupled baffle, the advection step runs fsi_viscous_force in the same dispatch: items
+// past the fluid are the batch's baffle particles, which read the fluid's velocity, B and V,
+// none of which this pass changes.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn viscous_force_fsi(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let i = flat_index(gid, groups);
+    if i < params.n_fluid {
+        viscous_force_at(i);
+    } else if i - params.n_fluid < params.n_baffle * params.n_tanks {
+        fsi_viscous_force_on(i - params.n_fluid);
+    }
 }

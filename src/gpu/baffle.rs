@@ -30,9 +30,6 @@ pub struct GpuBaffle {
     pub vel: wgpu::Buffer,
     pub displacement_gradient: wgpu::Buffer,
     pub deformation_rate: wgpu::Buffer,
-    pub stress: wgpu::Buffer,
-    pub elastic_force: wgpu::Buffer,
-    pub displacement_step_start: wgpu::Buffer,
     pub vel_ave: wgpu::Buffer,
     pub wall_acc: wgpu::Buffer,
     pub wall_pos: wgpu::Buffer,
@@ -176,9 +173,6 @@ impl GpuBaffle {
             vel: buf("baffle_vel", vec2s(all)),
             displacement_gradient: buf("baffle_displacement_gradient", mat2s(all)),
             deformation_rate: buf("baffle_deformation_rate", mat2s(all)),
-            stress: buf("baffle_stress", mat2s(all)),
-            elastic_force: buf("baffle_elastic_force", vec2s(all)),
-            displacement_step_start: buf("baffle_displacement_step_start", vec2s(all)),
             vel_ave: buf("baffle_vel_ave", vec2s(all)),
             wall_acc: buf("baffle_wall_acc", vec2s(all)),
             wall_pos: buf("baffle_wall_pos", vec2s(all)),
@@ -249,15 +243,12 @@ impl GpuBaffle {
     }
 
     /// Every buffer with its binding index in `shaders/common.wgsl`.
-    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 31] {
+    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 28] {
         [
             (33, &self.displacement),
             (34, &self.vel),
             (35, &self.displacement_gradient),
             (36, &self.deformation_rate),
-            (37, &self.stress),
-            (38, &self.elastic_force),
-            (39, &self.displacement_step_start),
             (40, &self.vel_ave),
             (41, &self.wall_acc),
             (42, &self.wall_pos),

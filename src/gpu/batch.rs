@@ -37,6 +37,14 @@ use transfer::{map_read, write_vec2};
 
 /// Threads per workgroup of the per-particle passes (`WORKGROUP_SIZE` in common.wgsl).
 pub const WORKGROUP_SIZE: u32 = 128;
+/// Cells per workgroup of `cell_binning_scan` (`SCAN_BLOCK` in `shaders/passes/cell_binning.wgsl`).
+pub const SCAN_BLOCK: usize = 1024;
+
+/// Words of `cell_count`: every tank's cell counts, the end entry, then each tank's counts per
+/// scan block of [`SCAN_BLOCK`] cells.
+pub fn cell_count_words(n_tanks: usize, cells_per_tank: usize) -> usize {
+    n_tanks * cells_per_tank + 1 + n_tanks * cells_per_tank.div_ceil(SCAN_BLOCK)
+}
 /// Guard words per tank (`GUARD_WORDS`).
 pub(crate) const GUARD_WORDS: usize = 4;
 /// Bits of the particle index in a guard word (`GUARD_PARTICLE_BITS`).
@@ -364,7 +372,11 @@ impl GpuBatch {
             ),
             cell_of: storage_buffer(device, "cell_of", f32s(n_fluid)),
             cell_start: storage_buffer(device, "cell_start", f32s(n_tanks * cells + 1)),
-            cell_count: storage_buffer(device, "cell_count", f32s(n_tanks * cells + 1)),
+            cell_count: storage_buffer(
+                device,
+                "cell_count",
+                f32s(cell_count_words(n_tanks, cells)),
+            ),
             sorted: storage_buffer(device, "sorted", f32s(n_fluid)),
             spare_pos: storage_buffer(device, "spare_pos", vec2s(n_fluid)),
             spare_vel: storage_buffer(device, "spare_vel", vec2s(n_fluid)),

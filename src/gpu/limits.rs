@@ -3,15 +3,20 @@
 //! (`max_storage_buffer_binding_size`, 128 MiB on lavapipe) and on one buffer
 //! (`max_buffer_size`), and the workgroups of every dispatch against the adapter's grid
 //! (`max_compute_workgroups_per_dimension`). A batch that does not fit is refused with the
-//! largest N that does, and
+//! largest N that does; a baffle with more particles per tank than the solid sub-cycle holds in
+//! the adapter's workgroup memory (`max_compute_workgroup_storage_size`) is refused whatever N; and
 //! the total device memory of a batch is known before it exists.
 //!
 //! [`BatchShape::buffers`] lists what [`super::GpuBatch::new`] and [`super::baffle::GpuBaffle`]
 //! allocate, buffer by buffer; `tests/gpu_limits.rs` checks the list against a real batch, so the
 //! two cannot drift apart unnoticed.
 
-use crate::gpu::batch::{tank_slot_stride, GUARD_WORDS, MAX_STEPS_PER_SUBMISSION, WORKGROUP_SIZE};
+use crate::gpu::batch::{
+    cell_count_words, tank_slot_stride, GUARD_WORDS, MAX_STEPS_PER_SUBMISSION, SCAN_BLOCK,
+    WORKGROUP_SIZE,
+};
 use crate::gpu::layout::{GpuParams, GpuSolidNeighbor};
+use crate::gpu::shaders::solid_capacity;
 use crate::probes::ProbeLayout;
 use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
 use crate::sph::baffle::FSI_NEIGHBOR_CAPACITY;
@@ -142,7 +147,7 @@ impl BatchShape {
         // Per-tank tables and blocks.
         add("tank_table", self.steps_per_submission * tank_slot_stride(n));
         add("cell_start", f32s(n * cells + 1));
-        add("cell_count", f32s(n * cells + 1));
+        add("cell_count", f32s(cell_count_words(n, cells)));
         add("guard", f32s(n * GUARD_WORDS));
         add("probe", f32s(n * probe_words));
         add("probe_points", vec2s(self.gauges + self.velocity_probes));
@@ -150,8 +155,6 @@ impl BatchShape {
         for name in [
             "baffle_displacement",
             "baffle_vel",
-            "baffle_elastic_force",
-            "baffle_displacement_step_start",
             "baffle_vel_ave",
             "baffle_wall_acc",
             "baffle_wall_pos",
@@ -162,7 +165,7 @@ impl BatchShape {
         ] {
             add(name, vec2s(all_b));
         }
-        for name in ["baffle_displacement_gradient", "baffle_deformation_rate", "baffle_stress"] {
+        for name in ["baffle_displacement_gradient", "baffle_deformation_rate"] {
             add(name, mat2s(all_b));
         }
         add("baffle_sorted", f32s(all_b));
@@ -207,13 +210,15 @@ impl BatchShape {
 
     /// The first dispatch of the batch whose workgroups do not fit the adapter's grid: its
     /// passes and the workgroups they need. Per-tank passes (cell binning's scan, the solid
-    /// sub-cycle, the probes) put one workgroup per tank in one dimension; per-item passes spread
+    /// sub-cycle, the probes) put one workgroup per tank in one dimension (the scan its blocks of
+    /// a tank's cells in the other); per-item passes spread
     /// theirs over rows of at most the per-dimension limit (`workgroup_grid`).
     pub fn dispatch_too_large(&self, limits: &wgpu::Limits) -> Option<(&'static str, u64)> {
         let max = limits.max_compute_workgroups_per_dimension as u64;
         let per_item = |items: usize| (items as u64).div_ceil(WORKGROUP_SIZE as u64);
         let checks = [
             ("the per-tank passes", self.tanks as u64, max),
+            ("the cell scan", self.cells_per_tank.div_ceil(SCAN_BLOCK) as u64, max),
             ("the per-particle passes", per_item(self.fluid), max * max),
             ("the per-cell passes", per_item(self.tanks * self.cells_per_tank), max * max),
             (
@@ -265,6 +270,15 @@ impl BatchShape {
     /// `Ok(total device bytes)` when the batch fits `limits`; otherwise a refusal that names the
     /// buffer (or the dispatch), its size, the limit and the largest number of tanks that fits.
     pub fn check(&self, limits: &wgpu::Limits) -> Result<u64, GpuError> {
+        let workgroup_bytes = limits.max_compute_workgroup_storage_size;
+        let capacity = solid_capacity(workgroup_bytes);
+        if self.baffle_per_tank > capacity as usize {
+            return Err(GpuError::BaffleTooLarge {
+                particles: self.baffle_per_tank,
+                capacity,
+                workgroup_bytes,
+            });
+        }
         if self.fits(limits) {
             return Ok(self.total_bytes());
         }

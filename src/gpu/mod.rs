@@ -120,6 +120,12 @@ pub enum GpuError {
         limit: u32,
         largest: usize,
     },
+    #[error(
+        "the baffle has {particles} particles per tank, more than the solid sub-cycle holds in \
+         this adapter's workgroup memory ({capacity} particles of 48 bytes in {workgroup_bytes} \
+         bytes); use a coarser baffle or run it on the CPU path"
+    )]
+    BaffleTooLarge { particles: usize, capacity: u32, workgroup_bytes: u32 },
     #[error(transparent)]
     Guard(#[from] GpuGuardError),
 }

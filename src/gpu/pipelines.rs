@@ -10,7 +10,7 @@
 
 use std::collections::{BTreeSet, HashMap};
 
-use crate::gpu::shaders::all_files;
+use crate::gpu::shaders::{all_files, device_module_source};
 use crate::gpu::GpuError;
 
 /// Highest binding index of `shaders/common.wgsl`.
@@ -125,10 +125,12 @@ impl WgPasses {
     /// Compiles every WGSL file; a validation error names the file.
     pub fn new(device: &wgpu::Device) -> Result<Self, GpuError> {
         let mut entries = HashMap::new();
+        let workgroup_bytes = device.limits().max_compute_workgroup_storage_size;
         for file in all_files() {
-            let uses = used_bindings(&file.module_source())
+            let module_source = device_module_source(&file, workgroup_bytes);
+            let uses = used_bindings(&module_source)
                 .map_err(|message| GpuError::Shader { file: file.path, message })?;
-            let (source, written) = with_read_only_bindings(&file.module_source(), &uses);
+            let (source, written) = with_read_only_bindings(&module_source, &uses);
             let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(file.name),

@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::Serialize;
 
-use super::{GpuBatch, GpuPass, WORKGROUP_SIZE};
+use super::{GpuBatch, GpuPass, SCAN_BLOCK, WORKGROUP_SIZE};
 
 /// Commands recorded into encoders: the encoder functions count as they record.
 #[derive(Debug, Default)]
@@ -43,6 +43,14 @@ impl CommandCounter {
             copies: self.copies.load(Ordering::Relaxed),
         }
     }
+}
+
+/// Where a pass is recorded: alone in its compute pass (the parity tests, the per-pass bench),
+/// or in an advection step, where passes of different particles share a dispatch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Recording {
+    Alone,
+    Step { last_acoustic: bool },
 }
 
 /// `groups` workgroups as a grid (x, y) with x ≤ `max` (one row when they fit).
@@ -120,20 +128,26 @@ impl GpuBatch {
             label: Some(which.name()),
             timestamp_writes,
         });
-        self.record(&mut pass, which, slot);
+        self.record(&mut pass, which, slot, Recording::Alone);
     }
 
     /// Records the dispatches of one pass over all tanks into `pass`, reading the tank
     /// parameters of step slot `slot`. Within a compute pass each dispatch sees the writes of
     /// the ones before it, so the schedule's order is the only synchronisation.
-    fn record(&self, pass: &mut wgpu::ComputePass, which: GpuPass, slot: usize) {
+    fn record(&self, pass: &mut wgpu::ComputePass, which: GpuPass, slot: usize, at: Recording) {
         let per_particle = self.workgroups(self.gpu_params.n_fluid);
         let n_tanks = self.tanks.len() as u32;
         let coupled = self.baffle.is_coupled();
         if which.is_baffle_pass() && !coupled {
             return;
         }
-        let per_baffle_particle = self.workgroups(self.baffle.n as u32 * n_tanks);
+        let n_baffle_all = self.baffle.n as u32 * n_tanks;
+        let per_baffle_particle = self.workgroups(n_baffle_all);
+        // Fluid and baffle particles in one dispatch (the fused entry points of an advection
+        // step): the fluid first, then the baffle particles of every tank.
+        let per_fluid_and_baffle = self.workgroups(self.gpu_params.n_fluid + n_baffle_all);
+        let in_step = at != Recording::Alone;
+        let fused = in_step && coupled;
         let mut dispatch = |entry: &str, groups: (u32, u32)| {
             self.dispatch(pass, entry, groups, slot);
         };
@@ -141,7 +155,8 @@ impl GpuBatch {
             GpuPass::CellBinning => {
                 let cells = self.workgroups(n_tanks * self.gpu_params.cells_per_tank);
                 dispatch("cell_binning_count", per_particle);
-                dispatch("cell_binning_scan", (n_tanks, 1));
+                let blocks = (self.gpu_params.cells_per_tank as usize).div_ceil(SCAN_BLOCK);
+                dispatch("cell_binning_scan", (blocks as u32, n_tanks));
                 dispatch("cell_binning_scatter", per_particle);
                 dispatch("cell_binning_sort", cells);
                 dispatch("cell_binning", per_particle);
@@ -150,12 +165,40 @@ impl GpuBatch {
                     dispatch("cell_binning_baffle", (n_tanks, 1));
                 }
             }
+            GpuPass::NeighborSearch if fused => {
+                dispatch("neighbor_search_fsi", per_fluid_and_baffle);
+            }
             GpuPass::NeighborSearch => {
                 dispatch("neighbor_search", per_particle);
                 if coupled {
                     dispatch("neighbor_search_baffle", per_baffle_particle);
                 }
             }
+            GpuPass::ViscousForce if fused => dispatch("viscous_force_fsi", per_fluid_and_baffle),
+            GpuPass::AcousticFirstHalf => {
+                dispatch("acoustic_first_half_initialization", per_particle);
+                if fused {
+                    dispatch("acoustic_first_half_fsi", per_fluid_and_baffle);
+                } else {
+                    dispatch("acoustic_first_half", per_particle);
+                }
+            }
+            GpuPass::AcousticSecondHalf => {
+                let last = at == Recording::Step { last_acoustic: true };
+                let (entry, groups) = match (coupled && in_step, last) {
+                    (false, false) => ("acoustic_second_half", per_particle),
+                    (false, true) => ("acoustic_second_half_guards", per_particle),
+                    (true, false) => ("acoustic_second_half_fsi", per_fluid_and_baffle),
+                    (true, true) => ("acoustic_second_half_fsi_guards", per_fluid_and_baffle),
+                };
+                dispatch(entry, groups);
+            }
+            // In an advection step these run in the dispatches above.
+            GpuPass::FsiViscousForce
+            | GpuPass::FsiPressureForce
+            | GpuPass::FsiDissipationForce
+            | GpuPass::Guards
+                if in_step => {}
             GpuPass::Guards => {
                 dispatch("guards", per_particle);
                 if coupled {
@@ -167,10 +210,6 @@ impl GpuBatch {
             | GpuPass::FsiViscousForce
             | GpuPass::FsiPressureForce
             | GpuPass::FsiDissipationForce => dispatch(which.name(), per_baffle_particle),
-            GpuPass::AcousticFirstHalf => {
-                dispatch("acoustic_first_half_initialization", per_particle);
-                dispatch("acoustic_first_half", per_particle);
-            }
             GpuPass::Probes => {
                 let items = self.probe_layout.gauges.len() + self.probe_layout.velocity.len() + 1;
                 dispatch("probes", (items as u32, n_tanks));
@@ -185,7 +224,11 @@ impl GpuBatch {
 
     /// Encodes advection step slot `k` of a submission: the schedule of SPEC §3.2 in the order
     /// of `sph::schedule::advection_step`, all of it one compute pass (the step's tank
-    /// parameters are slot k of the step table, bound at an offset: no copy).
+    /// parameters are slot k of the step table, bound at an offset: no copy). Passes that touch
+    /// different particles and read nothing the other writes share a dispatch: with a coupled
+    /// baffle the baffle's neighbour search, viscous, pressure and dissipation forces run in the
+    /// fluid's neighbour search, viscous force and two halves; the guards run in the last
+    /// second half (shaders/README.md).
     pub fn encode_advection_step(&self, encoder: &mut wgpu::CommandEncoder, k: usize) {
         CommandCounter::add(&self.commands.compute_passes, 1);
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -193,14 +236,15 @@ impl GpuBatch {
             timestamp_writes: None,
         });
         for which in GpuPass::ADVECTION {
-            self.record(&mut pass, which, k);
+            self.record(&mut pass, which, k, Recording::Step { last_acoustic: false });
         }
-        for _ in 0..self.tank_params[0].acoustic_steps {
+        let acoustic_steps = self.tank_params[0].acoustic_steps;
+        for a in 0..acoustic_steps {
+            let at = Recording::Step { last_acoustic: a + 1 == acoustic_steps };
             for which in GpuPass::ACOUSTIC {
-                self.record(&mut pass, which, k);
+                self.record(&mut pass, which, k, at);
             }
         }
-        self.record(&mut pass, GpuPass::Guards, k);
     }
 
     /// The commands one advection step records (dispatches, compute passes, copies), counted
