@@ -139,10 +139,12 @@ struct SolidNeighbor {
 @group(0) @binding(13) var<storage, read_write> cell_of: array<u32>;
 // cell_start[c]..cell_start[c + 1]: the fluid particles of global cell c (after the reorder).
 @group(0) @binding(14) var<storage, read_write> cell_start: array<u32>;
-// Counts, then scatter cursors, of the counting sort.
+// Counts, then scatter cursors, of the counting sort; past every tank's cells, the counts per
+// scan block (`cell_binning.wgsl`).
 @group(0) @binding(15) var<storage, read_write> cell_count: array<atomic<u32>>;
 @group(0) @binding(16) var<storage, read_write> sorted: array<u32>;
-// Destination of the reorder, copied back after it.
+// Destination of the reorder: the other set of the six fields above, bound the other way round
+// after it (ping-pong, `GpuBatch::fluid_set`).
 @group(0) @binding(17) var<storage, read_write> spare_pos: array<vec2<f32>>;
 @group(0) @binding(18) var<storage, read_write> spare_vel: array<vec2<f32>>;
 @group(0) @binding(19) var<storage, read_write> spare_rho: array<f32>;
@@ -193,9 +195,10 @@ struct SolidNeighbor {
 // params.solid_capacity slots per particle, baffle_neighbor_count[s] of them used.
 @group(0) @binding(51) var<storage, read_write> baffle_neighbors: array<SolidNeighbor>;
 @group(0) @binding(52) var<storage, read_write> baffle_neighbor_count: array<u32>;
-// Cell list of the baffle particles in every tank's cells (global cell and particle indices).
-@group(0) @binding(53) var<storage, read_write> baffle_cell_start: array<u32>;
-@group(0) @binding(54) var<storage, read_write> baffle_cell_count: array<atomic<u32>>;
+// Cell list of the baffle particles in every tank's cells: per cell (global index) the range
+// [x, y) of `baffle_sorted` (global baffle particle indices); (0, 0) where the cell holds none.
+// `baffle_cell_of` is every particle's cell, so the next binning clears only those cells.
+@group(0) @binding(53) var<storage, read_write> baffle_cell_range: array<vec2<u32>>;
 @group(0) @binding(55) var<storage, read_write> baffle_sorted: array<u32>;
 @group(0) @binding(56) var<storage, read_write> baffle_cell_of: array<u32>;
 // Acoustic step within the advection step, per tank (solid_normal resets it, solid_sub_cycle

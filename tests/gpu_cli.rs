@@ -224,16 +224,17 @@ fn gpu_bench_repeats_report_their_median_and_the_commands_the_encoder_counted() 
     assert!((spread - (samples[2] - samples[0]) / samples[1]).abs() < 1e-9, "{v}");
 
     // The small tank's baffle is fixed (a wall), so an advection step of A acoustic steps is
-    // one compute pass of: cell binning (6 dispatches: count, scan, scatter, sort, reorder,
-    // commit); neighbour search, density, kernel correction and viscous force (one each); per
+    // one compute pass of: cell binning (5 dispatches: count, scan, scatter, sort, reorder; the
+    // reordered fields are ping-ponged, not copied back); neighbour search, density, kernel
+    // correction and viscous force (one each); per
     // acoustic step the first half (2) and the second half (1), the last with the guards. No
     // copies: the step's tank parameters are bound at an offset.
     let a = v["acoustic_steps_per_advection_step"].as_u64().unwrap();
     let c = &v["commands_per_advection_step"];
     assert_eq!(c["copies"], 0, "{c}");
     assert_eq!(c["compute_passes"], 1, "{c}");
-    assert_eq!(c["dispatches"], 6 + 4 + 3 * a, "{c}");
-    let total = (1 + 10 + 3 * a) as f64;
+    assert_eq!(c["dispatches"], 5 + 4 + 3 * a, "{c}");
+    let total = (1 + 9 + 3 * a) as f64;
     let per_acoustic = v["commands_per_acoustic_step"].as_f64().unwrap();
     assert!((per_acoustic - total / a as f64).abs() < 1e-12, "{per_acoustic} vs {total}/{a}");
 }

@@ -12,9 +12,9 @@
 //   cell_binning_sort     each cell's slots by particle index: the stable order of the CPU's
 //                         scatter; clears the cell's count for the next binning
 //   cell_binning          reorder (gather) of the fluid fields into the spare buffers, and the
-//                         frozen positions of this advection step
-//   cell_binning_commit   the spare buffers copied back into the fluid fields (a dispatch in
-//                         the advection step's compute pass, not six buffer copies outside it)
+//                         frozen positions of this advection step; the host then binds the two
+//                         sets the other way round (ping-pong, `GpuBatch::fluid_set`), so the
+//                         rest of the step reads the reordered fields with no copy back
 
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn cell_binning_count(
@@ -170,85 +170,62 @@ fn cell_binning(
     spare_force[k] = force[i];
 }
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn cell_binning_commit(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-) {
-    let k = flat_index(gid, groups);
-    if k >= params.n_fluid {
-        return;
-    }
-    pos[k] = spare_pos[k];
-    vel[k] = spare_vel[k];
-    rho[k] = spare_rho[k];
-    p[k] = spare_p[k];
-    drho_dt[k] = spare_drho_dt[k];
-    force[k] = spare_force[k];
-}
-
 // The boundary side of the binning: every tank's baffle particles (at the positions the fluid
-// sees this advection step) into that tank's cells, a stable counting sort as the CPU path bins
-// its boundary particles (walls are binned once on the host; they never move). One workgroup
-// per tank: clear, count, scan, scatter, then each cell's slots by particle index.
+// sees this advection step) into that tank's cells, in the order of a stable counting sort as
+// the CPU path bins its boundary particles (walls are binned once on the host; they never
+// move). One workgroup per tank, over its particles only (never its cells): clear the cells
+// the baffle held last step, key each particle by (cell, index), rank the keys (each particle
+// counts the smaller ones: a few hundred per tank), then write the sorted list and each
+// occupied cell's range. The solid sub-cycle's capacity bounds a tank's baffle at
+// BAFFLE_KEYS particles.
+const BAFFLE_KEYS: u32 = 1024u;
+var<workgroup> baffle_keys: array<u32, BAFFLE_KEYS>;
+var<workgroup> baffle_ranked: array<u32, BAFFLE_KEYS>;
+
 @compute @workgroup_size(SCAN_WORKGROUP_SIZE)
 fn cell_binning_baffle(
     @builtin(workgroup_id) wid: vec3<u32>,
     @builtin(local_invocation_index) lid: u32,
 ) {
     let t = wid.x;
-    let cells = params.cells_per_tank;
+    let n = params.n_baffle;
     let offset = tanks[t].cell_offset;
-    let first = t * params.n_baffle;
-    for (var c = lid; c < cells; c += SCAN_WORKGROUP_SIZE) {
-        atomicStore(&baffle_cell_count[offset + c], 0u);
+    let first = t * n;
+    // Last step's cells (a new batch's zeros name cell 0, which only tank 0 owns).
+    for (var s = lid; s < n; s += SCAN_WORKGROUP_SIZE) {
+        let old = baffle_cell_of[first + s];
+        if old >= offset && old < offset + params.cells_per_tank {
+            baffle_cell_range[old] = vec2<u32>(0u, 0u);
+        }
     }
     storageBarrier();
-    for (var s = lid; s < params.n_baffle; s += SCAN_WORKGROUP_SIZE) {
-        let b = first + s;
-        let cc = cell_coords(baffle_wall_pos[b]);
-        let cell = offset + cc.y * params.grid_nx + cc.x;
-        baffle_cell_of[b] = cell;
-        atomicAdd(&baffle_cell_count[cell], 1u);
+    workgroupBarrier();
+    for (var s = lid; s < n; s += SCAN_WORKGROUP_SIZE) {
+        let cc = cell_coords(baffle_wall_pos[first + s]);
+        let local = cc.y * params.grid_nx + cc.x;
+        baffle_cell_of[first + s] = offset + local;
+        baffle_keys[s] = (local << 10u) | s;
     }
-    storageBarrier();
-    let chunk = (cells + SCAN_WORKGROUP_SIZE - 1u) / SCAN_WORKGROUP_SIZE;
-    let begin = min(lid * chunk, cells);
-    let end = min(begin + chunk, cells);
-    var sum = 0u;
-    for (var c = begin; c < end; c++) {
-        sum += atomicLoad(&baffle_cell_count[offset + c]);
+    workgroupBarrier();
+    for (var s = lid; s < n; s += SCAN_WORKGROUP_SIZE) {
+        let key = baffle_keys[s];
+        var rank = 0u;
+        for (var k = 0u; k < n; k++) {
+            rank += u32(baffle_keys[k] < key);
+        }
+        baffle_ranked[rank] = key;
+        baffle_sorted[first + rank] = first + s;
     }
-    scan_buffer[lid] = sum;
-    scan_workgroup(lid);
-    var run = first + scan_buffer[lid] - sum;
-    for (var c = begin; c < end; c++) {
-        let n = atomicLoad(&baffle_cell_count[offset + c]);
-        baffle_cell_start[offset + c] = run;
-        atomicStore(&baffle_cell_count[offset + c], run);
-        run += n;
-    }
-    if lid == SCAN_WORKGROUP_SIZE - 1u {
-        baffle_cell_start[offset + cells] = run;
-    }
-    storageBarrier();
-    for (var s = lid; s < params.n_baffle; s += SCAN_WORKGROUP_SIZE) {
-        let b = first + s;
-        let slot = atomicAdd(&baffle_cell_count[baffle_cell_of[b]], 1u);
-        baffle_sorted[slot] = b;
-    }
-    storageBarrier();
-    for (var c = lid; c < cells; c += SCAN_WORKGROUP_SIZE) {
-        let start = baffle_cell_start[offset + c];
-        let stop = baffle_cell_start[offset + c + 1u];
-        for (var k = start + 1u; k < stop; k++) {
-            let v = baffle_sorted[k];
-            var m = k;
-            while m > start && baffle_sorted[m - 1u] > v {
-                baffle_sorted[m] = baffle_sorted[m - 1u];
-                m -= 1u;
-            }
-            baffle_sorted[m] = v;
+    workgroupBarrier();
+    // A cell's range starts at its first key and ends past its last.
+    for (var r = lid; r < n; r += SCAN_WORKGROUP_SIZE) {
+        let local = baffle_ranked[r] >> 10u;
+        let cell = offset + local;
+        if r == 0u || (baffle_ranked[r - 1u] >> 10u) != local {
+            baffle_cell_range[cell].x = first + r;
+        }
+        if r + 1u == n || (baffle_ranked[r + 1u] >> 10u) != local {
+            baffle_cell_range[cell].y = first + r + 1u;
         }
     }
 }

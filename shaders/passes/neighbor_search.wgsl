@@ -39,8 +39,8 @@ fn neighbor_search_at(i: u32) {
                     contact += 1u;
                 }
             }
-            let bc = tanks[t].cell_offset + c;
-            for (var s = baffle_cell_start[bc]; s < baffle_cell_start[bc + 1u]; s++) {
+            let range = baffle_cell_range[tanks[t].cell_offset + c];
+            for (var s = range.x; s < range.y; s++) {
                 let k = baffle_sorted[s];
                 if squared(xi - baffle_wall_pos[k]) < params.cutoff_sq {
                     if contact < params.contact_capacity {

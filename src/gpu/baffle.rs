@@ -43,8 +43,8 @@ pub struct GpuBaffle {
     pub constrained: wgpu::Buffer,
     pub neighbors: wgpu::Buffer,
     pub neighbor_count: wgpu::Buffer,
-    pub cell_start: wgpu::Buffer,
-    pub cell_count: wgpu::Buffer,
+    /// Per cell of every tank, the range of `sorted` holding its baffle particles.
+    pub cell_range: wgpu::Buffer,
     pub sorted: wgpu::Buffer,
     pub cell_of: wgpu::Buffer,
     /// The fluid pairs of every baffle particle for the advection step (slot-major, see
@@ -189,8 +189,7 @@ impl GpuBaffle {
                 (n * SOLID_NEIGHBOR_CAPACITY * std::mem::size_of::<GpuSolidNeighbor>()) as u64,
             ),
             neighbor_count: buf("baffle_neighbor_count", u32s(n)),
-            cell_start: buf("baffle_cell_start", u32s(n_tanks * cells_per_tank + 1)),
-            cell_count: buf("baffle_cell_count", u32s(n_tanks * cells_per_tank + 1)),
+            cell_range: buf("baffle_cell_range", vec2s(n_tanks * cells_per_tank)),
             sorted: buf("baffle_sorted", u32s(all)),
             cell_of: buf("baffle_cell_of", u32s(all)),
             fsi_pairs: buf("fsi_pairs", u32s(all * FSI_NEIGHBOR_CAPACITY)),
@@ -243,7 +242,7 @@ impl GpuBaffle {
     }
 
     /// Every buffer with its binding index in `shaders/common.wgsl`.
-    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 28] {
+    pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 27] {
         [
             (33, &self.displacement),
             (34, &self.vel),
@@ -262,8 +261,7 @@ impl GpuBaffle {
             (50, &self.constrained),
             (51, &self.neighbors),
             (52, &self.neighbor_count),
-            (53, &self.cell_start),
-            (54, &self.cell_count),
+            (53, &self.cell_range),
             (55, &self.sorted),
             (56, &self.cell_of),
             (57, &self.clock),

@@ -10,6 +10,7 @@
 //! guards, `transfer` moves state between host and device, `tank_state` steps tanks one interval
 //! each with their own commands.
 
+use std::cell::Cell;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -110,6 +111,22 @@ fn bound_buffers<'a>(
         &s.probe,
         &s.probe_points,
     ]
+}
+
+/// The bindings of the fields the cell binning reorders and of their spare twins: pos, vel, ρ,
+/// p, Dρ and force (`shaders/common.wgsl`).
+const REORDERED_BINDINGS: [(usize, usize); 6] =
+    [(3, 17), (4, 18), (5, 19), (6, 20), (7, 21), (8, 22)];
+
+/// The reordered fields of the set that holds the state (see `GpuBatch::fluid_set`).
+#[derive(Debug, Clone, Copy)]
+pub struct FluidFields<'a> {
+    pub pos: &'a wgpu::Buffer,
+    pub vel: &'a wgpu::Buffer,
+    pub rho: &'a wgpu::Buffer,
+    pub p: &'a wgpu::Buffer,
+    pub drho_dt: &'a wgpu::Buffer,
+    pub force: &'a wgpu::Buffer,
 }
 
 /// Alignment of a step slot in the step table: 256 bytes, the largest
@@ -232,8 +249,14 @@ pub struct GpuBatch {
     pub boundary: GpuBoundary,
     pub baffle: GpuBaffle,
     pub scratch: GpuScratch,
-    /// One bind group per entry point, with the buffers it uses.
-    bind_groups: HashMap<&'static str, wgpu::BindGroup>,
+    /// One bind group per entry point, with the buffers it uses, for each of the two sets of
+    /// the reordered fields (`bind_groups[set]`: the fields at `set` are the ones a pass reads).
+    bind_groups: [HashMap<&'static str, wgpu::BindGroup>; 2],
+    /// Which set of the reordered fields (pos, vel, ρ, p, Dρ, force) holds the state: 0 the
+    /// `fluid` buffers, 1 the `scratch.spare_*` ones. The cell binning's reorder gathers them
+    /// from this set into the other and the rest of the step reads that one (ping-pong: no copy
+    /// back), so the set flips with every binning encoded.
+    fluid_set: Cell<usize>,
     /// Parameters of each tank (they agree on everything but the excitation).
     tank_params: Vec<SimParams>,
     pub grid: CellGrid,
@@ -399,8 +422,9 @@ impl GpuBatch {
             ),
             pair_count: storage_buffer(device, "pair_count", vec2s(n_fluid)),
         };
-        let bind_groups =
-            Self::bind_groups(&runtime, &fluid, &gpu_boundary, &baffle, &scratch, n_tanks);
+        let bind_groups = [0, 1].map(|set| {
+            Self::bind_groups(&runtime, &fluid, &gpu_boundary, &baffle, &scratch, n_tanks, set)
+        });
 
         let mut tanks = Vec::with_capacity(n_tanks);
         let mut offset = 0u32;
@@ -463,6 +487,7 @@ impl GpuBatch {
             baffle,
             scratch,
             bind_groups,
+            fluid_set: Cell::new(0),
             tank_params: sims.iter().map(|s| s.params).collect(),
             grid,
             gpu_params,
@@ -486,6 +511,8 @@ impl GpuBatch {
         Ok(batch)
     }
 
+    /// The bind groups of every entry point with the reordered fields' set `set` bound as the
+    /// fields (bindings 3..9) and the other set as their reorder target (`spare_*`, 17..23).
     fn bind_groups(
         runtime: &GpuRuntime,
         f: &GpuFluid,
@@ -493,11 +520,17 @@ impl GpuBatch {
         baffle: &GpuBaffle,
         s: &GpuScratch,
         n_tanks: usize,
+        set: usize,
     ) -> HashMap<&'static str, wgpu::BindGroup> {
         let fluid = bound_buffers(f, b, s);
         let mut table: Vec<Option<&wgpu::Buffer>> = vec![None; LAST_BINDING as usize + 1];
         for (k, buf) in fluid.into_iter().enumerate() {
             table[k] = Some(buf);
+        }
+        if set == 1 {
+            for (field, spare) in REORDERED_BINDINGS {
+                table.swap(field, spare);
+            }
         }
         // One step slot of the step table, the rest reached by dynamic offsets.
         let slot = wgpu::BufferBinding {
@@ -541,6 +574,29 @@ impl GpuBatch {
 
     pub fn runtime(&self) -> &Arc<GpuRuntime> {
         &self.runtime
+    }
+
+    /// The buffers that hold the reordered fields now (after every binding encoded so far).
+    pub fn fluid_fields(&self) -> FluidFields<'_> {
+        let (f, s) = (&self.fluid, &self.scratch);
+        match self.fluid_set.get() {
+            0 => FluidFields {
+                pos: &f.pos,
+                vel: &f.vel,
+                rho: &f.rho,
+                p: &f.p,
+                drho_dt: &f.drho_dt,
+                force: &f.force,
+            },
+            _ => FluidFields {
+                pos: &s.spare_pos,
+                vel: &s.spare_vel,
+                rho: &s.spare_rho,
+                p: &s.spare_p,
+                drho_dt: &s.spare_drho_dt,
+                force: &s.spare_force,
+            },
+        }
     }
 
     pub fn tanks(&self) -> usize {

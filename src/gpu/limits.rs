@@ -181,8 +181,7 @@ impl BatchShape {
             nb * SOLID_NEIGHBOR_CAPACITY * std::mem::size_of::<GpuSolidNeighbor>(),
         );
         add("baffle_neighbor_count", f32s(nb));
-        add("baffle_cell_start", f32s(n * cells + 1));
-        add("baffle_cell_count", f32s(n * cells + 1));
+        add("baffle_cell_range", vec2s(n * cells));
         add("baffle_clock", f32s(n));
         add("base_table", vec2s(self.steps_per_submission * n * self.base_entries_per_step));
         add("baffle_active_profile", vec2s(nb));

@@ -95,7 +95,6 @@ pub const PASS_FILES: [ShaderFile; 12] = [
             "cell_binning_scatter",
             "cell_binning_sort",
             "cell_binning",
-            "cell_binning_commit",
             "cell_binning_baffle"
         ]
     ),

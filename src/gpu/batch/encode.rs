@@ -69,7 +69,9 @@ impl GpuBatch {
         CommandCounter::add(&self.commands.dispatches, 1);
         let e = self.runtime.passes.entry(entry);
         pass.set_pipeline(&e.pipeline);
-        let group = self.bind_groups.get(entry).expect("every entry point has its bind group");
+        let group = self.bind_groups[self.fluid_set.get()]
+            .get(entry)
+            .expect("every entry point has its bind group");
         if e.reads_tank_params() {
             pass.set_bind_group(0, group, &[self.tank_slot_offset(slot)]);
         } else {
@@ -148,9 +150,10 @@ impl GpuBatch {
         let per_fluid_and_baffle = self.workgroups(self.gpu_params.n_fluid + n_baffle_all);
         let in_step = at != Recording::Alone;
         let fused = in_step && coupled;
-        let mut dispatch = |entry: &str, groups: (u32, u32)| {
+        let dispatch = |pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32)| {
             self.dispatch(pass, entry, groups, slot);
         };
+        let mut dispatch = |entry: &str, groups: (u32, u32)| dispatch(pass, entry, groups);
         match which {
             GpuPass::CellBinning => {
                 let cells = self.workgroups(n_tanks * self.gpu_params.cells_per_tank);
@@ -160,10 +163,11 @@ impl GpuBatch {
                 dispatch("cell_binning_scatter", per_particle);
                 dispatch("cell_binning_sort", cells);
                 dispatch("cell_binning", per_particle);
-                dispatch("cell_binning_commit", per_particle);
                 if coupled {
                     dispatch("cell_binning_baffle", (n_tanks, 1));
                 }
+                // The reorder wrote the other set: every later dispatch reads it.
+                self.fluid_set.set(1 - self.fluid_set.get());
             }
             GpuPass::NeighborSearch if fused => {
                 dispatch("neighbor_search_fsi", per_fluid_and_baffle);
@@ -252,7 +256,10 @@ impl GpuBatch {
     pub fn commands_per_advection_step(&self) -> CommandCount {
         let mut encoder = self.runtime.ctx.device.create_command_encoder(&Default::default());
         let before = self.commands.read();
+        // The step is never submitted: its binding must not flip the fields' set.
+        let set = self.fluid_set.get();
         self.encode_advection_step(&mut encoder, 0);
+        self.fluid_set.set(set);
         let after = self.commands.read();
         CommandCount {
             dispatches: after.dispatches - before.dispatches,

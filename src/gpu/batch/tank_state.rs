@@ -76,11 +76,12 @@ impl GpuBatch {
         let first = self.tanks[t].fluid_offset as u64;
         let v2 = |v: &[Vec2]| -> Vec<[f32; 2]> { v.iter().map(|p| [p.x, p.y]).collect() };
         let fluid = &self.fluid;
+        let fields = self.fluid_fields();
         for (buf, data) in [
-            (&fluid.pos, v2(&f.pos)),
+            (fields.pos, v2(&f.pos)),
             (&fluid.pos_frozen, v2(&f.pos)),
-            (&fluid.vel, v2(&f.vel)),
-            (&fluid.force, v2(&f.force)),
+            (fields.vel, v2(&f.vel)),
+            (fields.force, v2(&f.force)),
             (&fluid.force_prior, v2(&f.force_prior)),
         ] {
             if !data.is_empty() {
@@ -88,9 +89,9 @@ impl GpuBatch {
             }
         }
         for (buf, data) in [
-            (&fluid.rho, &f.rho),
-            (&fluid.p, &f.p),
-            (&fluid.drho_dt, &f.drho_dt),
+            (fields.rho, &f.rho),
+            (fields.p, &f.p),
+            (fields.drho_dt, &f.drho_dt),
             (&fluid.volume, &f.volume),
         ] {
             if !data.is_empty() {

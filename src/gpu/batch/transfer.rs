@@ -87,15 +87,15 @@ impl GpuBatch {
             assert_eq!(s.len(), self.fluid_count(t), "tank {t} keeps its particle count");
         }
         let pos = cat_vec2(&|s| &s.pos);
-        write_vec2(q, &self.fluid.pos, &pos);
+        write_vec2(q, self.fluid_fields().pos, &pos);
         write_vec2(q, &self.fluid.pos_frozen, &pos);
-        write_vec2(q, &self.fluid.vel, &cat_vec2(&|s| &s.vel));
-        write_vec2(q, &self.fluid.force, &cat_vec2(&|s| &s.force));
+        write_vec2(q, self.fluid_fields().vel, &cat_vec2(&|s| &s.vel));
+        write_vec2(q, self.fluid_fields().force, &cat_vec2(&|s| &s.force));
         write_vec2(q, &self.fluid.force_prior, &cat_vec2(&|s| &s.force_prior));
         let f32_fields: [(&wgpu::Buffer, Vec<f32>); 4] = [
-            (&self.fluid.rho, cat_f32(&|s| &s.rho)),
-            (&self.fluid.p, cat_f32(&|s| &s.p)),
-            (&self.fluid.drho_dt, cat_f32(&|s| &s.drho_dt)),
+            (self.fluid_fields().rho, cat_f32(&|s| &s.rho)),
+            (self.fluid_fields().p, cat_f32(&|s| &s.p)),
+            (self.fluid_fields().drho_dt, cat_f32(&|s| &s.drho_dt)),
             (&self.fluid.volume, cat_f32(&|s| &s.volume)),
         ];
         for (buf, data) in f32_fields {
@@ -110,12 +110,12 @@ impl GpuBatch {
 
     /// Reads every tank's fluid back (for tests, snapshots and the end of a run).
     pub fn read_fluid(&self) -> Vec<FluidParticles> {
-        let pos: Vec<[f32; 2]> = self.read(&self.fluid.pos);
-        let vel: Vec<[f32; 2]> = self.read(&self.fluid.vel);
-        let rho: Vec<f32> = self.read(&self.fluid.rho);
-        let p: Vec<f32> = self.read(&self.fluid.p);
-        let drho_dt: Vec<f32> = self.read(&self.fluid.drho_dt);
-        let force: Vec<[f32; 2]> = self.read(&self.fluid.force);
+        let pos: Vec<[f32; 2]> = self.read(self.fluid_fields().pos);
+        let vel: Vec<[f32; 2]> = self.read(self.fluid_fields().vel);
+        let rho: Vec<f32> = self.read(self.fluid_fields().rho);
+        let p: Vec<f32> = self.read(self.fluid_fields().p);
+        let drho_dt: Vec<f32> = self.read(self.fluid_fields().drho_dt);
+        let force: Vec<[f32; 2]> = self.read(self.fluid_fields().force);
         let force_prior: Vec<[f32; 2]> = self.read(&self.fluid.force_prior);
         let correction: Vec<[f32; 4]> = self.read(&self.fluid.correction);
         let volume: Vec<f32> = self.read(&self.fluid.volume);
