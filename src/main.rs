@@ -392,7 +392,7 @@ fn main() -> Result<()> {
                         a.max_storage_buffers_per_shader_stage,
                         a.max_compute_invocations_per_workgroup,
                         a.max_compute_workgroup_storage_size >> 10,
-                        slosh::gpu::shaders::solid_capacity(a.max_compute_workgroup_storage_size)
+                        a.solid_capacity
                     );
                 }
                 if let Some(d) = &report.default_adapter {

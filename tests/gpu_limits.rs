@@ -115,25 +115,28 @@ fn a_batch_past_the_adapters_workgroup_grid_is_refused_with_the_largest_that_fit
 }
 
 #[test]
-fn a_baffle_past_the_solid_sub_cycles_workgroup_memory_is_refused_whatever_the_batch() {
-    // No adapter needed. The solid sub-cycle holds 48 bytes a baffle particle in workgroup
-    // memory: 341 particles in the 16 KiB every device has.
+fn a_baffle_past_the_solid_sub_cycles_workgroup_is_refused_whatever_the_batch() {
+    // No adapter needed. The solid sub-cycle runs a tank's baffle in one workgroup, one thread
+    // and 48 bytes of workgroup memory a particle: 256 particles with the limits every device
+    // has.
     let case = case();
     let layout = ProbeLayout::from_case(&case);
     let one = BatchShape::of(&[TankSimulation::new(&case)], &layout, 1);
     assert!(one.baffle_per_tank > 0, "the default case's baffle is coupled");
     let limits = wgpu::Limits::default();
-    assert_eq!(limits.max_compute_workgroup_storage_size, 16384);
-    assert!(one.check(&limits).is_ok(), "the coarse baffle fits 16 KiB");
-    let large = BatchShape { baffle_per_tank: 342, ..one.clone() };
+    assert!(one.check(&limits).is_ok(), "the coarse baffle fits");
+    let large = BatchShape { baffle_per_tank: 257, ..one.clone() };
     match large.check(&limits) {
-        Err(
-            e @ GpuError::BaffleTooLarge { particles: 342, capacity: 341, workgroup_bytes: 16384 },
-        ) => {
+        Err(e @ GpuError::BaffleTooLarge { particles: 257, capacity: 256, .. }) => {
             assert!(e.to_string().contains("workgroup memory"), "{e}")
         }
-        other => panic!("a baffle of 342 particles in 16 KiB: {other:?}"),
+        other => panic!("a baffle of 257 particles: {other:?}"),
     }
-    let more = wgpu::Limits { max_compute_workgroup_storage_size: 32768, ..limits };
-    assert!(large.check(&more).is_ok(), "682 fit 32 KiB");
+    let more = wgpu::Limits {
+        max_compute_invocations_per_workgroup: 1024,
+        max_compute_workgroup_size_x: 1024,
+        max_compute_workgroup_storage_size: 32768,
+        ..limits
+    };
+    assert!(large.check(&more).is_ok(), "672 fit 1024 threads and 32 KiB");
 }

@@ -128,32 +128,38 @@ fn pod_structs_match_their_wgsl_declarations() {
 }
 
 #[test]
-fn the_solid_sub_cycle_validates_at_every_capacity_the_host_can_give_it() {
-    use slosh::gpu::shaders::{device_module_source, solid_capacity};
-    assert_eq!(solid_capacity(16 * 1024), 341);
-    assert_eq!(solid_capacity(32 * 1024), 682);
-    // At most 4 particles a thread of 256.
-    assert_eq!(solid_capacity(64 * 1024), 1024);
-    let file = pass_file_named("solid_sub_cycle");
-    for bytes in [16 * 1024, 32 * 1024, 48 * 1024, 64 * 1024] {
-        let source = device_module_source(file, bytes);
-        let line = format!("const SOLID_CAPACITY: u32 = {}u;", solid_capacity(bytes));
-        assert!(source.contains(&line), "{bytes} bytes: {line}");
-        let module = parse(file.path, &source);
+fn the_solid_sub_cycle_validates_at_every_workgroup_a_batch_can_give_it() {
+    use slosh::gpu::shaders::{solid_capacity, solid_module_source, solid_workgroup_size};
+    // One thread and 48 bytes of workgroup memory a particle, in multiples of 32 threads.
+    let base = wgpu::Limits::default();
+    assert_eq!(solid_capacity(&base), 256, "256 threads and 16 KiB");
+    let lavapipe = wgpu::Limits {
+        max_compute_invocations_per_workgroup: 1024,
+        max_compute_workgroup_size_x: 1024,
+        max_compute_workgroup_storage_size: 32 * 1024,
+        ..base.clone()
+    };
+    assert_eq!(solid_capacity(&lavapipe), 672, "682 particles' memory, floored to 32");
+    assert_eq!(solid_workgroup_size(80, &base), Some(96));
+    assert_eq!(solid_workgroup_size(256, &base), Some(256));
+    assert_eq!(solid_workgroup_size(257, &base), None);
+    assert_eq!(solid_workgroup_size(532, &lavapipe), Some(544), "the paper case's baffle");
+    for size in [32, 96, 256, 544, 1024] {
+        let source = solid_module_source(size);
+        let module = parse("shaders/passes/solid_sub_cycle.wgsl", &source);
         Validator::new(ValidationFlags::all(), Capabilities::default())
             .validate(&module)
-            .unwrap_or_else(|e| panic!("{bytes} bytes:\n{}", e.emit_to_string(&source)));
-        // The four workgroup arrays take 48 bytes a particle, within the device's memory.
+            .unwrap_or_else(|e| panic!("{size} threads:\n{}", e.emit_to_string(&source)));
+        let ep = module.entry_points.iter().find(|e| e.name == "solid_sub_cycle").unwrap();
+        assert_eq!(ep.workgroup_size, [size, 1, 1]);
+        // The four workgroup arrays take 48 bytes a particle.
         let workgroup: u32 = module
             .global_variables
             .iter()
             .filter(|(_, v)| v.space == naga::AddressSpace::WorkGroup)
+            .filter(|(_, v)| v.name.as_deref().is_some_and(|n| n.starts_with("solid_")))
             .map(|(_, v)| module.types[v.ty].inner.size(module.to_ctx()))
             .sum();
-        assert_eq!(workgroup, 48 * solid_capacity(bytes), "{bytes} bytes");
-        assert!(workgroup <= bytes);
+        assert_eq!(workgroup, 48 * size, "{size} threads");
     }
-    // Every other file is compiled as it is.
-    let first_half = pass_file_named("acoustic_first_half");
-    assert_eq!(device_module_source(first_half, 1 << 16), first_half.module_source());
 }

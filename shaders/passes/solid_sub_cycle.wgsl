@@ -3,12 +3,13 @@
 // params.solid_sub_steps sub-steps of dt_s (Σ dt_s = dt) with its base following the commanded
 // motion (or, in the active-strain mode, its particles stretched by the step's active strain),
 // then the velocity and acceleration averaged over the step handed to the fluid. One
-// workgroup per tank loops over the sub-steps with barriers between the phases; its threads own
-// the tank's particles s = lid, lid + SOLID_WORKGROUP_SIZE, ...
+// workgroup per tank, one thread per baffle particle, loops over the sub-steps with barriers
+// between the phases.
 //   solid_normal     once per advection step, first: n = R(F) n0, the positions the fluid
 //                    sees this step, the acoustic clock reset
 //   solid_sub_cycle  once per acoustic step, after fsi_pressure_force
 
+// Threads of the sub-cycle's workgroup: the host rewrites this line for each batch (below).
 const SOLID_WORKGROUP_SIZE: u32 = 256u;
 
 // Rotation of the polar decomposition F = R U, as `material::polar_rotation`:
@@ -54,20 +55,18 @@ fn active_stress_pk1(f: mat2x2<f32>, stretch: f32) -> mat2x2<f32> {
     return mat_mul(mat_mul(fe, s), inv) * stretch;
 }
 
-// The tank's baffle in workgroup memory for the sub-cycle of one acoustic step: what a particle
-// reads of its neighbours (displacement u, velocity v, H = F - I and the corrected stress P̃).
-// Loaded once per acoustic step and stored back at its end; what only the particle itself reads
-// (Ḟ, the displacement at the step's start, the fluid force, the elastic force) stays in its
-// thread's registers. The host sets SOLID_CAPACITY from the device's workgroup memory
-// (`gpu::shaders::solid_capacity`, 48 bytes a particle; 341 fit the 16 KiB every device has)
-// and refuses a baffle with more particles per tank (`gpu::limits`).
-const SOLID_CAPACITY: u32 = 341u;
-// Particles a thread owns at most (s = lid + k SOLID_WORKGROUP_SIZE, k < SOLID_OWN).
-const SOLID_OWN: u32 = 4u;
-var<workgroup> solid_u: array<vec2<f32>, SOLID_CAPACITY>;
-var<workgroup> solid_v: array<vec2<f32>, SOLID_CAPACITY>;
-var<workgroup> solid_h: array<mat2x2<f32>, SOLID_CAPACITY>;
-var<workgroup> solid_stress: array<mat2x2<f32>, SOLID_CAPACITY>;
+// The tank's baffle in workgroup memory for the sub-cycle of one acoustic step, one thread per
+// particle: what a particle reads of its neighbours (displacement u, velocity v, H = F - I and
+// the corrected stress P̃) is loaded once per acoustic step and stored back at its end; what
+// only the particle itself reads (Ḟ, the displacement at the step's start, the fluid force,
+// the elastic force) stays in its thread's registers. The host compiles the pass for each
+// batch with SOLID_WORKGROUP_SIZE the baffle's particles per tank rounded up to a multiple of
+// 32 (`gpu::shaders::solid_workgroup_size`, within the device's threads per workgroup and its
+// workgroup memory at 48 bytes a particle) and refuses a larger baffle (`gpu::limits`).
+var<workgroup> solid_u: array<vec2<f32>, SOLID_WORKGROUP_SIZE>;
+var<workgroup> solid_v: array<vec2<f32>, SOLID_WORKGROUP_SIZE>;
+var<workgroup> solid_h: array<mat2x2<f32>, SOLID_WORKGROUP_SIZE>;
+var<workgroup> solid_stress: array<mat2x2<f32>, SOLID_WORKGROUP_SIZE>;
 
 @compute @workgroup_size(SOLID_WORKGROUP_SIZE)
 fn solid_sub_cycle(
@@ -84,122 +83,106 @@ fn solid_sub_cycle(
     let acoustic_step = baffle_clock[t];
     let table = ((tanks[t].step * params.n_tanks + t) * params.acoustic_steps + acoustic_step)
         * params.solid_sub_steps;
-    // begin_acoustic_step: the state into workgroup memory and registers.
-    var rate: array<mat2x2<f32>, SOLID_OWN>;
-    var step_start: array<vec2<f32>, SOLID_OWN>;
-    var fluid: array<vec2<f32>, SOLID_OWN>;
-    var elastic: array<vec2<f32>, SOLID_OWN>;
-    for (var k = 0u; k < SOLID_OWN; k++) {
-        let s = lid + k * SOLID_WORKGROUP_SIZE;
-        if s < n {
-            let i = first + s;
-            solid_u[s] = baffle_displacement[i];
-            solid_v[s] = baffle_vel[i];
-            solid_h[s] = baffle_displacement_gradient[i];
-            rate[k] = baffle_deformation_rate[i];
-            step_start[k] = baffle_displacement[i];
-            fluid[k] = baffle_pressure_force[i] + baffle_dissipation_force[i]
-                + baffle_viscous_force[i];
-        }
+    // begin_acoustic_step: the state into workgroup memory and registers (thread s owns
+    // particle s; threads past the baffle only meet the barriers).
+    let s = lid;
+    let i = first + s;
+    let owner = s < n;
+    var rate = mat2x2<f32>(0.0, 0.0, 0.0, 0.0);
+    var step_start = vec2<f32>(0.0);
+    var fluid = vec2<f32>(0.0);
+    var elastic = vec2<f32>(0.0);
+    if owner {
+        solid_u[s] = baffle_displacement[i];
+        solid_v[s] = baffle_vel[i];
+        solid_h[s] = baffle_displacement_gradient[i];
+        rate = baffle_deformation_rate[i];
+        step_start = baffle_displacement[i];
+        fluid = baffle_pressure_force[i] + baffle_dissipation_force[i]
+            + baffle_viscous_force[i];
     }
     workgroupBarrier();
     let strains = active_table[tanks[t].step * params.n_tanks + t];
     for (var sub = 0u; sub < params.solid_sub_steps; sub++) {
         let base = base_table[table + sub];
         // solid_stress: r += ½dt_s v, F += ½dt_s Ḟ (as u and H), P̃ = P B0ᵀ.
-        for (var k = 0u; k < SOLID_OWN; k++) {
-            let s = lid + k * SOLID_WORKGROUP_SIZE;
-            if s < n {
-                solid_u[s] += solid_v[s] * half;
-                let h = solid_h[s] + rate[k] * half;
-                solid_h[s] = h;
-                let f = identity2() + h;
-                let stretch = active_stretch(s, strains);
-                solid_stress[s] = mat_mul(active_stress_pk1(f, stretch), transpose(baffle_correction0[s]));
-            }
+        if owner {
+            solid_u[s] += solid_v[s] * half;
+            let h = solid_h[s] + rate * half;
+            solid_h[s] = h;
+            let f = identity2() + h;
+            let stretch = active_stretch(s, strains);
+            solid_stress[s] = mat_mul(active_stress_pk1(f, stretch), transpose(baffle_correction0[s]));
         }
         workgroupBarrier();
         // solid_first_half: the elastic and damping force from the old velocities ...
-        for (var k = 0u; k < SOLID_OWN; k++) {
-            let s = lid + k * SOLID_WORKGROUP_SIZE;
-            if s < n {
-                let pi = baffle_pos0[s] + solid_u[s];
-                let vi = solid_v[s];
-                let fi = identity2() + solid_h[s];
-                let si = solid_stress[s];
-                var force = vec2<f32>(0.0);
-                let count = baffle_neighbor_count[s];
-                for (var m = 0u; m < count; m++) {
-                    let nb = baffle_neighbors[s * params.solid_capacity + m];
-                    let j = nb.j;
-                    let dr = pi - (baffle_pos0[j] + solid_u[j]);
-                    let dv = vi - solid_v[j];
-                    let inv_r0 = 2.0 / nb.r;
-                    let strain_rate = inv_r0 * inv_r0 * dot(dr, dv);
-                    let damping_stress = (fi + (identity2() + solid_h[j]))
-                        * (0.5 * params.solid_damping * nb.w * 0.5 * params.solid_rho_c_h * strain_rate);
-                    let pair = si + solid_stress[j] + damping_stress;
-                    force += mat_vec(pair, nb.e) * (nb.dw * params.baffle_volume);
-                }
-                elastic[k] = force * params.baffle_volume;
+        if owner {
+            let pi = baffle_pos0[s] + solid_u[s];
+            let vi = solid_v[s];
+            let fi = identity2() + solid_h[s];
+            let si = solid_stress[s];
+            var force = vec2<f32>(0.0);
+            let count = baffle_neighbor_count[s];
+            for (var m = 0u; m < count; m++) {
+                let nb = baffle_neighbors[s * params.solid_capacity + m];
+                let j = nb.j;
+                let dr = pi - (baffle_pos0[j] + solid_u[j]);
+                let dv = vi - solid_v[j];
+                let inv_r0 = 2.0 / nb.r;
+                let strain_rate = inv_r0 * inv_r0 * dot(dr, dv);
+                let damping_stress = (fi + (identity2() + solid_h[j]))
+                    * (0.5 * params.solid_damping * nb.w * 0.5 * params.solid_rho_c_h * strain_rate);
+                let pair = si + solid_stress[j] + damping_stress;
+                force += mat_vec(pair, nb.e) * (nb.dw * params.baffle_volume);
             }
+            elastic = force * params.baffle_volume;
         }
         workgroupBarrier();
         // ... then v += (f + f_fluid)/m dt_s + a_body dt_s, the base at t + ½dt_s.
-        for (var k = 0u; k < SOLID_OWN; k++) {
-            let s = lid + k * SOLID_WORKGROUP_SIZE;
-            if s < n {
-                if baffle_constrained[s] != 0u {
-                    solid_v[s] = vec2<f32>(u, 0.0);
-                    solid_u[s] = vec2<f32>(base.x, 0.0);
-                } else {
-                    solid_v[s] += (elastic[k] + fluid[k]) * (dt_s / params.baffle_mass)
-                        + body_acc * dt_s;
-                }
+        if owner {
+            if baffle_constrained[s] != 0u {
+                solid_v[s] = vec2<f32>(u, 0.0);
+                solid_u[s] = vec2<f32>(base.x, 0.0);
+            } else {
+                solid_v[s] += (elastic + fluid) * (dt_s / params.baffle_mass)
+                    + body_acc * dt_s;
             }
         }
         workgroupBarrier();
         // solid_second_half: r += ½dt_s v (the base at t + dt_s), Ḟ, F += ½dt_s Ḟ (as u and H).
-        for (var k = 0u; k < SOLID_OWN; k++) {
-            let s = lid + k * SOLID_WORKGROUP_SIZE;
-            if s < n {
-                if baffle_constrained[s] != 0u {
-                    solid_u[s] = vec2<f32>(base.y, 0.0);
-                } else {
-                    solid_u[s] += solid_v[s] * half;
-                }
-                let vi = solid_v[s];
-                var grad = mat2x2<f32>(0.0, 0.0, 0.0, 0.0);
-                let count = baffle_neighbor_count[s];
-                for (var m = 0u; m < count; m++) {
-                    let nb = baffle_neighbors[s * params.solid_capacity + m];
-                    let g = nb.e * (nb.dw * params.baffle_volume);
-                    let dv = vi - solid_v[nb.j];
-                    // (v_i - v_j) ⊗ g, columns (dv g.x, dv g.y).
-                    grad += mat2x2<f32>(dv.x * g.x, dv.y * g.x, dv.x * g.y, dv.y * g.y);
-                }
-                rate[k] = mat_mul(grad, baffle_correction0[s]) * -1.0;
-                solid_h[s] += rate[k] * half;
+        if owner {
+            if baffle_constrained[s] != 0u {
+                solid_u[s] = vec2<f32>(base.y, 0.0);
+            } else {
+                solid_u[s] += solid_v[s] * half;
             }
+            let vi = solid_v[s];
+            var grad = mat2x2<f32>(0.0, 0.0, 0.0, 0.0);
+            let count = baffle_neighbor_count[s];
+            for (var m = 0u; m < count; m++) {
+                let nb = baffle_neighbors[s * params.solid_capacity + m];
+                let g = nb.e * (nb.dw * params.baffle_volume);
+                let dv = vi - solid_v[nb.j];
+                // (v_i - v_j) ⊗ g, columns (dv g.x, dv g.y).
+                grad += mat2x2<f32>(dv.x * g.x, dv.y * g.x, dv.x * g.y, dv.y * g.y);
+            }
+            rate = mat_mul(grad, baffle_correction0[s]) * -1.0;
+            solid_h[s] += rate * half;
         }
         workgroupBarrier();
     }
     // end_acoustic_step: the state back to storage; v̄ = Δu/dt, ā = Δv̄/dt; the fluid sees ā
     // only where the motion is prescribed.
     let dt = params.acoustic_dt;
-    for (var k = 0u; k < SOLID_OWN; k++) {
-        let s = lid + k * SOLID_WORKGROUP_SIZE;
-        if s < n {
-            let i = first + s;
-            baffle_displacement[i] = solid_u[s];
-            baffle_vel[i] = solid_v[s];
-            baffle_displacement_gradient[i] = solid_h[s];
-            baffle_deformation_rate[i] = rate[k];
-            let v = (solid_u[s] - step_start[k]) / dt;
-            let a = (v - baffle_vel_ave[i]) / dt;
-            baffle_vel_ave[i] = v;
-            baffle_wall_acc[i] = select(vec2<f32>(0.0), a, baffle_constrained[s] != 0u);
-        }
+    if owner {
+        baffle_displacement[i] = solid_u[s];
+        baffle_vel[i] = solid_v[s];
+        baffle_displacement_gradient[i] = solid_h[s];
+        baffle_deformation_rate[i] = rate;
+        let v = (solid_u[s] - step_start) / dt;
+        let a = (v - baffle_vel_ave[i]) / dt;
+        baffle_vel_ave[i] = v;
+        baffle_wall_acc[i] = select(vec2<f32>(0.0), a, baffle_constrained[s] != 0u);
     }
     // Every thread has read the clock (before the first barrier).
     if lid == 0u {

@@ -17,7 +17,8 @@ use std::sync::Arc;
 use crate::gpu::baffle::{GpuBaffle, GpuBaffleState};
 use crate::gpu::device::{DeviceError, GpuContext};
 use crate::gpu::layout::{GpuParams, GpuTankParams};
-use crate::gpu::pipelines::{WgPasses, LAST_BINDING, TANK_PARAMS_BINDING};
+use crate::gpu::pipelines::{WgEntry, WgPasses, LAST_BINDING, TANK_PARAMS_BINDING};
+use crate::gpu::shaders::{solid_capacity, solid_workgroup_size};
 use crate::gpu::GpuError;
 use crate::math::Vec2;
 use crate::probes::ProbeLayout;
@@ -257,6 +258,9 @@ pub struct GpuBatch {
     /// from this set into the other and the rest of the step reads that one (ping-pong: no copy
     /// back), so the set flips with every binning encoded.
     fluid_set: Cell<usize>,
+    /// The solid sub-cycle compiled for this batch's baffle (one thread per particle), with a
+    /// coupled baffle.
+    solid_sub_cycle: Option<Arc<WgEntry>>,
     /// Parameters of each tank (they agree on everything but the excitation).
     tank_params: Vec<SimParams>,
     pub grid: CellGrid,
@@ -422,8 +426,24 @@ impl GpuBatch {
             ),
             pair_count: storage_buffer(device, "pair_count", vec2s(n_fluid)),
         };
+        let solid_sub_cycle = match baffle.is_coupled() {
+            false => None,
+            true => {
+                let limits = runtime.ctx.device.limits();
+                let size = solid_workgroup_size(baffle.n, &limits).ok_or_else(|| {
+                    GpuError::BaffleTooLarge {
+                        particles: baffle.n,
+                        capacity: solid_capacity(&limits),
+                        threads: limits.max_compute_invocations_per_workgroup,
+                        workgroup_bytes: limits.max_compute_workgroup_storage_size,
+                    }
+                })?;
+                Some(runtime.passes.solid_sub_cycle(&runtime.ctx.device, size)?)
+            }
+        };
         let bind_groups = [0, 1].map(|set| {
-            Self::bind_groups(&runtime, &fluid, &gpu_boundary, &baffle, &scratch, n_tanks, set)
+            let buffers = (&fluid, &gpu_boundary, &baffle, &scratch);
+            Self::bind_groups(&runtime, buffers, n_tanks, set, solid_sub_cycle.as_deref())
         });
 
         let mut tanks = Vec::with_capacity(n_tanks);
@@ -488,6 +508,7 @@ impl GpuBatch {
             scratch,
             bind_groups,
             fluid_set: Cell::new(0),
+            solid_sub_cycle,
             tank_params: sims.iter().map(|s| s.params).collect(),
             grid,
             gpu_params,
@@ -515,12 +536,10 @@ impl GpuBatch {
     /// fields (bindings 3..9) and the other set as their reorder target (`spare_*`, 17..23).
     fn bind_groups(
         runtime: &GpuRuntime,
-        f: &GpuFluid,
-        b: &GpuBoundary,
-        baffle: &GpuBaffle,
-        s: &GpuScratch,
+        (f, b, baffle, s): (&GpuFluid, &GpuBoundary, &GpuBaffle, &GpuScratch),
         n_tanks: usize,
         set: usize,
+        solid_sub_cycle: Option<&WgEntry>,
     ) -> HashMap<&'static str, wgpu::BindGroup> {
         let fluid = bound_buffers(f, b, s);
         let mut table: Vec<Option<&wgpu::Buffer>> = vec![None; LAST_BINDING as usize + 1];
@@ -548,6 +567,10 @@ impl GpuBatch {
             .passes
             .entries()
             .map(|(name, entry)| {
+                let entry = match (name, solid_sub_cycle) {
+                    ("solid_sub_cycle", Some(batch_own)) => batch_own,
+                    _ => entry,
+                };
                 let entries: Vec<wgpu::BindGroupEntry> = entry
                     .bindings
                     .iter()
@@ -574,6 +597,14 @@ impl GpuBatch {
 
     pub fn runtime(&self) -> &Arc<GpuRuntime> {
         &self.runtime
+    }
+
+    /// An entry point's pipeline (the solid sub-cycle: this batch's).
+    pub(super) fn entry(&self, name: &str) -> &WgEntry {
+        match (name, &self.solid_sub_cycle) {
+            ("solid_sub_cycle", Some(own)) => own,
+            _ => self.runtime.passes.entry(name),
+        }
     }
 
     /// The buffers that hold the reordered fields now (after every binding encoded so far).

@@ -54,8 +54,10 @@ pub struct AdapterReport {
     pub max_storage_buffers_per_shader_stage: u32,
     pub max_compute_workgroup_size_x: u32,
     pub max_compute_invocations_per_workgroup: u32,
-    /// Workgroup memory (bytes): it sizes the baffles the solid sub-cycle holds.
+    /// Workgroup memory (bytes).
     pub max_compute_workgroup_storage_size: u32,
+    /// Baffle particles per tank the solid sub-cycle holds (`gpu::shaders::solid_capacity`).
+    pub solid_capacity: u32,
     pub max_compute_workgroups_per_dimension: u32,
     pub timestamp_queries: bool,
 }
@@ -127,6 +129,7 @@ fn report(adapter: &wgpu::Adapter) -> AdapterReport {
         max_compute_workgroup_size_x: l.max_compute_workgroup_size_x,
         max_compute_invocations_per_workgroup: l.max_compute_invocations_per_workgroup,
         max_compute_workgroup_storage_size: l.max_compute_workgroup_storage_size,
+        solid_capacity: crate::gpu::shaders::solid_capacity(&l),
         max_compute_workgroups_per_dimension: l.max_compute_workgroups_per_dimension,
         timestamp_queries: adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY),
     }

@@ -3,8 +3,9 @@
 //! (`max_storage_buffer_binding_size`, 128 MiB on lavapipe) and on one buffer
 //! (`max_buffer_size`), and the workgroups of every dispatch against the adapter's grid
 //! (`max_compute_workgroups_per_dimension`). A batch that does not fit is refused with the
-//! largest N that does; a baffle with more particles per tank than the solid sub-cycle holds in
-//! the adapter's workgroup memory (`max_compute_workgroup_storage_size`) is refused whatever N; and
+//! largest N that does; a baffle with more particles per tank than the solid sub-cycle's one
+//! workgroup holds (one thread and 48 bytes of workgroup memory a particle) is refused whatever
+//! N; and
 //! the total device memory of a batch is known before it exists.
 //!
 //! [`BatchShape::buffers`] lists what [`super::GpuBatch::new`] and [`super::baffle::GpuBaffle`]
@@ -269,13 +270,12 @@ impl BatchShape {
     /// `Ok(total device bytes)` when the batch fits `limits`; otherwise a refusal that names the
     /// buffer (or the dispatch), its size, the limit and the largest number of tanks that fits.
     pub fn check(&self, limits: &wgpu::Limits) -> Result<u64, GpuError> {
-        let workgroup_bytes = limits.max_compute_workgroup_storage_size;
-        let capacity = solid_capacity(workgroup_bytes);
-        if self.baffle_per_tank > capacity as usize {
+        if self.baffle_per_tank > solid_capacity(limits) as usize {
             return Err(GpuError::BaffleTooLarge {
                 particles: self.baffle_per_tank,
-                capacity,
-                workgroup_bytes,
+                capacity: solid_capacity(limits),
+                threads: limits.max_compute_invocations_per_workgroup,
+                workgroup_bytes: limits.max_compute_workgroup_storage_size,
             });
         }
         if self.fits(limits) {

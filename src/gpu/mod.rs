@@ -121,11 +121,12 @@ pub enum GpuError {
         largest: usize,
     },
     #[error(
-        "the baffle has {particles} particles per tank, more than the solid sub-cycle holds in \
-         this adapter's workgroup memory ({capacity} particles of 48 bytes in {workgroup_bytes} \
-         bytes); use a coarser baffle or run it on the CPU path"
+        "the baffle has {particles} particles per tank, more than the solid sub-cycle holds on \
+         this adapter ({capacity}: one thread and 48 bytes of workgroup memory a particle, of \
+         {threads} threads and {workgroup_bytes} bytes per workgroup); use a coarser baffle or \
+         the CPU path"
     )]
-    BaffleTooLarge { particles: usize, capacity: u32, workgroup_bytes: u32 },
+    BaffleTooLarge { particles: usize, capacity: u32, threads: u32, workgroup_bytes: u32 },
     #[error(transparent)]
     Guard(#[from] GpuGuardError),
 }

@@ -10,7 +10,9 @@
 
 use std::collections::{BTreeSet, HashMap};
 
-use crate::gpu::shaders::{all_files, device_module_source};
+use std::sync::{Arc, Mutex};
+
+use crate::gpu::shaders::{all_files, pass_file_named, solid_module_source};
 use crate::gpu::GpuError;
 
 /// Highest binding index of `shaders/common.wgsl`.
@@ -40,6 +42,8 @@ impl WgEntry {
 #[derive(Debug)]
 pub struct WgPasses {
     entries: HashMap<&'static str, WgEntry>,
+    /// The solid sub-cycle by workgroup size (a batch's baffle sizes it).
+    solid_sub_cycles: Mutex<HashMap<u32, Arc<WgEntry>>>,
 }
 
 /// A group-0 binding an entry point uses.
@@ -121,70 +125,107 @@ pub fn with_read_only_bindings(
     (declared, written)
 }
 
+/// Compiles one module (`source`, the prelude and a file; `path` names it in errors) and the
+/// pipelines of `entry_points`.
+fn compile_module(
+    device: &wgpu::Device,
+    path: &'static str,
+    label: &'static str,
+    module_source: &str,
+    entry_points: &[&'static str],
+) -> Result<HashMap<&'static str, WgEntry>, GpuError> {
+    let mut entries = HashMap::new();
+    let uses =
+        used_bindings(module_source).map_err(|message| GpuError::Shader { file: path, message })?;
+    let (source, written) = with_read_only_bindings(module_source, &uses);
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    for &entry in entry_points {
+        let used = uses.get(entry).cloned().unwrap_or_default();
+        let layout_entries: Vec<wgpu::BindGroupLayoutEntry> = used
+            .iter()
+            .map(|&UsedBinding { binding, uniform, .. }| wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: if uniform {
+                        wgpu::BufferBindingType::Uniform
+                    } else {
+                        wgpu::BufferBindingType::Storage { read_only: !written.contains(&binding) }
+                    },
+                    // The tank parameters: one step slot of the step table per advection
+                    // step, chosen by offset when the bind group is set.
+                    has_dynamic_offset: binding == TANK_PARAMS_BINDING,
+                    min_binding_size: None,
+                },
+                count: None,
+            })
+            .collect();
+        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(entry),
+            entries: &layout_entries,
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(entry),
+            bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&layout),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let bindings = used.iter().map(|u| u.binding).collect();
+        entries.insert(entry, WgEntry { pipeline, bind_group_layout, bindings });
+    }
+    if let Some(err) = pollster::block_on(scope.pop()) {
+        return Err(GpuError::Shader { file: path, message: err.to_string() });
+    }
+    Ok(entries)
+}
+
 impl WgPasses {
     /// Compiles every WGSL file; a validation error names the file.
     pub fn new(device: &wgpu::Device) -> Result<Self, GpuError> {
         let mut entries = HashMap::new();
-        let workgroup_bytes = device.limits().max_compute_workgroup_storage_size;
         for file in all_files() {
-            let module_source = device_module_source(&file, workgroup_bytes);
-            let uses = used_bindings(&module_source)
-                .map_err(|message| GpuError::Shader { file: file.path, message })?;
-            let (source, written) = with_read_only_bindings(&module_source, &uses);
-            let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(file.name),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
-            for &entry in file.entry_points {
-                let used = uses.get(entry).cloned().unwrap_or_default();
-                let layout_entries: Vec<wgpu::BindGroupLayoutEntry> = used
-                    .iter()
-                    .map(|&UsedBinding { binding, uniform, .. }| wgpu::BindGroupLayoutEntry {
-                        binding,
-                        visibility: wgpu::ShaderStages::COMPUTE,
-                        ty: wgpu::BindingType::Buffer {
-                            ty: if uniform {
-                                wgpu::BufferBindingType::Uniform
-                            } else {
-                                wgpu::BufferBindingType::Storage {
-                                    read_only: !written.contains(&binding),
-                                }
-                            },
-                            // The tank parameters: one step slot of the step table per
-                            // advection step, chosen by offset when the bind group is set.
-                            has_dynamic_offset: binding == TANK_PARAMS_BINDING,
-                            min_binding_size: None,
-                        },
-                        count: None,
-                    })
-                    .collect();
-                let bind_group_layout =
-                    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                        label: Some(entry),
-                        entries: &layout_entries,
-                    });
-                let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some(entry),
-                    bind_group_layouts: &[Some(&bind_group_layout)],
-                    immediate_size: 0,
-                });
-                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(entry),
-                    layout: Some(&layout),
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                });
-                let bindings = used.iter().map(|u| u.binding).collect();
-                entries.insert(entry, WgEntry { pipeline, bind_group_layout, bindings });
-            }
-            if let Some(err) = pollster::block_on(scope.pop()) {
-                return Err(GpuError::Shader { file: file.path, message: err.to_string() });
-            }
+            let source = file.module_source();
+            entries.extend(compile_module(
+                device,
+                file.path,
+                file.name,
+                &source,
+                file.entry_points,
+            )?);
         }
-        Ok(Self { entries })
+        Ok(Self { entries, solid_sub_cycles: Mutex::new(HashMap::new()) })
+    }
+
+    /// The solid sub-cycle compiled with a workgroup of `size` threads (one per baffle particle,
+    /// `gpu::shaders::solid_workgroup_size`), compiled on first use and kept.
+    pub fn solid_sub_cycle(
+        &self,
+        device: &wgpu::Device,
+        size: u32,
+    ) -> Result<Arc<WgEntry>, GpuError> {
+        let mut cache = self.solid_sub_cycles.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(entry) = cache.get(&size) {
+            return Ok(entry.clone());
+        }
+        let file = pass_file_named("solid_sub_cycle");
+        let source = solid_module_source(size);
+        let mut compiled =
+            compile_module(device, file.path, file.name, &source, &["solid_sub_cycle"])?;
+        let entry =
+            Arc::new(compiled.remove("solid_sub_cycle").expect("the entry point was compiled"));
+        cache.insert(size, entry.clone());
+        Ok(entry)
     }
 
     /// An entry point's pipeline and layout.

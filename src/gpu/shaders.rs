@@ -37,29 +37,36 @@ impl ShaderFile {
 /// Workgroup memory of one baffle particle in `solid_sub_cycle` (u, v, H and P̃: 2 + 2 + 4 + 4
 /// floats).
 pub const SOLID_BYTES_PER_PARTICLE: u32 = 48;
-/// Threads of the solid sub-cycle's workgroup and the particles one thread owns at most (as
-/// `SOLID_WORKGROUP_SIZE` and `SOLID_OWN` in `shaders/passes/solid_sub_cycle.wgsl`).
-pub const SOLID_WORKGROUP_SIZE: u32 = 256;
-pub const SOLID_OWN: u32 = 4;
-/// The line of `solid_sub_cycle.wgsl` that the host rewrites with the device's capacity.
-const SOLID_CAPACITY_LINE: &str = "const SOLID_CAPACITY: u32 = 341u;";
+/// Threads of the solid sub-cycle's workgroup: one per baffle particle, a multiple of this.
+pub const SOLID_WORKGROUP_STEP: u32 = 32;
+/// The line of `solid_sub_cycle.wgsl` that the host rewrites with a batch's workgroup size.
+const SOLID_WORKGROUP_LINE: &str = "const SOLID_WORKGROUP_SIZE: u32 = 256u;";
 
-/// Baffle particles per tank that the solid sub-cycle holds with `workgroup_bytes` of workgroup
-/// memory (341 in the 16 KiB every device has; at most [`SOLID_OWN`] per thread).
-pub fn solid_capacity(workgroup_bytes: u32) -> u32 {
-    (workgroup_bytes / SOLID_BYTES_PER_PARTICLE).min(SOLID_OWN * SOLID_WORKGROUP_SIZE)
+/// The most baffle particles per tank a device's solid sub-cycle holds: one thread each, within
+/// its threads per workgroup and its workgroup memory (48 bytes a particle), a multiple of
+/// [`SOLID_WORKGROUP_STEP`] (256 with the limits every device has; 672 on lavapipe's 1024
+/// threads and 32 KiB; 1024 with 48 KiB).
+pub fn solid_capacity(limits: &wgpu::Limits) -> u32 {
+    let threads =
+        limits.max_compute_invocations_per_workgroup.min(limits.max_compute_workgroup_size_x);
+    let fit = threads.min(limits.max_compute_workgroup_storage_size / SOLID_BYTES_PER_PARTICLE);
+    fit / SOLID_WORKGROUP_STEP * SOLID_WORKGROUP_STEP
 }
 
-/// `file`'s module source for a device with `workgroup_bytes` of workgroup memory: the solid
-/// sub-cycle's arrays sized to [`solid_capacity`], every other file as it is.
-pub fn device_module_source(file: &ShaderFile, workgroup_bytes: u32) -> String {
-    let source = file.module_source();
-    if file.name != "solid_sub_cycle" {
-        return source;
-    }
-    assert!(source.contains(SOLID_CAPACITY_LINE), "solid_sub_cycle.wgsl declares its capacity");
-    let line = format!("const SOLID_CAPACITY: u32 = {}u;", solid_capacity(workgroup_bytes));
-    source.replacen(SOLID_CAPACITY_LINE, &line, 1)
+/// The solid sub-cycle's workgroup for a baffle of `particles` per tank: the count rounded up
+/// to a multiple of [`SOLID_WORKGROUP_STEP`]; `None` past [`solid_capacity`].
+pub fn solid_workgroup_size(particles: usize, limits: &wgpu::Limits) -> Option<u32> {
+    let size = (particles.max(1) as u32).div_ceil(SOLID_WORKGROUP_STEP) * SOLID_WORKGROUP_STEP;
+    (size <= solid_capacity(limits)).then_some(size)
+}
+
+/// The module of `solid_sub_cycle.wgsl` with a workgroup (and workgroup arrays) of `size`
+/// threads.
+pub fn solid_module_source(size: u32) -> String {
+    let source = pass_file_named("solid_sub_cycle").module_source();
+    assert!(source.contains(SOLID_WORKGROUP_LINE), "solid_sub_cycle.wgsl declares its workgroup");
+    let line = format!("const SOLID_WORKGROUP_SIZE: u32 = {size}u;");
+    source.replacen(SOLID_WORKGROUP_LINE, &line, 1)
 }
 
 /// The pass file named `name` (a member of [`PASS_FILES`]).

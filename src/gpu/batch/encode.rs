@@ -67,7 +67,7 @@ impl GpuBatch {
     /// table where the entry reads the tank parameters (binding 1, a dynamic offset).
     fn dispatch(&self, pass: &mut wgpu::ComputePass, entry: &str, groups: (u32, u32), slot: usize) {
         CommandCounter::add(&self.commands.dispatches, 1);
-        let e = self.runtime.passes.entry(entry);
+        let e = self.entry(entry);
         pass.set_pipeline(&e.pipeline);
         let group = self.bind_groups[self.fluid_set.get()]
             .get(entry)
