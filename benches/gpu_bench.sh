@@ -43,8 +43,16 @@ if command -v nvidia-smi >/dev/null 2>&1; then
   nvidia-smi -L || true
 fi
 
-# The Vulkan loader.
-if ! ldconfig -p 2>/dev/null | grep -q 'libvulkan\.so'; then
+# The Vulkan loader. ldconfig lives in /sbin on a machine whose PATH may not have it.
+ldconfig=$(command -v ldconfig || true)
+for c in /sbin/ldconfig /usr/sbin/ldconfig; do
+  if [ -z "$ldconfig" ] && [ -x "$c" ]; then ldconfig=$c; fi
+done
+if [ -z "$ldconfig" ]; then
+  echo "gpu_bench: no ldconfig on this machine (looked on PATH, in /sbin and /usr/sbin)" >&2
+  exit 1
+fi
+if ! "$ldconfig" -p 2>/dev/null | grep -q 'libvulkan\.so'; then
   debs=${SLOSH_GL_DEBS:-$here/debs}
   if ! ls "$debs"/*.deb >/dev/null 2>&1; then
     echo "gpu_bench: no libvulkan on this machine and no .deb files in $debs" >&2
@@ -53,7 +61,7 @@ if ! ldconfig -p 2>/dev/null | grep -q 'libvulkan\.so'; then
   fi
   say "no libvulkan: unpacking $(ls "$debs"/*.deb | wc -l) .deb files from $debs into /"
   for f in "$debs"/*.deb; do dpkg -x "$f" /; done
-  ldconfig
+  "$ldconfig"
 fi
 
 # The driver: NVIDIA's ICD where the loader finds no driver of its own.
