@@ -36,61 +36,54 @@ fn acoustic_second_half_at(i: u32) {
     rho[i] += 0.5 * dt * rate;
 }
 
+// Item i of a second-half dispatch: fluid particle i; with `baffle` (an advection step with a
+// coupled baffle), items past the fluid are the batch's baffle particles, whose
+// fsi_dissipation_force reads the fluid's velocity and volume, none of which this pass changes;
+// with `guards` (the last second half of an advection step), each particle's guard once its
+// state is written (the guards read nothing else, and nothing here changes the baffle's state).
+fn second_half_item(i: u32, baffle: bool, guards: bool) {
+    if i < params.n_fluid {
+        acoustic_second_half_at(i);
+        if guards {
+            guard_fluid(i);
+        }
+    } else if baffle && i - params.n_fluid < params.n_baffle * params.n_tanks {
+        let b = i - params.n_fluid;
+        fsi_dissipation_force_on(b);
+        if guards {
+            guard_baffle(b);
+        }
+    }
+}
+
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn acoustic_second_half(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let i = flat_index(gid, groups);
-    if i < params.n_fluid {
-        acoustic_second_half_at(i);
-    }
+    second_half_item(flat_index(gid, groups), false, false);
 }
 
-// With a coupled baffle, the advection step runs fsi_dissipation_force in the same dispatch:
-// items past the fluid are the batch's baffle particles, which read the fluid's velocity and
-// volume, none of which this pass changes.
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn acoustic_second_half_fsi(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let i = flat_index(gid, groups);
-    if i < params.n_fluid {
-        acoustic_second_half_at(i);
-    } else if i - params.n_fluid < params.n_baffle * params.n_tanks {
-        fsi_dissipation_force_on(i - params.n_fluid);
-    }
+    second_half_item(flat_index(gid, groups), true, false);
 }
 
-// The last second half of an advection step, with the guards: each particle checks its own
-// state once this pass has written it (the guards read nothing else).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn acoustic_second_half_guards(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let i = flat_index(gid, groups);
-    if i < params.n_fluid {
-        acoustic_second_half_at(i);
-        guard_fluid(i);
-    }
+    second_half_item(flat_index(gid, groups), false, true);
 }
 
-// The last second half of an advection step with a coupled baffle: fsi_dissipation_force and
-// the guards of the fluid and the baffle (whose state no pass of this dispatch changes).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn acoustic_second_half_fsi_guards(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
 ) {
-    let i = flat_index(gid, groups);
-    if i < params.n_fluid {
-        acoustic_second_half_at(i);
-        guard_fluid(i);
-    } else if i - params.n_fluid < params.n_baffle * params.n_tanks {
-        let b = i - params.n_fluid;
-        fsi_dissipation_force_on(b);
-        guard_baffle(b);
-    }
+    second_half_item(flat_index(gid, groups), true, true);
 }
