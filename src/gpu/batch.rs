@@ -17,8 +17,9 @@ use std::sync::Arc;
 use crate::gpu::baffle::{GpuBaffle, GpuBaffleState};
 use crate::gpu::device::{DeviceError, GpuContext};
 use crate::gpu::layout::{GpuParams, GpuTankParams};
-use crate::gpu::pipelines::{WgEntry, WgPasses, LAST_BINDING, TANK_PARAMS_BINDING};
-use crate::gpu::shaders::{solid_capacity, solid_workgroup_size};
+use crate::gpu::limits::baffle_too_large;
+use crate::gpu::pipelines::{WgEntry, WgPasses};
+use crate::gpu::shaders::solid_workgroup_size;
 use crate::gpu::GpuError;
 use crate::math::Vec2;
 use crate::probes::ProbeLayout;
@@ -28,7 +29,9 @@ use crate::sph::passes::cell_binning::cell_binning;
 use crate::sph::simulation::{TankSimulation, BOUNDARY_NEIGHBOR_CAPACITY, FLUID_NEIGHBOR_CAPACITY};
 use crate::sph::state::{BoundaryParticles, FluidParticles};
 
+mod bindings;
 pub mod encode;
+use bindings::{bind_groups, bound_buffers, pair_buffers};
 mod pass;
 mod step;
 pub mod tank_state;
@@ -70,66 +73,6 @@ impl GpuRuntime {
     }
 }
 
-/// The fluid, wall and scratch buffers in the binding order of `shaders/common.wgsl`
-/// (bindings 0..33; the baffle's follow, see `GpuBaffle::bindings`).
-fn bound_buffers<'a>(
-    f: &'a GpuFluid,
-    b: &'a GpuBoundary,
-    s: &'a GpuScratch,
-) -> [&'a wgpu::Buffer; 33] {
-    [
-        &s.params,
-        &s.tank_table,
-        &f.particle_tank,
-        &f.pos,
-        &f.vel,
-        &f.rho,
-        &f.p,
-        &f.drho_dt,
-        &f.force,
-        &f.force_prior,
-        &f.correction,
-        &f.volume,
-        &f.pos_frozen,
-        &s.cell_of,
-        &s.cell_start,
-        &s.cell_count,
-        &s.sorted,
-        &s.spare_pos,
-        &s.spare_vel,
-        &s.spare_rho,
-        &s.spare_p,
-        &s.spare_drho_dt,
-        &s.spare_force,
-        &b.pos,
-        &b.normal,
-        &b.vel,
-        &b.acc_ave,
-        &b.volume,
-        &b.cell_start,
-        &b.sorted,
-        &s.guard,
-        &s.probe,
-        &s.probe_points,
-    ]
-}
-
-/// The bindings of the fields the cell binning reorders and of their spare twins: pos, vel, ρ,
-/// p, Dρ and force (`shaders/common.wgsl`).
-const REORDERED_BINDINGS: [(usize, usize); 6] =
-    [(3, 17), (4, 18), (5, 19), (6, 20), (7, 21), (8, 22)];
-
-/// The reordered fields of the set that holds the state (see `GpuBatch::fluid_set`).
-#[derive(Debug, Clone, Copy)]
-pub struct FluidFields<'a> {
-    pub pos: &'a wgpu::Buffer,
-    pub vel: &'a wgpu::Buffer,
-    pub rho: &'a wgpu::Buffer,
-    pub p: &'a wgpu::Buffer,
-    pub drho_dt: &'a wgpu::Buffer,
-    pub force: &'a wgpu::Buffer,
-}
-
 /// Alignment of a step slot in the step table: 256 bytes, the largest
 /// `min_storage_buffer_offset_alignment` an adapter may ask for, so every adapter takes it.
 pub const TANK_SLOT_ALIGNMENT: usize = 256;
@@ -137,11 +80,6 @@ pub const TANK_SLOT_ALIGNMENT: usize = 256;
 /// Bytes of one step slot of the step table for `n_tanks` tanks.
 pub fn tank_slot_stride(n_tanks: usize) -> usize {
     (n_tanks * std::mem::size_of::<GpuTankParams>()).next_multiple_of(TANK_SLOT_ALIGNMENT)
-}
-
-/// The frozen pairs with their bindings in `shaders/common.wgsl` (after the baffle's).
-fn pair_buffers(s: &GpuScratch) -> [(u32, &wgpu::Buffer); 3] {
-    [(62, &s.inner_pairs), (63, &s.contact_pairs), (64, &s.pair_count)]
 }
 
 pub(crate) fn storage_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
@@ -430,20 +368,14 @@ impl GpuBatch {
             false => None,
             true => {
                 let limits = runtime.ctx.device.limits();
-                let size = solid_workgroup_size(baffle.n, &limits).ok_or_else(|| {
-                    GpuError::BaffleTooLarge {
-                        particles: baffle.n,
-                        capacity: solid_capacity(&limits),
-                        threads: limits.max_compute_invocations_per_workgroup,
-                        workgroup_bytes: limits.max_compute_workgroup_storage_size,
-                    }
-                })?;
+                let size = solid_workgroup_size(baffle.n, &limits)
+                    .ok_or_else(|| baffle_too_large(baffle.n, &limits))?;
                 Some(runtime.passes.solid_sub_cycle(&runtime.ctx.device, size)?)
             }
         };
         let bind_groups = [0, 1].map(|set| {
             let buffers = (&fluid, &gpu_boundary, &baffle, &scratch);
-            Self::bind_groups(&runtime, buffers, n_tanks, set, solid_sub_cycle.as_deref())
+            bind_groups(&runtime, buffers, n_tanks, set, solid_sub_cycle.as_deref())
         });
 
         let mut tanks = Vec::with_capacity(n_tanks);
@@ -532,102 +464,8 @@ impl GpuBatch {
         Ok(batch)
     }
 
-    /// The bind groups of every entry point with the reordered fields' set `set` bound as the
-    /// fields (bindings 3..9) and the other set as their reorder target (`spare_*`, 17..23).
-    fn bind_groups(
-        runtime: &GpuRuntime,
-        (f, b, baffle, s): (&GpuFluid, &GpuBoundary, &GpuBaffle, &GpuScratch),
-        n_tanks: usize,
-        set: usize,
-        solid_sub_cycle: Option<&WgEntry>,
-    ) -> HashMap<&'static str, wgpu::BindGroup> {
-        let fluid = bound_buffers(f, b, s);
-        let mut table: Vec<Option<&wgpu::Buffer>> = vec![None; LAST_BINDING as usize + 1];
-        for (k, buf) in fluid.into_iter().enumerate() {
-            table[k] = Some(buf);
-        }
-        if set == 1 {
-            for (field, spare) in REORDERED_BINDINGS {
-                table.swap(field, spare);
-            }
-        }
-        // One step slot of the step table, the rest reached by dynamic offsets.
-        let slot = wgpu::BufferBinding {
-            buffer: &s.tank_table,
-            offset: 0,
-            size: wgpu::BufferSize::new((n_tanks * std::mem::size_of::<GpuTankParams>()) as u64),
-        };
-        for (k, buf) in baffle.bindings() {
-            table[k as usize] = Some(buf);
-        }
-        for (k, buf) in pair_buffers(s) {
-            table[k as usize] = Some(buf);
-        }
-        runtime
-            .passes
-            .entries()
-            .map(|(name, entry)| {
-                let entry = match (name, solid_sub_cycle) {
-                    ("solid_sub_cycle", Some(batch_own)) => batch_own,
-                    _ => entry,
-                };
-                let entries: Vec<wgpu::BindGroupEntry> = entry
-                    .bindings
-                    .iter()
-                    .map(|&k| wgpu::BindGroupEntry {
-                        binding: k,
-                        resource: if k == TANK_PARAMS_BINDING {
-                            wgpu::BindingResource::Buffer(slot.clone())
-                        } else {
-                            table[k as usize]
-                                .unwrap_or_else(|| panic!("{name}: no buffer for binding {k}"))
-                                .as_entire_binding()
-                        },
-                    })
-                    .collect();
-                let group = runtime.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(name),
-                    layout: &entry.bind_group_layout,
-                    entries: &entries,
-                });
-                (name, group)
-            })
-            .collect()
-    }
-
     pub fn runtime(&self) -> &Arc<GpuRuntime> {
         &self.runtime
-    }
-
-    /// An entry point's pipeline (the solid sub-cycle: this batch's).
-    pub(super) fn entry(&self, name: &str) -> &WgEntry {
-        match (name, &self.solid_sub_cycle) {
-            ("solid_sub_cycle", Some(own)) => own,
-            _ => self.runtime.passes.entry(name),
-        }
-    }
-
-    /// The buffers that hold the reordered fields now (after every binding encoded so far).
-    pub fn fluid_fields(&self) -> FluidFields<'_> {
-        let (f, s) = (&self.fluid, &self.scratch);
-        match self.fluid_set.get() {
-            0 => FluidFields {
-                pos: &f.pos,
-                vel: &f.vel,
-                rho: &f.rho,
-                p: &f.p,
-                drho_dt: &f.drho_dt,
-                force: &f.force,
-            },
-            _ => FluidFields {
-                pos: &s.spare_pos,
-                vel: &s.spare_vel,
-                rho: &s.spare_rho,
-                p: &s.spare_p,
-                drho_dt: &s.spare_drho_dt,
-                force: &s.spare_force,
-            },
-        }
     }
 
     pub fn tanks(&self) -> usize {

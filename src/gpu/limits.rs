@@ -48,6 +48,17 @@ pub fn build_batch_tanks(
     Ok(sims)
 }
 
+/// The refusal of a baffle of `particles` per tank that the solid sub-cycle's workgroup does not
+/// hold on a device with `limits`.
+pub fn baffle_too_large(particles: usize, limits: &wgpu::Limits) -> GpuError {
+    GpuError::BaffleTooLarge {
+        particles,
+        capacity: solid_capacity(limits),
+        threads: limits.max_compute_invocations_per_workgroup,
+        workgroup_bytes: limits.max_compute_workgroup_storage_size,
+    }
+}
+
 /// What sizes a batch's buffers: its tanks and the parts they share.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BatchShape {
@@ -271,12 +282,7 @@ impl BatchShape {
     /// buffer (or the dispatch), its size, the limit and the largest number of tanks that fits.
     pub fn check(&self, limits: &wgpu::Limits) -> Result<u64, GpuError> {
         if self.baffle_per_tank > solid_capacity(limits) as usize {
-            return Err(GpuError::BaffleTooLarge {
-                particles: self.baffle_per_tank,
-                capacity: solid_capacity(limits),
-                threads: limits.max_compute_invocations_per_workgroup,
-                workgroup_bytes: limits.max_compute_workgroup_storage_size,
-            });
+            return Err(baffle_too_large(self.baffle_per_tank, limits));
         }
         if self.fits(limits) {
             return Ok(self.total_bytes());
