@@ -5,6 +5,7 @@
 //! feature (on by default); without it nothing links libtorch.
 
 pub mod analysis;
+pub mod batch;
 pub mod bench;
 pub mod case;
 pub mod control;

@@ -9,6 +9,7 @@ use crate::analysis::{
     coefficient_of_variation, dominant_frequency, eta_mean, period_amplitudes,
     period_first_harmonics, settling, Settling,
 };
+use crate::batch::{BatchError, TankBatch, TankProbe};
 use crate::case::Case;
 use crate::output::csv::CsvWriter;
 use crate::output::vtk::{write_vtp, PvdWriter, VtpField};
@@ -87,109 +88,194 @@ pub const RESPONSE_RECORD_S: f64 = 20.0;
 #[derive(Debug, thiserror::Error)]
 pub enum SimulateError {
     #[error(transparent)]
-    Guard(#[from] GuardError),
+    Batch(#[from] BatchError),
     #[error("cannot write {path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
     #[error("{0}")]
     Policy(String),
 }
 
+impl From<GuardError> for SimulateError {
+    fn from(e: GuardError) -> Self {
+        SimulateError::Batch(e.into())
+    }
+}
+
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SimulateError + '_ {
     move |source| SimulateError::Io { path: path.to_path_buf(), source }
 }
 
-/// Runs `case` for `opts.duration`, sampling the probes every `case.output.interval`. Calls
-/// `progress(t)` after every sample.
+/// Output folder of tank k of a batch of `tanks`: `out` itself for one tank, `out/env_KK` for
+/// several.
+pub fn env_dir(out: &Path, tanks: usize, k: usize) -> PathBuf {
+    if tanks == 1 {
+        out.to_path_buf()
+    } else {
+        out.join(format!("env_{k:02}"))
+    }
+}
+
+/// What one tank of a run writes as it goes.
+struct TankWriter {
+    dir: PathBuf,
+    probes: (CsvWriter, PathBuf),
+    energies: (CsvWriter, PathBuf),
+    strain: Option<(CsvWriter, PathBuf)>,
+    pvd: Option<PvdWriter>,
+    samples: Vec<ProbeSample>,
+}
+
+impl TankWriter {
+    /// Creates `dir` and the series of a tank like `sim`, with snapshots if `snapshots`.
+    fn create(
+        dir: PathBuf,
+        layout: &ProbeLayout,
+        sim: &TankSimulation,
+        snapshots: bool,
+    ) -> Result<Self, SimulateError> {
+        std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+        let csv = |name: &str, header: &[String]| -> Result<(CsvWriter, PathBuf), SimulateError> {
+            let path = dir.join(name);
+            Ok((CsvWriter::create(&path, header).map_err(io_err(&path))?, path))
+        };
+        let mut header = layout.header();
+        let mut energy_header = vec!["t_s".to_string(), "FK_J".into(), "FP_J".into()];
+        if sim.baffle.is_some() {
+            header.extend(layout.baffle_header());
+            energy_header.extend(["BK_J".to_string(), "BE_J".into()]);
+        }
+        let strain = match sim.baffle.as_ref() {
+            Some(b) => {
+                let mut h = vec!["t_s".to_string()];
+                h.extend(b.von_mises_by_row().iter().map(|(y, _)| format!("y{y:.4}_m")));
+                Some(csv("von_mises.csv", &h)?)
+            }
+            None => None,
+        };
+        Ok(Self {
+            probes: csv("probes.csv", &header)?,
+            energies: csv("energies.csv", &energy_header)?,
+            strain,
+            pvd: snapshots.then(|| PvdWriter::new(&dir.join("particles.pvd"))),
+            samples: Vec::new(),
+            dir,
+        })
+    }
+
+    /// Appends one sample's rows.
+    fn write(&mut self, layout: &ProbeLayout, t: f64, p: TankProbe) -> Result<(), SimulateError> {
+        let mut row = layout.row(&p.sample);
+        let mut e = vec![t, p.kinetic_energy, p.potential_energy];
+        if let Some(b) = &p.baffle {
+            row.extend(layout.baffle_row(b));
+            e.extend([b.kinetic_energy, b.elastic_energy]);
+        }
+        let (csv, path) = &mut self.probes;
+        csv.row(&row).map_err(io_err(path))?;
+        let (csv, path) = &mut self.energies;
+        csv.row(&e).map_err(io_err(path))?;
+        if let Some((csv, path)) = self.strain.as_mut() {
+            let mut r = vec![t];
+            r.extend(p.von_mises);
+            csv.row(&r).map_err(io_err(path))?;
+        }
+        self.samples.push(p.sample);
+        Ok(())
+    }
+
+    /// Closes the series.
+    fn finish(self) -> Result<(PathBuf, Vec<ProbeSample>), SimulateError> {
+        for (csv, path) in
+            [Some(self.probes), Some(self.energies), self.strain].into_iter().flatten()
+        {
+            csv.finish().map_err(io_err(&path))?;
+        }
+        Ok((self.dir, self.samples))
+    }
+}
+
+/// Runs every tank of `batch` (fresh tanks of `case`) for `opts.duration`, sampling the probes
+/// every `case.output.interval`; each tank's baffle is driven by its own `opts.policy`
+/// controller from `opts.control_start` on. Tank k writes into [`env_dir`]. Calls
+/// `progress(t)` after every sample. Returns each tank's summary, also written as its
+/// `summary.json`.
 pub fn simulate(
+    batch: &mut dyn TankBatch,
     case: &Case,
     opts: &SimulateOptions,
     mut progress: impl FnMut(f64),
-) -> Result<Summary, SimulateError> {
-    let mut controller =
-        crate::control::by_name(&opts.policy, case).map_err(SimulateError::Policy)?;
-    std::fs::create_dir_all(&opts.out).map_err(io_err(&opts.out))?;
+) -> Result<Vec<Summary>, SimulateError> {
+    let tanks = batch.tanks();
+    let mut controllers = (0..tanks)
+        .map(|_| crate::control::by_name(&opts.policy, case))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(SimulateError::Policy)?;
     let start = Instant::now();
-    let mut sim = TankSimulation::new(case);
     let layout = ProbeLayout::from_case(case);
-    let has_baffle = sim.baffle.is_some();
-    let probes_path = opts.out.join("probes.csv");
-    let mut header = layout.header();
-    let mut energy_header = vec!["t_s".to_string(), "FK_J".into(), "FP_J".into()];
-    if has_baffle {
-        header.extend(layout.baffle_header());
-        energy_header.extend(["BK_J".to_string(), "BE_J".into()]);
-    }
-    let mut probes = CsvWriter::create(&probes_path, &header).map_err(io_err(&probes_path))?;
-    let energies_path = opts.out.join("energies.csv");
-    let mut energies =
-        CsvWriter::create(&energies_path, &energy_header).map_err(io_err(&energies_path))?;
-    let strain_path = opts.out.join("von_mises.csv");
-    let mut strain = match sim.baffle.as_ref() {
-        Some(b) => {
-            let mut h = vec!["t_s".to_string()];
-            h.extend(b.von_mises_by_row().iter().map(|(y, _)| format!("y{y:.4}_m")));
-            Some(CsvWriter::create(&strain_path, &h).map_err(io_err(&strain_path))?)
-        }
-        None => None,
+    let sims = batch.read_state()?.to_vec();
+    let mut writers = (0..tanks)
+        .map(|k| {
+            let dir = env_dir(&opts.out, tanks, k);
+            TankWriter::create(dir, &layout, &sims[k], opts.vtp_every.is_some())
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let control_start = opts.control_start;
+    let mut command = |k: usize, t: f64| {
+        (t + 1e-9 >= control_start).then(|| controllers[k].command(t - control_start))
     };
-    let mut pvd = opts.vtp_every.map(|_| PvdWriter::new(&opts.out.join("particles.pvd")));
-    let mut samples: Vec<ProbeSample> = Vec::new();
+    let dt = batch.params().advection_dt as f64;
     let interval = case.output.interval;
-    let mut next_sample = 0.0;
-    let mut next_snapshot = 0.0;
+    let (mut next_sample, mut next_snapshot) = (0.0, 0.0);
     let mut controlling = false;
+    // Steps taken by the run and those not yet handed to the batch: the batch advances in one
+    // call up to the next sample (one submission on the device).
+    let (mut steps, mut pending) = (0u64, 0u64);
     loop {
-        let t = sim.time();
+        let t = steps as f64 * dt;
         if t + 1e-9 >= next_sample {
-            let s = layout.sample(&sim);
-            let mut row = layout.row(&s);
-            let mut e = vec![t, sim.kinetic_energy(), sim.potential_energy()];
-            if let Some(b) = layout.sample_baffle(&sim) {
-                row.extend(layout.baffle_row(&b));
-                e.extend([b.kinetic_energy, b.elastic_energy]);
+            let probes = batch.advance_and_probe(pending, &mut command)?;
+            pending = 0;
+            for (w, p) in writers.iter_mut().zip(probes) {
+                w.write(&layout, t, p)?;
             }
-            probes.row(&row).map_err(io_err(&probes_path))?;
-            energies.row(&e).map_err(io_err(&energies_path))?;
-            if let (Some(w), Some(b)) = (strain.as_mut(), sim.baffle.as_ref()) {
-                let mut r = vec![t];
-                r.extend(b.von_mises_by_row().iter().map(|&(_, e)| e as f64));
-                w.row(&r).map_err(io_err(&strain_path))?;
-            }
-            samples.push(s);
             next_sample += interval;
             progress(t);
         }
-        if let (Some(every), Some(pvd)) = (opts.vtp_every, pvd.as_mut()) {
+        if let Some(every) = opts.vtp_every {
             if t + 1e-9 >= next_snapshot {
-                write_snapshot(&opts.out, pvd, &sim).map_err(io_err(&opts.out))?;
+                batch.advance(std::mem::take(&mut pending), &mut command)?;
+                for (w, sim) in writers.iter_mut().zip(batch.read_state()?) {
+                    let pvd = w.pvd.as_mut().expect("snapshots were asked for");
+                    write_snapshot(&w.dir, pvd, sim).map_err(io_err(&w.dir))?;
+                }
                 next_snapshot += every;
             }
         }
-        if t + 0.5 * sim.params.advection_dt as f64 > opts.duration {
+        if t + 0.5 * dt > opts.duration {
             break;
         }
-        if t + 1e-9 >= opts.control_start {
-            if !controlling {
-                if let Some(b) = sim.baffle.as_mut() {
-                    b.drive.control_time = 0.0;
-                }
-                controlling = true;
+        if !controlling && t + 1e-9 >= control_start {
+            batch.advance(std::mem::take(&mut pending), &mut command)?;
+            for k in 0..tanks {
+                batch.start_control(k);
             }
-            sim.set_command(controller.command(t - opts.control_start));
+            controlling = true;
         }
-        sim.step(None)?;
+        steps += 1;
+        pending += 1;
     }
-    probes.finish().map_err(io_err(&probes_path))?;
-    energies.finish().map_err(io_err(&energies_path))?;
-    if let Some(w) = strain {
-        w.finish().map_err(io_err(&strain_path))?;
+    batch.advance(pending, &mut command)?;
+    let wall = start.elapsed().as_secs_f64();
+    let mut summaries = Vec::with_capacity(tanks);
+    for (k, w) in writers.into_iter().enumerate() {
+        let (dir, samples) = w.finish()?;
+        let summary = summarize(case, &sims[k], steps, &samples, wall);
+        let path = dir.join("summary.json");
+        let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
+        std::fs::write(&path, json + "\n").map_err(io_err(&path))?;
+        summaries.push(summary);
     }
-
-    let summary = summarize(case, &sim, sim.steps(), &samples, start.elapsed().as_secs_f64());
-    let summary_path = opts.out.join("summary.json");
-    let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
-    std::fs::write(&summary_path, json + "\n").map_err(io_err(&summary_path))?;
-    Ok(summary)
+    Ok(summaries)
 }
 
 /// `summary.json` of a run of `case` that took `steps` advection steps of `sim`'s size and

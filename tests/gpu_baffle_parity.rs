@@ -33,7 +33,7 @@ use slosh::control;
 use slosh::gpu::baffle::GpuBaffleState;
 use slosh::gpu::batch::GpuBatch;
 use slosh::gpu::parity::matched_gap;
-use slosh::gpu::{GpuPass, GpuRuntime, GpuTripKind};
+use slosh::gpu::{GpuPass, GpuRuntime};
 use slosh::math::{Mat2, Vec2};
 use slosh::probes::ProbeLayout;
 use slosh::sph::passes::acoustic_first_half::acoustic_first_half;
@@ -42,6 +42,7 @@ use slosh::sph::passes::density_summation::density_summation;
 use slosh::sph::passes::fsi_dissipation_force::fsi_dissipation_force;
 use slosh::sph::passes::fsi_pressure_force::fsi_pressure_force;
 use slosh::sph::passes::fsi_viscous_force::fsi_viscous_force;
+use slosh::sph::passes::guards::Trip;
 use slosh::sph::passes::kernel_correction::kernel_correction;
 use slosh::sph::passes::solid_sub_cycle::solid_sub_cycle;
 use slosh::sph::passes::viscous_force::viscous_force;
@@ -621,7 +622,8 @@ fn a_non_finite_baffle_raises_its_tanks_guard() {
     gpu.run_pass(GpuPass::Stage(StageId::Guards));
     assert!(!cpu[1].baffle.as_ref().unwrap().solid.is_finite(), "the CPU's guard trips too");
     let err = gpu.check_guards(0).unwrap_err();
-    assert_eq!((err.tank, err.kind, err.particle), (1, GpuTripKind::BaffleNonFinite, 3), "{err}");
+    assert_eq!(err.tank, 1);
+    assert_eq!(err.trip, Trip::BaffleNonFinite { particle: Some(3) }, "{err}");
     assert!(err.to_string().contains("baffle particle 3"), "{err}");
 }
 

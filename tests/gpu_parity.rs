@@ -20,7 +20,7 @@ use std::sync::Arc;
 use slosh::case::Case;
 use slosh::gpu::batch::GpuBatch;
 use slosh::gpu::layout::GpuTankParams;
-use slosh::gpu::{GpuPass, GpuRuntime, GpuTripKind};
+use slosh::gpu::{GpuPass, GpuRuntime};
 use slosh::math::{Mat2, Vec2};
 use slosh::probes::ProbeLayout;
 use slosh::sph::passes::acoustic_first_half::acoustic_first_half;
@@ -308,7 +308,8 @@ fn guards_flag_the_same_particles_as_the_cpu() {
     assert!(matches!(guards(&b.cpu[2].fluid, u_ref), Some(Trip::Speed { particle: 9, .. })));
     assert_eq!(words[9], 9, "tank 2: the lowest fast particle");
     let err = b.gpu.check_guards(0).unwrap_err();
-    assert_eq!((err.tank, err.kind, err.particle, err.step), (1, GpuTripKind::NonFinite, 5, 1));
+    assert_eq!((err.tank, err.step), (1, 1));
+    assert!(matches!(err.trip, Trip::NonFinite { particle: 5, position: None, .. }), "{err}");
 }
 
 #[test]

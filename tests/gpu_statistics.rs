@@ -13,6 +13,7 @@
 //! Without an adapter the test fails, unless `SLOSH_ALLOW_NO_ADAPTER=1`: then it prints that it
 //! skipped.
 
+use slosh::batch::Backend;
 use slosh::case::Case;
 use slosh::simulate::{simulate, SimulateOptions};
 
@@ -27,13 +28,16 @@ fn twenty_seconds_give_the_same_eta_mean_on_both_paths() {
     let case = Case::from_toml_str(text).expect("the tiny case is valid");
     let dir = tempfile::tempdir().unwrap();
     let (cpu_out, gpu_out) = (dir.path().join("cpu"), dir.path().join("gpu"));
+    let run = |backend: Backend, out| {
+        let mut batch = backend.batch(&case, 1).expect("one tank fits");
+        simulate(batch.as_mut(), &case, &SimulateOptions::new(20.0, out), |_| {})
+    };
     let (cpu, gpu) = std::thread::scope(|s| {
-        let cpu = s.spawn(|| simulate(&case, &SimulateOptions::new(20.0, cpu_out), |_| {}));
-        let gpu =
-            slosh::gpu::simulate::simulate_gpu(rt, &case, 1, 20.0, &gpu_out, "none", 0.0, |_| {});
+        let cpu = s.spawn(|| run(Backend::Cpu, cpu_out));
+        let gpu = run(Backend::gpu(rt), gpu_out);
         (cpu.join().expect("the CPU run"), gpu)
     });
-    let cpu = cpu.expect("the CPU run completes");
+    let cpu = cpu.expect("the CPU run completes").remove(0);
     let gpu = gpu.expect("the GPU run completes").remove(0);
     assert_eq!(cpu.advection_steps, gpu.advection_steps);
     let (c, g) = (cpu.eta_mean.expect("22 periods"), gpu.eta_mean.expect("22 periods"));

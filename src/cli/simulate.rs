@@ -1,5 +1,5 @@
-//! `slosh simulate`: one case on the CPU path, or one or more tanks of it on the GPU backend;
-//! writes the probe and energy series and the summary, prints the summary as JSON.
+//! `slosh simulate`: one or more tanks of a case on either backend (`slosh::batch`); writes the
+//! probe and energy series and the summary, prints the summary as JSON.
 
 use std::path::PathBuf;
 
@@ -41,7 +41,8 @@ pub struct SimulateCmd {
     mode: Option<Mode>,
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     backend: Backend,
-    /// Tanks advanced together (GPU backend); outputs go to OUT/env_KK when more than one.
+    /// Tanks advanced together (on the CPU in parallel, on the GPU in one batch); outputs go to
+    /// OUT/env_KK when more than one.
     #[arg(long, default_value_t = 1)]
     envs: usize,
     /// Use the GPU adapter whose name contains NAME (see `slosh info`).
@@ -101,31 +102,17 @@ impl SimulateCmd {
         if let Some(v) = vtp_every {
             anyhow::ensure!(v > 0.0 && v.is_finite(), "--vtp-every must be positive, got {v}");
         }
-        if backend == Backend::Gpu {
-            anyhow::ensure!(envs >= 1, "--envs must be at least 1");
-            anyhow::ensure!(
-                vtp_every.is_none(),
-                "--vtp-every is not available with --backend gpu yet"
-            );
-            let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
-            eprintln!("adapter: {} ({})", runtime.ctx.adapter.name, runtime.ctx.adapter.backend);
-            let mut bar = Progress::new(duration, &case.name, " simulated");
-            let summaries = slosh::gpu::simulate::simulate_gpu(
-                runtime,
-                &case,
-                envs,
-                duration,
-                &out,
-                &policy,
-                control_start,
-                |t| bar.set(t, format!("{t:.2} s")),
-            )?;
-            bar.finish();
-            println!("{}", serde_json::to_string_pretty(&summaries)?);
-            eprintln!("wrote {}", out.display());
-            return Ok(());
-        }
-        anyhow::ensure!(envs == 1, "--envs needs --backend gpu");
+        anyhow::ensure!(envs >= 1, "--envs must be at least 1");
+        let backend = match backend {
+            Backend::Cpu => slosh::batch::Backend::Cpu,
+            Backend::Gpu => {
+                let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
+                let a = &runtime.ctx.adapter;
+                eprintln!("adapter: {} ({})", a.name, a.backend);
+                slosh::batch::Backend::gpu(runtime)
+            }
+        };
+        let mut batch = backend.batch(&case, envs)?;
         let mut bar = Progress::new(duration, &case.name, " simulated");
         let opts = SimulateOptions {
             vtp_every,
@@ -133,9 +120,14 @@ impl SimulateCmd {
             control_start,
             ..SimulateOptions::new(duration, out.clone())
         };
-        let summary = simulate(&case, &opts, |t| bar.set(t, format!("{t:.2} s")))?;
+        let summaries =
+            simulate(batch.as_mut(), &case, &opts, |t| bar.set(t, format!("{t:.2} s")))?;
         bar.finish();
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        // One tank prints its summary, several the list of theirs.
+        match summaries.as_slice() {
+            [one] => println!("{}", serde_json::to_string_pretty(one)?),
+            all => println!("{}", serde_json::to_string_pretty(all)?),
+        }
         eprintln!("wrote {}", out.display());
         Ok(())
     }

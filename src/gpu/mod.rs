@@ -19,72 +19,12 @@ pub mod limits;
 pub mod parity;
 pub mod pipelines;
 pub mod shaders;
-pub mod simulate;
+pub mod tanks;
 
 pub use batch::{GpuBaffleProbe, GpuBatch, GpuPass, GpuProbeBlock, GpuRuntime};
 pub use device::{DeviceError, GpuContext, InfoReport};
 
-/// What a device guard found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GpuTripKind {
-    NonFinite,
-    Speed,
-    LeftDomain,
-    NeighborOverflow,
-    /// A baffle particle's position, velocity or deformation gradient is non-finite.
-    BaffleNonFinite,
-    /// A baffle particle has more fluid neighbours than the CPU path's lists hold.
-    BaffleNeighborOverflow,
-}
-
-/// A guard tripped on the device: what, where (tank, particle in the tank's cell order) and when.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error(
-    "tank {tank} at t = {time:.4} s (advection step {step}): {} particle {particle} {}",
-    body(*.kind),
-    describe(*.kind, *.limit)
-)]
-pub struct GpuGuardError {
-    pub tank: usize,
-    pub time: f64,
-    pub step: u64,
-    pub kind: GpuTripKind,
-    pub particle: usize,
-    /// The speed limit U_ref (m/s).
-    pub limit: f32,
-}
-
-/// Which body a tripped particle belongs to.
-fn body(kind: GpuTripKind) -> &'static str {
-    match kind {
-        GpuTripKind::BaffleNonFinite | GpuTripKind::BaffleNeighborOverflow => "baffle",
-        _ => "fluid",
-    }
-}
-
-fn describe(kind: GpuTripKind, limit: f32) -> String {
-    match kind {
-        GpuTripKind::NonFinite => {
-            "has a non-finite position, velocity, density or pressure".to_string()
-        }
-        GpuTripKind::Speed => format!(
-            "moves faster than the reference speed U_ref = {limit:.3} m/s the fixed time steps \
-             assume (raise fluid.reference_speed in the case file if this is physical)"
-        ),
-        GpuTripKind::LeftDomain => "left the tank's cell grid".to_string(),
-        GpuTripKind::BaffleNonFinite => {
-            "has a non-finite position, velocity or deformation gradient".to_string()
-        }
-        GpuTripKind::BaffleNeighborOverflow => {
-            "has more fluid neighbours than the CPU path's lists hold".to_string()
-        }
-        GpuTripKind::NeighborOverflow => {
-            "has more neighbours than the lists of the CPU path hold (the fluid is compressed far \
-             beyond its rest spacing)"
-                .to_string()
-        }
-    }
-}
+use crate::sph::simulation::GuardError;
 
 /// Errors of the GPU path.
 #[derive(Debug, thiserror::Error)]
@@ -127,6 +67,7 @@ pub enum GpuError {
          the CPU path"
     )]
     BaffleTooLarge { particles: usize, capacity: u32, threads: u32, workgroup_bytes: u32 },
+    /// A device guard tripped (the same error as the CPU path's, with what the device records).
     #[error(transparent)]
-    Guard(#[from] GpuGuardError),
+    Guard(#[from] GuardError),
 }

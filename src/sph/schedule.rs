@@ -111,7 +111,7 @@ pub fn advection_step(
                     // The reorder moved particle indices: report the offender by its position.
                     let particle =
                         fluid.pos.iter().position(|p| grid.coords(*p).is_none()).unwrap_or(i);
-                    Trip::LeftDomain { particle, position: fluid.pos[particle] }
+                    Trip::LeftDomain { particle, position: Some(fluid.pos[particle]) }
                 })
             }
             // Neighbour lists with the pair kernels, frozen for this advection step: fluid–fluid,
@@ -151,8 +151,8 @@ pub fn advection_step(
                     .or(fsi)
                     .map(|(particle, count, capacity)| Trip::NeighborOverflow {
                         particle,
-                        count,
-                        capacity,
+                        count: Some(count),
+                        capacity: Some(capacity),
                     })
             }
             // Density re-initialisation, kernel correction, viscous + body forces on the fluid
@@ -211,7 +211,10 @@ pub fn advection_step(
                 None
             }
             StageId::Guards => guards(fluid, params.u_ref).or_else(|| {
-                baffle.as_ref().filter(|b| !b.solid.is_finite()).map(|_| Trip::BaffleNonFinite)
+                baffle
+                    .as_ref()
+                    .filter(|b| !b.solid.is_finite())
+                    .map(|_| Trip::BaffleNonFinite { particle: None })
             }),
         });
         if trip.is_some() {

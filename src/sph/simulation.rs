@@ -50,7 +50,7 @@ pub struct Scratch {
 }
 
 /// A guard tripped: what, where, when and in which tank.
-#[derive(Debug, Clone, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("tank {tank} at t = {time:.4} s (advection step {step}): {trip}")]
 pub struct GuardError {
     pub tank: usize,

@@ -4,9 +4,11 @@
 use super::{
     map_read, GpuBaffleProbe, GpuBatch, GpuPass, GpuProbeBlock, GUARD_PARTICLE_BITS, GUARD_WORDS,
 };
-use crate::gpu::{GpuError, GpuGuardError, GpuTripKind};
+use crate::gpu::GpuError;
 use crate::math::Vec2;
 use crate::probes::{BaffleSample, ProbeSample};
+use crate::sph::passes::guards::Trip;
+use crate::sph::simulation::GuardError;
 
 /// Advection steps encoded into one command buffer before it is submitted: small enough that
 /// the device starts early, large enough that a submission's overhead is spread.
@@ -21,65 +23,64 @@ impl GpuBatch {
 
     /// The first trip recorded in the guard block, if any, for a submission that began at
     /// advection step `first_step`.
-    pub fn check_guards(&self, first_step: u64) -> Result<(), GpuGuardError> {
+    pub fn check_guards(&self, first_step: u64) -> Result<(), GuardError> {
         let words: Vec<u32> = self.read(&self.scratch.guard);
         self.trip_from_words(&words, first_step)
     }
 
-    pub(super) fn trip_from_words(
-        &self,
-        words: &[u32],
-        first_step: u64,
-    ) -> Result<(), GpuGuardError> {
+    pub(super) fn trip_from_words(&self, words: &[u32], first_step: u64) -> Result<(), GuardError> {
+        /// The guards the device records, by their word in a tank's block.
+        #[derive(Clone, Copy)]
+        enum Word {
+            NonFinite,
+            Speed,
+            LeftDomain,
+            NeighborOverflow,
+        }
         // Guard words in the order the schedule raises them within a step (binning, neighbour
         // search, guards), with their index in the tank's block.
         let kinds = [
-            (2, GpuTripKind::LeftDomain),
-            (3, GpuTripKind::NeighborOverflow),
-            (0, GpuTripKind::NonFinite),
-            (1, GpuTripKind::Speed),
+            (2, Word::LeftDomain),
+            (3, Word::NeighborOverflow),
+            (0, Word::NonFinite),
+            (1, Word::Speed),
         ];
-        let mut first: Option<(u32, usize, GpuTripKind)> = None;
+        let mut first: Option<(u32, usize, Word)> = None;
         for t in 0..self.tanks.len() {
-            for &(w, ref kind) in &kinds {
+            for &(w, kind) in &kinds {
                 let key = words[t * GUARD_WORDS + w];
                 if key != u32::MAX
                     && first.is_none_or(|(k, _, _)| {
                         key >> GUARD_PARTICLE_BITS < k >> GUARD_PARTICLE_BITS
                     })
                 {
-                    first = Some((key, t, *kind));
+                    first = Some((key, t, kind));
                 }
             }
         }
-        match first {
-            None => Ok(()),
-            Some((key, tank, kind)) => {
-                let step = first_step + (key >> GUARD_PARTICLE_BITS) as u64 + 1;
-                let dt = self.tank_params[0].advection_dt as f64;
-                let mut particle = (key & ((1 << GUARD_PARTICLE_BITS) - 1)) as usize;
-                // Indices past the tank's fluid are its baffle particles.
-                let fluid = self.tanks[tank].fluid_count as usize;
-                let kind = match kind {
-                    GpuTripKind::NonFinite if particle >= fluid => GpuTripKind::BaffleNonFinite,
-                    GpuTripKind::NeighborOverflow if particle >= fluid => {
-                        GpuTripKind::BaffleNeighborOverflow
-                    }
-                    other => other,
-                };
-                if particle >= fluid {
-                    particle -= fluid;
-                }
-                Err(GpuGuardError {
-                    tank,
-                    time: step as f64 * dt,
-                    step,
-                    kind,
-                    particle,
-                    limit: self.tank_params[0].u_ref,
-                })
+        let Some((key, tank, kind)) = first else { return Ok(()) };
+        let step = first_step + (key >> GUARD_PARTICLE_BITS) as u64 + 1;
+        let dt = self.tank_params[0].advection_dt as f64;
+        let particle = (key & ((1 << GUARD_PARTICLE_BITS) - 1)) as usize;
+        // Indices past the tank's fluid are its baffle particles.
+        let fluid = self.tanks[tank].fluid_count as usize;
+        let baffle = particle.checked_sub(fluid);
+        let trip = match (kind, baffle) {
+            (Word::NonFinite, Some(i)) => Trip::BaffleNonFinite { particle: Some(i) },
+            (Word::NeighborOverflow, Some(i)) => Trip::BaffleNeighborOverflow { particle: i },
+            (Word::NonFinite, None) => Trip::NonFinite { particle, position: None, field: None },
+            (Word::NeighborOverflow, None) => {
+                Trip::NeighborOverflow { particle, count: None, capacity: None }
             }
-        }
+            (Word::Speed, _) => Trip::Speed {
+                particle,
+                position: None,
+                speed: None,
+                limit: self.tank_params[0].u_ref,
+            },
+            (Word::LeftDomain, _) => Trip::LeftDomain { particle, position: None },
+        };
+        Err(GuardError { tank, time: step as f64 * dt, step, trip })
     }
 
     /// Advances every tank by `steps` advection steps, in submissions of at most

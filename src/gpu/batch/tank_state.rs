@@ -4,15 +4,16 @@
 //! block and a few baffle positions per tank (docs/method.md §7).
 
 use super::{map_read, shared_part, GpuBatch, GpuProbeBlock, GUARD_WORDS};
-use crate::gpu::{GpuError, GpuGuardError};
+use crate::gpu::GpuError;
 use crate::math::Vec2;
+use crate::sph::simulation::GuardError;
 use crate::sph::simulation::TankSimulation;
 
 /// What one interval of [`GpuBatch::advance_interval`] read back.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IntervalReadBack {
     /// The first guard trip of each tank in the interval (its probes are then meaningless).
-    pub trips: Vec<Option<GpuGuardError>>,
+    pub trips: Vec<Option<GuardError>>,
     /// Each tank's probe block at the end of the interval.
     pub probes: Vec<GpuProbeBlock>,
     /// Each tank's baffle displacements `u = r - r0` (m) at the requested particles, in the

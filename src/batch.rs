@@ -1,0 +1,262 @@
+//! N tanks of one case advanced together, behind one interface for both backends
+//! ([`TankBatch`]): the CPU's tanks in parallel with rayon ([`CpuBatch`]), or the device's
+//! ([`GpuTanks`](crate::gpu::tanks::GpuTanks)). `simulate` and `validate` are written once over
+//! it; what a backend does not hold (the device's particles, between read-backs) it reads into
+//! CPU tanks on demand, so every measurement is the CPU path's code.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use crate::case::Case;
+use crate::gpu::{GpuError, GpuRuntime};
+use crate::probes::{BaffleSample, ProbeLayout, ProbeSample};
+use crate::sph::params::SimParams;
+use crate::sph::simulation::{GuardError, TankSimulation};
+
+/// One tank's measurements at one time (docs/method.md §4): the probe block, the energies and,
+/// with a driven or elastic baffle, the baffle's part.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TankProbe {
+    /// Gauges and velocity probes, at the batch's time.
+    pub sample: ProbeSample,
+    /// Fluid kinetic energy FK and potential energy FP (J per m of width).
+    pub kinetic_energy: f64,
+    pub potential_energy: f64,
+    /// Base, deflections, fluid force, BK and BE (none without a driven or elastic baffle).
+    pub baffle: Option<BaffleSample>,
+    /// The largest von Mises strain of every particle row of the baffle, bottom to top (empty
+    /// without a baffle).
+    pub von_mises: Vec<f64>,
+}
+
+/// Why a batch could not go on.
+#[derive(Debug, thiserror::Error)]
+pub enum BatchError {
+    /// A guard tripped (the first, over all tanks): the same error on both backends.
+    #[error(transparent)]
+    Guard(#[from] GuardError),
+    /// The device failed, or refused the batch.
+    #[error(transparent)]
+    Device(GpuError),
+    #[error("{0}")]
+    Refused(String),
+}
+
+impl From<GpuError> for BatchError {
+    fn from(e: GpuError) -> Self {
+        match e {
+            GpuError::Guard(g) => BatchError::Guard(g),
+            other => BatchError::Device(other),
+        }
+    }
+}
+
+/// A command source for [`TankBatch::advance`]: `command(t, s)` is tank t's actuator command
+/// (base velocity u_x in m/s, or χ) for the advection step that starts at its time s, or `None`
+/// to keep the one it holds.
+pub type Commands<'a> = &'a mut dyn FnMut(usize, f64) -> Option<f64>;
+
+/// Keeps every tank's command ([`Commands`] that never changes one).
+pub fn hold(_tank: usize, _time: f64) -> Option<f64> {
+    None
+}
+
+/// N tanks of one case, advanced in lockstep (the same advection steps for all).
+pub trait TankBatch {
+    /// Tanks in the batch.
+    fn tanks(&self) -> usize;
+    /// The parameters the tanks share (tank 0's: time steps, U_ref, particle mass, ...).
+    fn params(&self) -> &SimParams;
+    /// Advection steps taken.
+    fn steps(&self) -> u64;
+    /// Simulated time (s), counted in f64 as advection steps × Dt.
+    fn time(&self) -> f64 {
+        self.steps() as f64 * self.params().advection_dt as f64
+    }
+    /// Advances every tank by `steps` advection steps, with the actuator commands `command`
+    /// gives. The first guard trip is the error; the tanks' states are then undefined until
+    /// written again.
+    fn advance(&mut self, steps: u64, command: Commands) -> Result<(), BatchError>;
+    /// As [`TankBatch::advance`], then every tank's measurements at the end (on the device,
+    /// the one read-back of the whole call).
+    fn advance_and_probe(
+        &mut self,
+        steps: u64,
+        command: Commands,
+    ) -> Result<Vec<TankProbe>, BatchError>;
+    /// Every tank's measurements now.
+    fn probe(&mut self) -> Result<Vec<TankProbe>, BatchError> {
+        self.advance_and_probe(0, &mut hold)
+    }
+    /// Every tank's state as CPU tanks (the device's read back into host copies).
+    fn read_state(&mut self) -> Result<&[TankSimulation], BatchError>;
+    /// Replaces tank t's state (fluid, baffle, its clocks) by `state`'s, which must be a tank
+    /// of the batch's case (its excitation may differ).
+    fn write_state(&mut self, t: usize, state: &TankSimulation) -> Result<(), BatchError>;
+    /// Control starts in tank t: its control clock (the active strain's onset) restarts at 0.
+    fn start_control(&mut self, t: usize);
+}
+
+/// Which backend runs a batch.
+#[derive(Debug, Clone)]
+pub enum Backend {
+    /// The CPU path (tanks in parallel with rayon).
+    Cpu,
+    /// The GPU path on a device, submitting at most `steps_per_submission` advection steps at
+    /// once.
+    Gpu { runtime: Arc<GpuRuntime>, steps_per_submission: usize },
+}
+
+impl Backend {
+    /// The GPU backend on `runtime` with the default submission size.
+    pub fn gpu(runtime: Arc<GpuRuntime>) -> Self {
+        Backend::Gpu { runtime, steps_per_submission: GPU_STEPS_PER_SUBMISSION }
+    }
+
+    /// `tanks` copies of `case` at t = 0 on this backend.
+    pub fn batch(&self, case: &Case, tanks: usize) -> Result<Box<dyn TankBatch>, BatchError> {
+        if tanks == 0 {
+            return Err(BatchError::Refused("a batch needs at least 1 tank".into()));
+        }
+        Ok(match self {
+            Backend::Cpu => Box::new(CpuBatch::new(case, tanks)),
+            Backend::Gpu { runtime, steps_per_submission } => {
+                Box::new(crate::gpu::tanks::GpuTanks::new(
+                    runtime.clone(),
+                    case,
+                    tanks,
+                    *steps_per_submission,
+                )?)
+            }
+        })
+    }
+}
+
+/// Advection steps a GPU batch submits at once by default: a submission's overhead spread over
+/// many steps, and a step table of 1024 slots.
+pub const GPU_STEPS_PER_SUBMISSION: usize = 1024;
+
+/// Tanks on the CPU path, stepped in parallel (one rayon task per tank, each step).
+#[derive(Debug, Clone)]
+pub struct CpuBatch {
+    tanks: Vec<TankSimulation>,
+    layout: ProbeLayout,
+}
+
+impl CpuBatch {
+    /// `tanks` copies of `case` at t = 0, numbered in their guards' messages.
+    pub fn new(case: &Case, tanks: usize) -> Self {
+        let first = TankSimulation::new(case);
+        let tanks = (0..tanks)
+            .map(|k| {
+                let mut sim = first.clone();
+                sim.tank = k;
+                sim
+            })
+            .collect();
+        Self { tanks, layout: ProbeLayout::from_case(case) }
+    }
+
+    /// The tanks (their states are always at hand on the CPU).
+    pub fn sims(&self) -> &[TankSimulation] {
+        &self.tanks
+    }
+}
+
+/// One CPU tank's measurements (the CPU path's code, which the device's reductions mirror).
+pub fn probe_of(layout: &ProbeLayout, sim: &TankSimulation) -> TankProbe {
+    TankProbe {
+        sample: layout.sample(sim),
+        kinetic_energy: sim.kinetic_energy(),
+        potential_energy: sim.potential_energy(),
+        baffle: layout.sample_baffle(sim),
+        von_mises: sim
+            .baffle
+            .as_ref()
+            .map_or(Vec::new(), |b| b.von_mises_by_row().iter().map(|&(_, e)| e as f64).collect()),
+    }
+}
+
+impl TankBatch for CpuBatch {
+    fn tanks(&self) -> usize {
+        self.tanks.len()
+    }
+
+    fn params(&self) -> &SimParams {
+        &self.tanks[0].params
+    }
+
+    fn steps(&self) -> u64 {
+        self.tanks[0].steps()
+    }
+
+    fn advance(&mut self, steps: u64, command: Commands) -> Result<(), BatchError> {
+        for _ in 0..steps {
+            for (t, sim) in self.tanks.iter_mut().enumerate() {
+                if let Some(c) = command(t, sim.time()) {
+                    sim.set_command(c);
+                }
+            }
+            let trips: Vec<Result<(), GuardError>> =
+                self.tanks.par_iter_mut().map(|sim| sim.step(None)).collect();
+            trips.into_iter().collect::<Result<(), GuardError>>()?;
+        }
+        Ok(())
+    }
+
+    fn advance_and_probe(
+        &mut self,
+        steps: u64,
+        command: Commands,
+    ) -> Result<Vec<TankProbe>, BatchError> {
+        self.advance(steps, command)?;
+        Ok(self.tanks.par_iter().map(|sim| probe_of(&self.layout, sim)).collect())
+    }
+
+    fn read_state(&mut self) -> Result<&[TankSimulation], BatchError> {
+        Ok(&self.tanks)
+    }
+
+    fn write_state(&mut self, t: usize, state: &TankSimulation) -> Result<(), BatchError> {
+        let n = self.tanks.len();
+        let tank = self
+            .tanks
+            .get_mut(t)
+            .ok_or_else(|| BatchError::Refused(format!("no tank {t} in a batch of {n}")))?;
+        *tank = state.clone();
+        tank.tank = t;
+        Ok(())
+    }
+
+    fn start_control(&mut self, t: usize) {
+        if let Some(b) = self.tanks[t].baffle.as_mut() {
+            b.drive.control_time = 0.0;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two CPU tanks in parallel are two single tanks: the batch changes nothing but the wall
+    /// time, and each tank holds its own command.
+    #[test]
+    fn a_cpu_batch_steps_each_tank_as_alone() {
+        let case = Case::default_case().with_dp(0.02);
+        let mut batch = CpuBatch::new(&case, 2);
+        let mut alone = TankSimulation::new(&case);
+        let mut commands = |t: usize, _: f64| Some(if t == 1 { 0.1 } else { -0.1 });
+        let probes = batch.advance_and_probe(3, &mut commands).unwrap();
+        alone.set_command(0.1);
+        for _ in 0..3 {
+            alone.step(None).unwrap();
+        }
+        let layout = ProbeLayout::from_case(&case);
+        assert_eq!(probes[1], probe_of(&layout, &alone));
+        assert_ne!(probes[0], probes[1], "tank 0 moved its base the other way");
+        assert_eq!(batch.steps(), 3);
+        assert_eq!(batch.time(), alone.time());
+    }
+}

@@ -1,0 +1,129 @@
+//! [`GpuBatch`] behind the backend-neutral [`TankBatch`]: the device advances the tanks, and a
+//! CPU tank per device tank holds what the host reads back (the probe blocks as the CPU path's
+//! measurements, the particles on demand).
+
+use std::sync::Arc;
+
+use crate::batch::{BatchError, Commands, TankBatch, TankProbe};
+use crate::case::Case;
+use crate::gpu::{GpuBatch, GpuError, GpuRuntime};
+use crate::probes::ProbeLayout;
+use crate::sph::params::SimParams;
+use crate::sph::simulation::TankSimulation;
+
+/// N tanks on the device, with their host copies.
+#[derive(Debug)]
+pub struct GpuTanks {
+    batch: GpuBatch,
+    /// The tanks as built on the CPU, refreshed by [`TankBatch::read_state`].
+    host: Vec<TankSimulation>,
+}
+
+impl GpuTanks {
+    /// `tanks` copies of `case` at t = 0 on `runtime`'s device, in submissions of at most
+    /// `steps_per_submission` advection steps; refuses a batch the adapter cannot hold.
+    pub fn new(
+        runtime: Arc<GpuRuntime>,
+        case: &Case,
+        tanks: usize,
+        steps_per_submission: usize,
+    ) -> Result<Self, GpuError> {
+        let layout = ProbeLayout::from_case(case);
+        let host = crate::gpu::limits::build_batch_tanks(
+            &runtime,
+            case,
+            tanks,
+            &layout,
+            steps_per_submission,
+        )?;
+        let batch = GpuBatch::new(runtime, &host, &layout, steps_per_submission)?;
+        Ok(Self { batch, host })
+    }
+
+    /// The batch on the device.
+    pub fn batch(&self) -> &GpuBatch {
+        &self.batch
+    }
+}
+
+/// Every tank's held command (0 without a driven baffle).
+fn held_commands(batch: &GpuBatch) -> Vec<f64> {
+    let drives = &batch.baffle.drives;
+    (0..batch.tanks()).map(|t| drives.get(t).map_or(0.0, |d| d.command)).collect()
+}
+
+/// `command` as the device's command callback: every tank keeps `held` unless it changes it.
+fn with_held(mut held: Vec<f64>, command: Commands<'_>) -> impl FnMut(usize, f64) -> f64 + '_ {
+    move |t, s| {
+        if let Some(c) = command(t, s) {
+            held[t] = c;
+        }
+        held[t]
+    }
+}
+
+impl TankBatch for GpuTanks {
+    fn tanks(&self) -> usize {
+        self.batch.tanks()
+    }
+
+    fn params(&self) -> &SimParams {
+        self.batch.params(0)
+    }
+
+    fn steps(&self) -> u64 {
+        self.batch.steps()
+    }
+
+    fn advance(&mut self, steps: u64, command: Commands) -> Result<(), BatchError> {
+        let mut device_command = with_held(held_commands(&self.batch), command);
+        Ok(self.batch.advance_commanded(steps, &mut device_command)?)
+    }
+
+    fn advance_and_probe(
+        &mut self,
+        steps: u64,
+        command: Commands,
+    ) -> Result<Vec<TankProbe>, BatchError> {
+        // Whole submissions first, then the last one with the probe block.
+        let last = steps.min(self.batch.max_steps_per_submission as u64);
+        self.advance(steps - last, &mut *command)?;
+        let mut device_command = with_held(held_commands(&self.batch), command);
+        let blocks = self.batch.advance_and_probe_commanded(last as usize, &mut device_command)?;
+        Ok(blocks
+            .iter()
+            .enumerate()
+            .map(|(t, b)| TankProbe {
+                sample: self.batch.sample(b),
+                kinetic_energy: b.kinetic_energy,
+                potential_energy: b.potential_energy,
+                baffle: self.batch.baffle_sample(t, b),
+                von_mises: b
+                    .baffle
+                    .as_ref()
+                    .map_or(Vec::new(), |p| p.von_mises.iter().map(|&v| v as f64).collect()),
+            })
+            .collect())
+    }
+
+    fn read_state(&mut self) -> Result<&[TankSimulation], BatchError> {
+        self.batch.store_into(&mut self.host);
+        for (t, sim) in self.host.iter_mut().enumerate() {
+            sim.restore_steps(self.batch.tank_steps(t));
+        }
+        Ok(&self.host)
+    }
+
+    fn write_state(&mut self, t: usize, state: &TankSimulation) -> Result<(), BatchError> {
+        self.batch.write_tank(t, state)?;
+        self.host[t] = state.clone();
+        self.host[t].tank = t;
+        Ok(())
+    }
+
+    fn start_control(&mut self, t: usize) {
+        if let Some(d) = self.batch.baffle.drives.get_mut(t) {
+            d.control_time = 0.0;
+        }
+    }
+}
