@@ -236,6 +236,52 @@ impl TankBatch for CpuBatch {
     }
 }
 
+/// Advection steps from `batch`'s clock to the first clock at which `reached(t)` holds (at
+/// least 1).
+pub fn steps_until(batch: &dyn TankBatch, reached: impl Fn(f64) -> bool) -> u64 {
+    let (steps, dt) = (batch.steps(), batch.params().advection_dt as f64);
+    let mut n = 1;
+    while !reached((steps + n) as f64 * dt) {
+        n += 1;
+    }
+    n
+}
+
+/// Steps `batch` (holding its commands) until the first clock t at which `end(t)` holds,
+/// measuring every tank now and at the first step at or after each further `interval` (s),
+/// `end`'s clock included when it is due; `sample(t, probes, batch)` receives each
+/// measurement. The device reads back once per sample.
+pub fn run_sampled<E: From<BatchError>>(
+    batch: &mut dyn TankBatch,
+    interval: f64,
+    end: impl Fn(f64) -> bool,
+    mut sample: impl FnMut(f64, Vec<TankProbe>, &mut dyn TankBatch) -> Result<(), E>,
+) -> Result<(), E> {
+    let dt = batch.params().advection_dt as f64;
+    let mut next_sample = batch.time();
+    let mut probes = None;
+    loop {
+        let t = batch.time();
+        if t + 1e-9 >= next_sample {
+            let p = match probes.take() {
+                Some(p) => p,
+                None => batch.probe()?,
+            };
+            sample(t, p, batch)?;
+            next_sample += interval;
+        }
+        if end(t) {
+            return Ok(());
+        }
+        let n = steps_until(batch, |t| t + 1e-9 >= next_sample || end(t));
+        if (batch.steps() + n) as f64 * dt + 1e-9 >= next_sample {
+            probes = Some(batch.advance_and_probe(n, &mut hold)?);
+        } else {
+            batch.advance(n, &mut hold)?;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,6 +1,7 @@
 //! The validation cases at their default resolution: each must pass and report its numbers in
 //! the JSON contract `{"case", "metrics", "reference", "tolerance", "pass"}`.
 
+use slosh::batch::Backend;
 use slosh::validate::{run, ValidationReport};
 
 fn check(report: &ValidationReport) {
@@ -14,7 +15,7 @@ fn check(report: &ValidationReport) {
 #[test]
 #[ignore = "slow tier (78 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
 fn hydrostatic_passes() {
-    let report = run("hydrostatic", None, None, &mut |_| {}).unwrap();
+    let report = run("hydrostatic", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
     check(&report);
     assert_eq!(report.metrics["particles_through_walls"], 0);
 }
@@ -22,27 +23,30 @@ fn hydrostatic_passes() {
 #[test]
 #[ignore = "slow tier (197 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
 fn standing_wave_passes() {
-    let report = run("standing-wave", None, None, &mut |_| {}).unwrap();
+    let report = run("standing-wave", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
     check(&report);
     assert!(report.metrics["periods_measured"].as_u64().unwrap() >= 2);
 }
 
 #[test]
 fn duration_is_for_the_timed_validations_only_and_must_be_positive() {
-    let err = run("hydrostatic", None, Some(5.0), &mut |_| {}).unwrap_err().to_string();
+    let err =
+        run("hydrostatic", None, Some(5.0), &Backend::Cpu, &mut |_| {}).unwrap_err().to_string();
     assert!(
         err.contains("free-decay and baffle-tank only") && err.contains("hydrostatic"),
         "{err}"
     );
-    let err = run("baffle-tank", None, Some(-1.0), &mut |_| {}).unwrap_err().to_string();
+    let err =
+        run("baffle-tank", None, Some(-1.0), &Backend::Cpu, &mut |_| {}).unwrap_err().to_string();
     assert!(err.contains("positive"), "{err}");
-    let err = run("baffle-tnak", None, Some(5.0), &mut |_| {}).unwrap_err().to_string();
+    let err =
+        run("baffle-tnak", None, Some(5.0), &Backend::Cpu, &mut |_| {}).unwrap_err().to_string();
     assert!(err.contains("unknown validation"), "{err}");
 }
 
 #[test]
 fn unknown_validation_names_the_known_ones() {
-    let err = run("dam-brake", None, None, &mut |_| {}).unwrap_err().to_string();
+    let err = run("dam-brake", None, None, &Backend::Cpu, &mut |_| {}).unwrap_err().to_string();
     assert!(err.contains("dam-break") && err.contains("hydrostatic"), "{err}");
 }
 
@@ -52,7 +56,7 @@ fn unknown_validation_names_the_known_ones() {
 #[test]
 #[ignore = "slow tier (95 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
 fn dam_break_passes_against_the_mps_front() {
-    let report = run("dam-break", None, None, &mut |_| {}).unwrap();
+    let report = run("dam-break", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
     check(&report);
     let m = &report.metrics;
     let points = m["points"].as_array().unwrap();
@@ -81,7 +85,7 @@ fn dam_break_passes_against_the_mps_front() {
 #[ignore = "slow tier (95 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
 fn free_decay_passes_and_reports_the_elastic_baffle_beside_the_rigid_one() {
     let case = slosh::case::Case::default_case().with_dp(0.01);
-    let report = slosh::validate::free_decay::run(&case, 6.0, &mut |_| {}).unwrap();
+    let report = slosh::validate::free_decay::run(&case, 6.0, &Backend::Cpu, &mut |_| {}).unwrap();
     check(&report);
     let m = &report.metrics;
     for baffle in ["rigid", "elastic"] {
@@ -100,7 +104,7 @@ fn free_decay_passes_and_reports_the_elastic_baffle_beside_the_rigid_one() {
 #[test]
 #[ignore = "slow tier (230 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
 fn oscillating_plate_passes() {
-    let report = run("oscillating-plate", None, None, &mut |_| {}).unwrap();
+    let report = run("oscillating-plate", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
     check(&report);
     let fine = report.metrics["finer"]["period_error_rel"].as_f64().unwrap();
     let coarse = report.metrics["period_error_rel"].as_f64().unwrap();
@@ -116,7 +120,8 @@ fn oscillating_plate_passes() {
 fn baffle_tank_reports_its_spectrum_and_the_tank_modes() {
     let case =
         slosh::case::Case::from_toml_str(include_str!("../assets/cases/test_tiny.toml")).unwrap();
-    let report = slosh::validate::baffle_tank::run(&case, 10.0, &mut |_| {}).unwrap();
+    let report =
+        slosh::validate::baffle_tank::run(&case, 10.0, &Backend::Cpu, &mut |_| {}).unwrap();
     let m = &report.metrics;
     let peaks = m["response_peaks"].as_array().unwrap();
     assert!(!peaks.is_empty(), "{m:#}");

@@ -68,6 +68,22 @@ pub enum Backend {
     Gpu,
 }
 
+impl Backend {
+    /// The library's backend: the CPU, or the adapter whose name contains `adapter` (any
+    /// without it), announced on stderr.
+    pub fn open(self, adapter: Option<&str>) -> Result<slosh::batch::Backend> {
+        Ok(match self {
+            Backend::Cpu => slosh::batch::Backend::Cpu,
+            Backend::Gpu => {
+                let runtime = slosh::gpu::GpuRuntime::new(adapter)?;
+                let a = &runtime.ctx.adapter;
+                eprintln!("adapter: {} ({})", a.name, a.backend);
+                slosh::batch::Backend::gpu(runtime)
+            }
+        })
+    }
+}
+
 /// The case of a command: a case file or a shipped case's name (default: the built-in coarse
 /// baseline), with `--dp` applied and checked; prints the baffle's summary.
 pub fn load_case(path: Option<&PathBuf>, dp: Option<f64>) -> Result<Case> {

@@ -103,16 +103,7 @@ impl SimulateCmd {
             anyhow::ensure!(v > 0.0 && v.is_finite(), "--vtp-every must be positive, got {v}");
         }
         anyhow::ensure!(envs >= 1, "--envs must be at least 1");
-        let backend = match backend {
-            Backend::Cpu => slosh::batch::Backend::Cpu,
-            Backend::Gpu => {
-                let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
-                let a = &runtime.ctx.adapter;
-                eprintln!("adapter: {} ({})", a.name, a.backend);
-                slosh::batch::Backend::gpu(runtime)
-            }
-        };
-        let mut batch = backend.batch(&case, envs)?;
+        let mut batch = backend.open(adapter.as_deref())?.batch(&case, envs)?;
         let mut bar = Progress::new(duration, &case.name, " simulated");
         let opts = SimulateOptions {
             vtp_every,

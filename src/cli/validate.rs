@@ -4,6 +4,7 @@
 use anyhow::Result;
 
 use super::progress::Progress;
+use super::Backend;
 
 /// `slosh validate`'s arguments.
 #[derive(clap::Args)]
@@ -22,13 +23,21 @@ pub struct ValidateCmd {
     /// Print the report as one line of JSON (default: pretty-printed).
     #[arg(long)]
     json: bool,
+    /// The backend the validation's tank runs on (oscillating-plate: cpu only). The measurements
+    /// are the CPU path's code on either, the device's state read back for them.
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    backend: Backend,
+    /// Use the GPU adapter whose name contains NAME (see `slosh info`).
+    #[arg(long, value_name = "NAME")]
+    adapter: Option<String>,
 }
 
 impl ValidateCmd {
     pub fn run(self) -> Result<()> {
-        let ValidateCmd { name, dp, duration, json } = self;
+        let ValidateCmd { name, dp, duration, json, backend, adapter } = self;
+        let backend = backend.open(adapter.as_deref())?;
         let mut bar = Progress::new(1.0, &name, "");
-        let report = slosh::validate::run(&name, dp, duration, &mut |f| {
+        let report = slosh::validate::run(&name, dp, duration, &backend, &mut |f| {
             bar.set(f, format!("{:.0} %", 100.0 * f))
         })?;
         bar.finish();

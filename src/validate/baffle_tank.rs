@@ -23,10 +23,9 @@ use crate::analysis::{
     period_first_harmonics, settled, settling, sloshing_frequency, spectral_peaks, spectrum,
     SETTLE_COEFFICIENT_OF_VARIATION, SETTLE_WINDOW_CHANGE,
 };
+use crate::batch::{run_sampled, Backend};
 use crate::case::Case;
-use crate::probes::ProbeLayout;
 use crate::simulate::{ETA_MEAN_PERIODS, RESPONSE_RECORD_S};
-use crate::sph::simulation::TankSimulation;
 
 /// Default forcing duration (s): the start-up, then the spectrum's record (which holds the two
 /// 10-period windows of the settle check).
@@ -55,33 +54,29 @@ pub const MODES: u32 = 8;
 pub fn run(
     case: &Case,
     duration: f64,
+    backend: &Backend,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ValidationReport, ValidateError> {
-    let mut sim = TankSimulation::new(case);
-    let layout = ProbeLayout::from_case(case);
+    let mut batch = backend.batch(case, 1)?;
+    let dt = batch.params().advection_dt as f64;
     let (mut t, mut eta_l, mut eta_r) = (Vec::new(), Vec::new(), Vec::new());
     let (mut elastic, mut tip) = (Vec::new(), Vec::new());
     let mut potential = Vec::new();
-    let mut next_sample = 0.0;
-    loop {
-        if sim.time() + 1e-9 >= next_sample {
-            let s = layout.sample(&sim);
-            t.push(s.t);
-            eta_l.push(s.eta_left() as f64);
-            eta_r.push(s.eta_right() as f64);
-            potential.push(sim.potential_energy());
-            if let Some(b) = layout.sample_baffle(&sim) {
-                elastic.push(b.elastic_energy);
-                tip.push(b.deflection.last().copied().unwrap_or(0.0) as f64);
-            }
-            next_sample += case.output.interval;
-            progress(sim.time() / duration);
+    let end = |t: f64| t + 0.5 * dt > duration;
+    run_sampled(batch.as_mut(), case.output.interval, end, |now, mut probes, _| {
+        let p = probes.swap_remove(0);
+        t.push(p.sample.t);
+        eta_l.push(p.sample.eta_left() as f64);
+        eta_r.push(p.sample.eta_right() as f64);
+        potential.push(p.potential_energy);
+        if let Some(b) = p.baffle {
+            elastic.push(b.elastic_energy);
+            tip.push(b.deflection.last().copied().unwrap_or(0.0) as f64);
         }
-        if sim.time() + 0.5 * sim.params.advection_dt as f64 > duration {
-            break;
-        }
-        sim.step(None)?;
-    }
+        progress(now / duration);
+        Ok::<_, ValidateError>(())
+    })?;
+    let sim = &batch.read_state()?[0];
     let period = 1.0 / case.excitation.frequency;
     let amplitudes = period_amplitudes(&t, &eta_l, period, 0.0);
     let (_, change) = settled(&amplitudes, ETA_MEAN_PERIODS, SETTLE_TOLERANCE);

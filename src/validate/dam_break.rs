@@ -9,9 +9,9 @@
 use serde_json::{json, Value};
 
 use super::{interpolate, read_table, ValidateError, ValidationReport};
+use crate::batch::{hold, Backend};
 use crate::case::Case;
 use crate::sph::measure::front_position;
-use crate::sph::simulation::TankSimulation;
 
 pub const CASE: &str = include_str!("../../assets/cases/validation/dam_break.toml");
 /// The pass/fail reference: Koshizuka & Oka's MPS simulation.
@@ -54,31 +54,42 @@ fn column(case: &Case) -> f64 {
 }
 
 /// Runs `case` to the end of the window, recording the front after every advection step.
-fn front(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<Front, ValidateError> {
+fn front(
+    case: &Case,
+    backend: &Backend,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Front, ValidateError> {
     let column = column(case);
     let time_scale = (2.0 * case.gravity.g / column).sqrt();
     // Up to the end of the window: the surge reaches the far wall near T = 3 and its run-up jet
     // is not part of the comparison.
     let t_end = WINDOW[1] / time_scale;
-    let mut sim = TankSimulation::new(case);
-    let dp = sim.params.dp;
-    let (mut t, mut z) = (vec![0.0], vec![front_position(&sim.fluid, dp) as f64 / column]);
-    while sim.time() < t_end {
-        sim.step(None)?;
+    let mut batch = backend.batch(case, 1)?;
+    let dp = batch.params().dp;
+    let z0 = front_position(&batch.read_state()?[0].fluid, dp) as f64 / column;
+    let (mut t, mut z) = (vec![0.0], vec![z0]);
+    while batch.time() < t_end {
+        batch.advance(1, &mut hold)?;
+        let sim = &batch.read_state()?[0];
         t.push(sim.time() * time_scale);
         z.push(front_position(&sim.fluid, dp) as f64 / column);
         progress(sim.time() / t_end);
     }
-    Ok(Front { dp: case.resolution.dp, particles: sim.fluid.len(), t, z })
+    let particles = batch.read_state()?[0].fluid.len();
+    Ok(Front { dp: case.resolution.dp, particles, t, z })
 }
 
-pub fn run(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<ValidationReport, ValidateError> {
+pub fn run(
+    case: &Case,
+    backend: &Backend,
+    progress: &mut dyn FnMut(f64),
+) -> Result<ValidationReport, ValidateError> {
     let column = column(case);
     // The finer run has 4× the particles and half the steps: about 8× the cost.
-    let coarse = front(case, &mut |f| progress(f / 9.0))?;
+    let coarse = front(case, backend, &mut |f| progress(f / 9.0))?;
     let finer_case = case.with_dp(case.resolution.dp / 2.0);
     finer_case.validate()?;
-    let finer = front(&finer_case, &mut |f| progress((1.0 + 8.0 * f) / 9.0))?;
+    let finer = front(&finer_case, backend, &mut |f| progress((1.0 + 8.0 * f) / 9.0))?;
     progress(1.0);
 
     let reference = read_table(REFERENCE);

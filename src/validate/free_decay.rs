@@ -20,9 +20,8 @@ use serde_json::json;
 
 use super::{ValidateError, ValidationReport};
 use crate::analysis::{fit_decay, sloshing_frequency, Decay};
+use crate::batch::{run_sampled, Backend};
 use crate::case::{BaffleMode, Case, WaterBlock};
-use crate::probes::ProbeLayout;
-use crate::sph::simulation::TankSimulation;
 
 /// Default duration of each ring-down (s): about 11 periods of the half-tank's first mode.
 pub const DURATION: f64 = 10.0;
@@ -66,26 +65,22 @@ struct RingDown {
 fn ring_down(
     case: &Case,
     duration: f64,
+    backend: &Backend,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RingDown, ValidateError> {
-    let mut sim = TankSimulation::new(case);
-    let layout = ProbeLayout::from_case(case);
+    let mut batch = backend.batch(case, 1)?;
+    let dt = batch.params().advection_dt as f64;
     let (mut t, mut left, mut right) = (Vec::new(), Vec::new(), Vec::new());
-    let mut next_sample = 0.0;
-    loop {
-        if sim.time() + 1e-9 >= next_sample {
-            let s = layout.sample(&sim);
-            t.push(s.t);
-            left.push(s.eta_left() as f64);
-            right.push(s.eta_right() as f64);
-            next_sample += 1.0 / SAMPLE_RATE;
-            progress(sim.time() / duration);
-        }
-        if sim.time() + 0.5 * sim.params.advection_dt as f64 > duration {
-            break;
-        }
-        sim.step(None)?;
-    }
+    let end = |t: f64| t + 0.5 * dt > duration;
+    run_sampled(batch.as_mut(), 1.0 / SAMPLE_RATE, end, |now, probes, _| {
+        let s = &probes[0].sample;
+        t.push(s.t);
+        left.push(s.eta_left() as f64);
+        right.push(s.eta_right() as f64);
+        progress(now / duration);
+        Ok::<_, ValidateError>(())
+    })?;
+    let particles = batch.read_state()?[0].fluid.len();
     let g = case.gravity.g;
     let d = case.fluid.depth;
     let theory = |b: &WaterBlock| sloshing_frequency(1, b.x[1] - b.x[0], d, g);
@@ -93,7 +88,7 @@ fn ring_down(
         left: fit_decay(&t, &left),
         right: fit_decay(&t, &right),
         theory_hz: [theory(&case.fluid.blocks[0]), theory(&case.fluid.blocks[1])],
-        particles: sim.fluid.len(),
+        particles,
     })
 }
 
@@ -119,6 +114,7 @@ fn gauge_json(fit: &Option<Decay>, theory_hz: f64) -> serde_json::Value {
 pub fn run(
     base: &Case,
     duration: f64,
+    backend: &Backend,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ValidationReport, ValidateError> {
     let not_baffled = || {
@@ -130,8 +126,8 @@ pub fn run(
     };
     let rigid_case = case_for(base, BaffleMode::Fixed).ok_or_else(not_baffled)?;
     let elastic_case = case_for(base, BaffleMode::MovingElastic).ok_or_else(not_baffled)?;
-    let rigid = ring_down(&rigid_case, duration, &mut |f| progress(0.5 * f))?;
-    let elastic = ring_down(&elastic_case, duration, &mut |f| progress(0.5 + 0.5 * f))?;
+    let rigid = ring_down(&rigid_case, duration, backend, &mut |f| progress(0.5 * f))?;
+    let elastic = ring_down(&elastic_case, duration, backend, &mut |f| progress(0.5 + 0.5 * f))?;
     progress(1.0);
 
     let within = |fit: &Option<Decay>, theory: f64| {

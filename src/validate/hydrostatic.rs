@@ -4,21 +4,25 @@
 use serde_json::json;
 
 use super::{ValidateError, ValidationReport};
+use crate::batch::{hold, steps_until, Backend};
 use crate::case::Case;
-use crate::sph::simulation::TankSimulation;
 
 pub const CASE: &str = include_str!("../../assets/cases/validation/hydrostatic.toml");
 
 /// Allowed bulk pressure error, relative to `ρ0 g d`.
 pub const PRESSURE_TOLERANCE: f64 = 0.02;
 
-pub fn run(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<ValidationReport, ValidateError> {
-    let mut sim = TankSimulation::new(case);
+pub fn run(
+    case: &Case,
+    backend: &Backend,
+    progress: &mut dyn FnMut(f64),
+) -> Result<ValidationReport, ValidateError> {
+    let mut batch = backend.batch(case, 1)?;
     let (d, g, rho0) = (case.fluid.depth, case.gravity.g, case.fluid.density);
     let (length, height) = (case.tank.length as f32, case.tank.height as f32);
     let duration = case.output.duration;
     let ramp = case.gravity.ramp_time;
-    let h = sim.params.h as f64;
+    let h = batch.params().h as f64;
     // Pressure is averaged over the last second, in horizontal layers 2 dp thick, over the bulk:
     // at least 2h (the kernel support) from the walls and from the free surface.
     let average_from = (duration - 1.0).max(ramp);
@@ -30,12 +34,16 @@ pub fn run(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<ValidationRepor
     let mut energy: Vec<(f64, f64)> = Vec::new();
     let mut escaped = 0usize;
     let mut next_sample = 0.0;
-    while sim.time() < duration {
-        sim.step(None)?;
-        let t = sim.time();
+    while batch.time() < duration {
+        // Every step's clock is checked against the next sample: run to the first one at or
+        // after it (or at the end), then look.
+        let n = steps_until(batch.as_ref(), |t| t >= next_sample || t >= duration);
+        batch.advance(n, &mut hold)?;
+        let t = batch.time();
         if t < next_sample {
             continue;
         }
+        let sim = &batch.read_state()?[0];
         next_sample += case.output.interval;
         progress(t / duration);
         energy.push((t, sim.kinetic_energy()));
@@ -83,6 +91,7 @@ pub fn run(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<ValidationRepor
     let ke_peak = windows.iter().copied().fold(0.0, f64::max);
     let ke_late = mean_ke(duration - 1.0, duration + 1.0);
     let decaying = ke_late < ke_peak;
+    let sim = &batch.read_state()?[0];
     let fluid_mass = sim.params.mass as f64 * sim.fluid.len() as f64;
     let v_rms = (2.0 * ke_late / fluid_mass).sqrt();
     let pass = worst <= PRESSURE_TOLERANCE && decaying && escaped == 0 && !profile.is_empty();

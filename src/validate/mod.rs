@@ -11,6 +11,7 @@ pub mod standing_wave;
 use serde::Serialize;
 use serde_json::Value;
 
+use crate::batch::{Backend, BatchError};
 use crate::case::{Case, CaseError};
 use crate::sph::simulation::GuardError;
 
@@ -41,7 +42,7 @@ pub enum ValidateError {
     #[error(transparent)]
     Case(#[from] CaseError),
     #[error(transparent)]
-    Guard(#[from] GuardError),
+    Batch(#[from] BatchError),
     #[error(transparent)]
     Solid(#[from] crate::solid::SolidError),
     #[error(
@@ -50,15 +51,27 @@ pub enum ValidateError {
     DurationNotTaken(String),
     #[error("--duration must be a positive number of seconds, got {0}")]
     Duration(f64),
+    #[error(
+        "oscillating-plate runs the solid alone, with no fluid and no tank, and the GPU path runs \
+         the solid only inside a coupled tank: it takes --backend cpu only"
+    )]
+    CpuOnly,
 }
 
-/// Runs validation `name`, at `dp` if given (else the case's default), for `duration` seconds if
-/// given (free-decay and baffle-tank only; else their `DURATION`), reporting progress as a
-/// fraction in [0, 1].
+impl From<GuardError> for ValidateError {
+    fn from(e: GuardError) -> Self {
+        ValidateError::Batch(e.into())
+    }
+}
+
+/// Runs validation `name` on `backend`, at `dp` if given (else the case's default), for
+/// `duration` seconds if given (free-decay and baffle-tank only; else their `DURATION`),
+/// reporting progress as a fraction in [0, 1].
 pub fn run(
     name: &str,
     dp: Option<f64>,
     duration: Option<f64>,
+    backend: &Backend,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ValidationReport, ValidateError> {
     if let Some(d) = duration {
@@ -73,16 +86,23 @@ pub fn run(
         }
     }
     match name {
-        "hydrostatic" => hydrostatic::run(&case(hydrostatic::CASE, dp)?, progress),
-        "dam-break" => dam_break::run(&case(dam_break::CASE, dp)?, progress),
-        "standing-wave" => standing_wave::run(&case(standing_wave::CASE, dp)?, progress),
-        "oscillating-plate" => oscillating_plate::run(dp, progress),
-        "free-decay" => {
-            free_decay::run(&default_case(dp)?, duration.unwrap_or(free_decay::DURATION), progress)
-        }
+        "hydrostatic" => hydrostatic::run(&case(hydrostatic::CASE, dp)?, backend, progress),
+        "dam-break" => dam_break::run(&case(dam_break::CASE, dp)?, backend, progress),
+        "standing-wave" => standing_wave::run(&case(standing_wave::CASE, dp)?, backend, progress),
+        "oscillating-plate" => match backend {
+            Backend::Cpu => oscillating_plate::run(dp, progress),
+            Backend::Gpu { .. } => Err(ValidateError::CpuOnly),
+        },
+        "free-decay" => free_decay::run(
+            &default_case(dp)?,
+            duration.unwrap_or(free_decay::DURATION),
+            backend,
+            progress,
+        ),
         "baffle-tank" => baffle_tank::run(
             &default_case(dp)?,
             duration.unwrap_or(baffle_tank::DURATION),
+            backend,
             progress,
         ),
         other => Err(ValidateError::Unknown(other.to_string())),

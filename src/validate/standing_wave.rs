@@ -5,9 +5,8 @@ use serde_json::json;
 
 use super::{ValidateError, ValidationReport};
 use crate::analysis::{sloshing_frequency, zero_crossing_period};
+use crate::batch::{run_sampled, Backend};
 use crate::case::Case;
-use crate::probes::ProbeLayout;
-use crate::sph::simulation::TankSimulation;
 
 pub const CASE: &str = include_str!("../../assets/cases/validation/standing_wave.toml");
 
@@ -19,25 +18,27 @@ pub fn first_mode_period(length: f64, depth: f64, g: f64) -> f64 {
     1.0 / sloshing_frequency(1, length, depth, g)
 }
 
-pub fn run(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<ValidationReport, ValidateError> {
-    let mut sim = TankSimulation::new(case);
-    let layout = ProbeLayout::from_case(case);
+pub fn run(
+    case: &Case,
+    backend: &Backend,
+    progress: &mut dyn FnMut(f64),
+) -> Result<ValidationReport, ValidateError> {
+    let mut batch = backend.batch(case, 1)?;
     let duration = case.output.duration;
     let (mut t, mut signal) = (Vec::new(), Vec::new());
-    let mut next_sample = 0.0;
-    loop {
-        if sim.time() + 1e-9 >= next_sample {
-            let s = layout.sample(&sim);
+    run_sampled(
+        batch.as_mut(),
+        case.output.interval,
+        |t| t >= duration,
+        |now, probes, _| {
+            let s = &probes[0].sample;
             t.push(s.t);
             signal.push((s.eta_left() - s.eta_right()) as f64);
-            next_sample += case.output.interval;
-            progress(sim.time() / duration);
-        }
-        if sim.time() >= duration {
-            break;
-        }
-        sim.step(None)?;
-    }
+            progress(now / duration);
+            Ok::<_, ValidateError>(())
+        },
+    )?;
+    let sim = &batch.read_state()?[0];
     let exact = first_mode_period(case.tank.length, case.fluid.depth, case.gravity.g);
     let measured = zero_crossing_period(&t, &signal);
     let (period, periods) = measured.unwrap_or((f64::NAN, 0));
