@@ -190,3 +190,27 @@ fn zero_tanks_are_refused_by_every_command_that_takes_envs() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+/// `--envs 2` on the CPU runs two tanks in parallel; each writes what a run of one writes, byte
+/// for byte, in its own folder, and stdout lists both summaries.
+#[test]
+fn simulate_with_two_envs_on_the_cpu_writes_each_tank_as_a_run_of_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    let args = ["simulate", "--duration", "0.02", "--dp", "0.01", "--policy", "expert", "--out"];
+    let out = slosh().args(args).arg(&one).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let single: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(single.is_object(), "one tank prints its summary: {single}");
+    let out = slosh().args(args).arg(&two).args(["--envs", "2"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let both: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(both.as_array().map(Vec::len), Some(2), "two tanks print both: {both}");
+    for env in ["env_00", "env_01"] {
+        for file in ["probes.csv", "energies.csv", "von_mises.csv"] {
+            let a = std::fs::read(one.join(file)).unwrap();
+            let b = std::fs::read(two.join(env).join(file)).unwrap();
+            assert!(a == b, "{env}/{file} differs from the single run's");
+        }
+    }
+}

@@ -262,3 +262,34 @@ fn gpu_parity_check_reports_small_gaps_for_a_shipped_case_named_without_a_file()
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--parity needs --backend gpu"));
 }
+
+/// Points of every snapshot a run indexed in its `particles.pvd`, in order.
+fn snapshot_points(dir: &Path) -> Vec<usize> {
+    let pvd = std::fs::read_to_string(dir.join("particles.pvd")).unwrap();
+    pvd.split("file=\"")
+        .skip(1)
+        .map(|rest| {
+            let name = &rest[..rest.find('"').unwrap()];
+            let vtp = std::fs::read_to_string(dir.join(name)).unwrap();
+            let at = vtp.find("NumberOfPoints=\"").expect("a piece with points") + 16;
+            vtp[at..at + vtp[at..].find('"').unwrap()].parse().unwrap()
+        })
+        .collect()
+}
+
+/// `--vtp-every` on the device: the particles read back at each snapshot time, written as the
+/// CPU path writes them (the same snapshots, the same points).
+#[test]
+fn simulate_on_the_gpu_writes_the_cpu_paths_snapshots() {
+    if !have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
+    let args = ["simulate", CASE, "--duration", "0.02", "--vtp-every", "0.01"];
+    run(&args, &cpu);
+    run(&[&args[..], &["--backend", "gpu"]].concat(), &gpu);
+    let points = snapshot_points(&cpu);
+    assert!(points.len() >= 2, "snapshots at 0 and 0.01 s: {points:?}");
+    assert_eq!(snapshot_points(&gpu), points);
+}
