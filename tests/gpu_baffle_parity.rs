@@ -547,7 +547,7 @@ fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
     let tol = 1e-3 * cpu.params.dp;
     let block = &gpu.probe().unwrap()[0];
     let s = layout.sample(&cpu);
-    let gauge = block.eta.iter().zip(&s.eta).map(|(g, c)| (g - c).abs()).fold(0.0, f32::max);
+    let gauge = block.sample.eta.iter().zip(&s.eta).map(|(g, c)| (g - c).abs()).fold(0.0, f32::max);
     eprintln!("gauges: max |Δη| = {gauge:.2e} m");
     assert!(gauge <= tol, "free-surface heights differ by {gauge:.3e} m");
 }
@@ -646,7 +646,7 @@ fn baffle_probes_match_cpu() {
             // The host's base is at the end of the step its step table holds.
             b.drive.base_displacement = gpu.baffle.drives[t].base_displacement;
             let want = layout.sample_baffle(sim).unwrap();
-            let got = gpu.baffle_sample(t, block).unwrap();
+            let got = block.baffle.clone().unwrap();
             let b = sim.baffle.as_ref().unwrap();
             let scale = (0..b.solid.len()).map(|i| b.particle_fluid_force(i).norm()).sum::<f32>();
             let df = (got.force - want.force).norm();
@@ -669,10 +669,12 @@ fn baffle_probes_match_cpu() {
                 assert!((g - w).abs() <= 1e-5 * defl_scale, "deflections {got:?} vs {want:?}");
             }
             let rows = b.von_mises_by_row();
-            let device = &block.baffle.as_ref().unwrap().von_mises;
+            // The device's rows in f32, widened to f64 as every probe is.
+            let device = &block.von_mises;
             assert_eq!(device.len(), rows.len());
-            let vm_scale = rows.iter().fold(0.0f32, |m, r| m.max(r.1));
-            let gap = device.iter().zip(&rows).fold(0.0f32, |m, (g, r)| m.max((g - r.1).abs()));
+            let vm_scale = rows.iter().fold(0.0f64, |m, r| m.max(r.1 as f64));
+            let gap =
+                device.iter().zip(&rows).fold(0.0f64, |m, (g, r)| m.max((g - r.1 as f64).abs()));
             println!("  {} rows, von Mises up to {vm_scale:.3e}, gap {gap:.1e}", rows.len());
             assert!(vm_scale > 0.0 && gap <= 1e-4 * vm_scale, "von Mises {device:?} vs {rows:?}");
         }

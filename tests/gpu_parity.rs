@@ -371,10 +371,10 @@ fn trajectory_of_a_small_tank_matches_cpu() {
     let block = &gpu.probe().unwrap()[0];
     let layout = ProbeLayout::from_case(&case);
     let s = layout.sample(&cpu);
-    for (g, c) in block.eta.iter().zip(&s.eta) {
+    for (g, c) in block.sample.eta.iter().zip(&s.eta) {
         assert!((g - c).abs() <= 1e-6, "free-surface height {g} vs {c}");
     }
-    for (g, c) in block.velocity.iter().zip(&s.velocity) {
+    for (g, c) in block.sample.velocity.iter().zip(&s.velocity) {
         assert!((*g - *c).norm() <= 1e-3 * speed.max(1e-3), "velocity probe {g:?} vs {c:?}");
     }
     let fk = cpu.kinetic_energy();

@@ -263,10 +263,11 @@ impl GpuVecEnv {
             let probes = &rb.probes[k];
             let (bk, be) =
                 probes.baffle.as_ref().map_or((0.0, 0.0), |b| (b.kinetic_energy, b.elastic_energy));
+            let s = &probes.sample;
             trace.push(TraceSample {
                 t: self.batch.tank_steps(k) as f64 * dt,
-                eta_l: probes.eta[0] as f64,
-                eta_r: probes.eta[probes.eta.len() - 1] as f64,
+                eta_l: s.eta_left() as f64,
+                eta_r: s.eta_right() as f64,
                 applied: applied[k].get(),
                 base_displacement: if coupled {
                     self.batch.baffle.drives[k].base_displacement
@@ -370,14 +371,7 @@ impl VecEnv for GpuVecEnv {
                 tracing::warn!("blow-up, tank reset from its warm start: {message}");
                 let obs = self.reset_tank(k)?;
                 self.blow_ups += 1;
-                steps.push(Step {
-                    obs,
-                    reward: 0.0,
-                    terminated: false,
-                    truncated: true,
-                    final_obs: None,
-                    info: StepInfo { blow_up: Some(message), ..StepInfo::default() },
-                });
+                steps.push(Step::blow_up(obs, message));
                 continue;
             }
             let mut info = std::mem::take(&mut infos[k]);
@@ -401,14 +395,15 @@ impl VecEnv for GpuVecEnv {
                 None => Vec::new(),
             };
             let obs = self.layout.assemble(
-                &probes.velocity,
-                &probes.eta,
+                &probes.sample.velocity,
+                &probes.sample.eta,
                 &act,
                 command,
                 base,
                 &deflection,
             );
-            let (eta_l, eta_r) = (probes.eta[0] as f64, probes.eta[probes.eta.len() - 1] as f64);
+            let (eta_l, eta_r) =
+                (probes.sample.eta_left() as f64, probes.sample.eta_right() as f64);
             let tank = &mut self.tanks[k];
             let d = tank.prototype.case.fluid.depth;
             let r = reward(tank.prototype.eta_b, d, eta_l, eta_r) as f32;
@@ -420,23 +415,9 @@ impl VecEnv for GpuVecEnv {
             info.base_displacement = base;
             if tank.actions >= self.episode_actions {
                 let first = self.reset_tank(k)?;
-                steps.push(Step {
-                    obs: first,
-                    reward: r,
-                    terminated: false,
-                    truncated: true,
-                    final_obs: Some(obs),
-                    info,
-                });
+                steps.push(Step::of_episode(first, r, Some(obs), info));
             } else {
-                steps.push(Step {
-                    obs,
-                    reward: r,
-                    terminated: false,
-                    truncated: false,
-                    final_obs: None,
-                    info,
-                });
+                steps.push(Step::of_episode(obs, r, None, info));
             }
         }
         Ok(steps)

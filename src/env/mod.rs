@@ -37,6 +37,28 @@ pub struct Step {
     pub info: StepInfo,
 }
 
+impl Step {
+    /// A step of an episode that goes on (`final_obs = None`), or that hit its length: then
+    /// `obs` is the first observation of the next episode and `final_obs` the last of this one.
+    pub fn of_episode(
+        obs: Vec<f32>,
+        reward: f32,
+        final_obs: Option<Vec<f32>>,
+        info: StepInfo,
+    ) -> Self {
+        let truncated = final_obs.is_some();
+        Self { obs, reward, terminated: false, truncated, final_obs, info }
+    }
+
+    /// A guard tripped: the tank restarted from its warm start (`obs` is its first
+    /// observation), the episode is truncated with no valid last state and reward 0, and
+    /// `info.blow_up` says what happened.
+    pub fn blow_up(obs: Vec<f32>, message: String) -> Self {
+        let info = StepInfo { blow_up: Some(message), ..StepInfo::default() };
+        Self { obs, reward: 0.0, terminated: false, truncated: true, final_obs: None, info }
+    }
+}
+
 /// N environments stepped together (docs/method.md §5): automatic reset of finished ones.
 pub trait VecEnv {
     fn num_envs(&self) -> usize;

@@ -24,7 +24,7 @@ use crate::case::Case;
 
 use super::tank::{TankEnv, TankPrototype, EPISODE_ACTIONS};
 use super::warmup;
-use super::{Step, StepInfo, VecEnv};
+use super::{Step, VecEnv};
 
 /// Per-episode variation of the tanks (docs/method.md §1 variants). Each episode of each tank draws
 /// one combination `(frequency, depth)` uniformly with the tank's seeded generator; an empty list
@@ -357,36 +357,14 @@ impl VecEnv for TankVecEnv {
             .map(|(k, ((tank, rng), action))| match tank.step(action[0]) {
                 Ok(s) if s.truncated => {
                     let obs = reset_tank(k, tank, rng, protos);
-                    Step {
-                        obs,
-                        reward: s.reward,
-                        terminated: false,
-                        truncated: true,
-                        final_obs: Some(s.obs),
-                        info: s.info,
-                    }
+                    Step::of_episode(obs, s.reward, Some(s.obs), s.info)
                 }
-                Ok(s) => Step {
-                    obs: s.obs,
-                    reward: s.reward,
-                    terminated: false,
-                    truncated: false,
-                    final_obs: None,
-                    info: s.info,
-                },
+                Ok(s) => Step::of_episode(s.obs, s.reward, None, s.info),
                 Err(e) => {
                     let message =
                         format!("{e} (case {}, action {})", tank.case().name, tank.actions);
                     tracing::warn!("blow-up, tank reset from its warm start: {message}");
-                    let obs = reset_tank(k, tank, rng, protos);
-                    Step {
-                        obs,
-                        reward: 0.0,
-                        terminated: false,
-                        truncated: true,
-                        final_obs: None,
-                        info: StepInfo { blow_up: Some(message), ..StepInfo::default() },
-                    }
+                    Step::blow_up(reset_tank(k, tank, rng, protos), message)
                 }
             })
             .collect();

@@ -151,36 +151,6 @@ pub struct GpuScratch {
     pub pair_count: wgpu::Buffer,
 }
 
-/// The baffle's part of a tank's probe block (docs/method.md §4), reduced on the device.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GpuBaffleProbe {
-    /// Fluid force on the baffle, Σ (pressure + dissipation + viscous) (N per m of width).
-    pub force: Vec2,
-    /// Baffle kinetic energy BK and elastic energy BE (J per m of width), summed in f32.
-    pub kinetic_energy: f64,
-    pub elastic_energy: f64,
-    /// The largest von Mises strain of every particle row, bottom to top (-).
-    pub von_mises: Vec<f32>,
-    /// Mean x displacement of each deformation probe's row from its reference (m); minus the
-    /// base displacement, it is the probe's deflection.
-    pub row_displacement: Vec<f32>,
-}
-
-/// One tank's probe block as read back from the device.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GpuProbeBlock {
-    /// Free-surface height at each gauge (m).
-    pub eta: Vec<f32>,
-    /// Shepard velocity at each probe point (m/s).
-    pub velocity: Vec<Vec2>,
-    /// Fluid kinetic energy Σ ½ m v² (J per m of width), summed in f32 on the device.
-    pub kinetic_energy: f64,
-    /// Fluid potential energy Σ m g y - its value at t = 0 (J per m of width).
-    pub potential_energy: f64,
-    /// The coupled baffle's measurements (none without one).
-    pub baffle: Option<GpuBaffleProbe>,
-}
-
 /// N tanks on one device.
 #[derive(Debug)]
 pub struct GpuBatch {
@@ -559,15 +529,22 @@ impl GpuBatch {
     }
 
     /// Copies the device's fluid and baffle state of every tank into CPU tanks (for
-    /// measurements taken with the CPU path's code and for snapshots).
+    /// measurements taken with the CPU path's code and for snapshots); panics if the device
+    /// fails, see [`GpuBatch::try_store_into`].
     pub fn store_into(&self, sims: &mut [TankSimulation]) {
-        let fluid = self.read_fluid();
-        let baffle = self.read_baffle();
+        self.try_store_into(sims).unwrap_or_else(|e| panic!("reading the tanks back: {e}"))
+    }
+
+    /// As [`GpuBatch::store_into`], with a lost device returned as an error.
+    pub fn try_store_into(&self, sims: &mut [TankSimulation]) -> Result<(), DeviceError> {
+        let fluid = self.try_read_fluid()?;
+        let baffle = self.try_read_baffle()?;
         for (t, sim) in sims.iter_mut().enumerate() {
             sim.fluid = fluid[t].clone();
             if let Some(state) = baffle.get(t) {
                 self.baffle.store_into(t, state, sim);
             }
         }
+        Ok(())
     }
 }

@@ -21,7 +21,7 @@ pub mod pipelines;
 pub mod shaders;
 pub mod tanks;
 
-pub use batch::{GpuBaffleProbe, GpuBatch, GpuPass, GpuProbeBlock, GpuRuntime};
+pub use batch::{GpuBatch, GpuPass, GpuRuntime};
 pub use device::{DeviceError, GpuContext, InfoReport};
 
 use crate::sph::simulation::GuardError;

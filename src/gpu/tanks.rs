@@ -89,25 +89,11 @@ impl TankBatch for GpuTanks {
         let last = steps.min(self.batch.max_steps_per_submission as u64);
         self.advance(steps - last, &mut *command)?;
         let mut device_command = with_held(held_commands(&self.batch), command);
-        let blocks = self.batch.advance_and_probe_commanded(last as usize, &mut device_command)?;
-        Ok(blocks
-            .iter()
-            .enumerate()
-            .map(|(t, b)| TankProbe {
-                sample: self.batch.sample(b),
-                kinetic_energy: b.kinetic_energy,
-                potential_energy: b.potential_energy,
-                baffle: self.batch.baffle_sample(t, b),
-                von_mises: b
-                    .baffle
-                    .as_ref()
-                    .map_or(Vec::new(), |p| p.von_mises.iter().map(|&v| v as f64).collect()),
-            })
-            .collect())
+        Ok(self.batch.advance_and_probe_commanded(last as usize, &mut device_command)?)
     }
 
     fn read_state(&mut self) -> Result<&[TankSimulation], BatchError> {
-        self.batch.store_into(&mut self.host);
+        self.batch.try_store_into(&mut self.host).map_err(GpuError::from)?;
         for (t, sim) in self.host.iter_mut().enumerate() {
             sim.restore_steps(self.batch.tank_steps(t));
         }

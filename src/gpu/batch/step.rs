@@ -1,9 +1,8 @@
 //! Advancing a [`GpuBatch`]: whole advection steps in few submissions, each read back only as
 //! its guard block (and, once per interval, the probe block).
 
-use super::{
-    map_read, GpuBaffleProbe, GpuBatch, GpuPass, GpuProbeBlock, GUARD_PARTICLE_BITS, GUARD_WORDS,
-};
+use super::{map_read, GpuBatch, GpuPass, GUARD_PARTICLE_BITS, GUARD_WORDS};
+use crate::batch::TankProbe;
 use crate::gpu::GpuError;
 use crate::math::Vec2;
 use crate::probes::{BaffleSample, ProbeSample};
@@ -113,7 +112,7 @@ impl GpuBatch {
 
     /// Advances by `steps` (one submission, at most `max_steps_per_submission`) and reads the
     /// probe block of every tank with the guards, the only read-back of an interval.
-    pub fn advance_and_probe(&mut self, steps: usize) -> Result<Vec<GpuProbeBlock>, GpuError> {
+    pub fn advance_and_probe(&mut self, steps: usize) -> Result<Vec<TankProbe>, GpuError> {
         assert!(steps <= self.max_steps_per_submission, "one submission per interval");
         Ok(self.submit_steps(steps, true, None)?.expect("probes were asked for"))
     }
@@ -124,13 +123,13 @@ impl GpuBatch {
         &mut self,
         steps: usize,
         command: &mut dyn FnMut(usize, f64) -> f64,
-    ) -> Result<Vec<GpuProbeBlock>, GpuError> {
+    ) -> Result<Vec<TankProbe>, GpuError> {
         assert!(steps <= self.max_steps_per_submission, "one submission per interval");
         Ok(self.submit_steps(steps, true, Some(command))?.expect("probes were asked for"))
     }
 
     /// The probe block of every tank now, without stepping.
-    pub fn probe(&mut self) -> Result<Vec<GpuProbeBlock>, GpuError> {
+    pub fn probe(&mut self) -> Result<Vec<TankProbe>, GpuError> {
         self.advance_and_probe(0)
     }
 
@@ -139,7 +138,7 @@ impl GpuBatch {
         n: usize,
         with_probes: bool,
         command: Option<&mut dyn FnMut(usize, f64) -> f64>,
-    ) -> Result<Option<Vec<GpuProbeBlock>>, GpuError> {
+    ) -> Result<Option<Vec<TankProbe>>, GpuError> {
         self.write_step_tables(n, command);
         let mut encoder = self.submit_advection_steps(n, with_probes);
         let ctx = &self.runtime.ctx;
@@ -210,36 +209,38 @@ impl GpuBatch {
         encoder
     }
 
-    /// Every tank's probe block from the probe buffer's words as read back (per tank: the
-    /// gauges, the velocity probes, kinetic and potential energy, then the baffle's part).
-    pub(super) fn probe_blocks(&self, values: &[f32]) -> Vec<GpuProbeBlock> {
+    /// Every tank's measurements from the probe buffer's words as read back (per tank: the
+    /// gauges, the velocity probes, kinetic and potential energy, then the baffle's part: the
+    /// fluid force, BK, BE, each row's von Mises strain and each deformation probe's row
+    /// displacement), at the batch's time.
+    pub(super) fn probe_blocks(&self, values: &[f32]) -> Vec<TankProbe> {
         let n_gauges = self.probe_layout.gauges.len();
         let n_velocity = self.probe_layout.velocity.len();
         let fluid = n_gauges + 2 * n_velocity + 2;
         let stride = fluid + self.baffle.probe_words();
         let rows = self.baffle.row_heights.len();
+        let coupled = self.baffle.is_coupled();
         (0..self.tanks.len())
             .map(|t| {
                 let b = &values[t * stride..(t + 1) * stride];
                 let vel = &b[n_gauges..n_gauges + 2 * n_velocity];
-                let baffle = self.baffle.is_coupled().then(|| {
-                    let w = &b[fluid..];
-                    GpuBaffleProbe {
-                        force: Vec2::new(w[0], w[1]),
-                        kinetic_energy: w[2] as f64,
-                        elastic_energy: w[3] as f64,
-                        von_mises: w[4..4 + rows].to_vec(),
-                        row_displacement: w[4 + rows..].to_vec(),
-                    }
-                });
-                GpuProbeBlock {
-                    eta: b[..n_gauges].to_vec(),
-                    velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
+                let w = &b[fluid..];
+                TankProbe {
+                    sample: ProbeSample {
+                        t: self.time(),
+                        eta: b[..n_gauges].to_vec(),
+                        velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
+                    },
                     kinetic_energy: b[fluid - 2] as f64,
                     // Σ m g (y - y_rest) + N m g y_rest - Σ m g y(0), the last two in f64.
                     potential_energy: b[fluid - 1] as f64 + self.rest_offset(t)
                         - self.potential_rest[t],
-                    baffle,
+                    baffle: coupled.then(|| self.baffle_sample(t, w, rows)),
+                    von_mises: if coupled {
+                        w[4..4 + rows].iter().map(|&v| v as f64).collect()
+                    } else {
+                        Vec::new()
+                    },
                 }
             })
             .collect()
@@ -252,24 +253,18 @@ impl GpuBatch {
         n * p.mass as f64 * p.gravity as f64 * self.tanks[t].rest_height as f64
     }
 
-    /// A probe block as the CPU path's [`ProbeSample`] at the batch's time.
-    pub fn sample(&self, block: &GpuProbeBlock) -> ProbeSample {
-        ProbeSample { t: self.time(), eta: block.eta.clone(), velocity: block.velocity.clone() }
-    }
-
-    /// Tank t's baffle part of `block` as the CPU path's [`BaffleSample`] (none without a
-    /// coupled baffle): the deflections are the rows' displacements minus the host's f64 base
-    /// displacement, as `TankBaffle::deflection_of` takes them.
-    pub fn baffle_sample(&self, t: usize, block: &GpuProbeBlock) -> Option<BaffleSample> {
-        let b = block.baffle.as_ref()?;
+    /// Tank t's baffle part `w` of its probe words (`rows` von Mises rows) as the CPU path's
+    /// [`BaffleSample`]: the deflections are the rows' mean displacements minus the host's f64
+    /// base displacement, as `TankBaffle::deflection_of` takes them.
+    fn baffle_sample(&self, t: usize, w: &[f32], rows: usize) -> BaffleSample {
         let base = self.baffle.drives[t].base_displacement;
-        Some(BaffleSample {
+        BaffleSample {
             base_displacement: base,
             base_velocity: self.baffle.base_velocity(t),
-            deflection: b.row_displacement.iter().map(|&d| d - base as f32).collect(),
-            force: b.force,
-            kinetic_energy: b.kinetic_energy,
-            elastic_energy: b.elastic_energy,
-        })
+            deflection: w[4 + rows..].iter().map(|&d| d - base as f32).collect(),
+            force: Vec2::new(w[0], w[1]),
+            kinetic_energy: w[2] as f64,
+            elastic_energy: w[3] as f64,
+        }
     }
 }

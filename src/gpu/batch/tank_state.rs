@@ -3,7 +3,8 @@
 //! with per-step commands in one submission whose only read-back is the guard words, the probe
 //! block and a few baffle positions per tank (docs/method.md §7).
 
-use super::{map_read, shared_part, GpuBatch, GpuProbeBlock, GUARD_WORDS};
+use super::{map_read, shared_part, GpuBatch, GUARD_WORDS};
+use crate::batch::TankProbe;
 use crate::gpu::GpuError;
 use crate::math::Vec2;
 use crate::sph::simulation::GuardError;
@@ -15,7 +16,7 @@ pub struct IntervalReadBack {
     /// The first guard trip of each tank in the interval (its probes are then meaningless).
     pub trips: Vec<Option<GuardError>>,
     /// Each tank's probe block at the end of the interval.
-    pub probes: Vec<GpuProbeBlock>,
+    pub probes: Vec<TankProbe>,
     /// Each tank's baffle displacements `u = r - r0` (m) at the requested particles, in the
     /// requested order.
     pub baffle_displacement: Vec<Vec<Vec2>>,

@@ -121,19 +121,27 @@ impl GpuBatch {
         q.write_buffer(&self.fluid.correction, 0, bytemuck::cast_slice(&correction));
     }
 
-    /// Reads every tank's fluid back (for tests, snapshots and the end of a run).
+    /// Reads every tank's fluid back (for tests and tools); panics if the device fails, see
+    /// [`GpuBatch::try_read_fluid`].
     pub fn read_fluid(&self) -> Vec<FluidParticles> {
-        let pos: Vec<[f32; 2]> = self.read(self.fluid_fields().pos);
-        let vel: Vec<[f32; 2]> = self.read(self.fluid_fields().vel);
-        let rho: Vec<f32> = self.read(self.fluid_fields().rho);
-        let p: Vec<f32> = self.read(self.fluid_fields().p);
-        let drho_dt: Vec<f32> = self.read(self.fluid_fields().drho_dt);
-        let force: Vec<[f32; 2]> = self.read(self.fluid_fields().force);
-        let force_prior: Vec<[f32; 2]> = self.read(&self.fluid.force_prior);
-        let correction: Vec<[f32; 4]> = self.read(&self.fluid.correction);
-        let volume: Vec<f32> = self.read(&self.fluid.volume);
+        self.try_read_fluid().unwrap_or_else(|e| panic!("reading the fluid back: {e}"))
+    }
+
+    /// Every tank's fluid, read back (for measurements and snapshots); a lost device is
+    /// returned as an error.
+    pub fn try_read_fluid(&self) -> Result<Vec<FluidParticles>, DeviceError> {
+        let pos: Vec<[f32; 2]> = self.try_read(self.fluid_fields().pos)?;
+        let vel: Vec<[f32; 2]> = self.try_read(self.fluid_fields().vel)?;
+        let rho: Vec<f32> = self.try_read(self.fluid_fields().rho)?;
+        let p: Vec<f32> = self.try_read(self.fluid_fields().p)?;
+        let drho_dt: Vec<f32> = self.try_read(self.fluid_fields().drho_dt)?;
+        let force: Vec<[f32; 2]> = self.try_read(self.fluid_fields().force)?;
+        let force_prior: Vec<[f32; 2]> = self.try_read(&self.fluid.force_prior)?;
+        let correction: Vec<[f32; 4]> = self.try_read(&self.fluid.correction)?;
+        let volume: Vec<f32> = self.try_read(&self.fluid.volume)?;
         let v2 = |a: &[[f32; 2]]| a.iter().map(|v| Vec2::new(v[0], v[1])).collect::<Vec<_>>();
-        self.tanks
+        Ok(self
+            .tanks
             .iter()
             .map(|t| {
                 let r = t.fluid_offset as usize..(t.fluid_offset + t.fluid_count) as usize;
@@ -152,7 +160,7 @@ impl GpuBatch {
                     volume: volume[r].to_vec(),
                 }
             })
-            .collect()
+            .collect())
     }
 
     /// The fluid cell list after `cell_binning`: `cell_start` of every cell of every tank
