@@ -96,7 +96,7 @@ fn dam_break_and_standing_wave_on_the_gpu_report_what_the_cpu_reports() {
 /// The ring-downs with the rigid and the elastic baffle (1 s each at dp = 1 cm), and the baffle
 /// tank shaken for 1 s with its elastic baffle.
 #[test]
-#[ignore = "slow tier (about 80 s on lavapipe): ./scripts/test runs it, or cargo test -- --ignored"]
+#[ignore = "slow tier (about 85 s on lavapipe): ./scripts/test runs it, or cargo test -- --ignored"]
 fn the_baffle_validations_on_the_gpu_report_what_the_cpu_reports() {
     let Some((cpu, gpu)) = both("free-decay", 0.01, Some(1.0)) else { return };
     agree(&cpu, &gpu, 1e-3, 1e-6, &[]);

@@ -23,8 +23,8 @@ pub fn run(
     backend: &Backend,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ValidationReport, ValidateError> {
-    let mut batch = backend.batch(case, 1)?;
     let duration = case.output.duration;
+    let mut batch = backend.batch(case, 1)?;
     let (mut t, mut signal) = (Vec::new(), Vec::new());
     run_sampled(
         batch.as_mut(),
