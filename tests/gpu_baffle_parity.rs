@@ -391,8 +391,8 @@ fn neighbor_search_stores_contacts_and_the_baffles_fluid_pairs_in_the_cpu_order(
     assert!(baffle_pairs > 0, "fluid particles along the baffle's faces have baffle pairs");
 
     // Seen from the baffle: each particle's fluid pairs, as the CPU's `fluid_neighbors`.
-    let fsi_count: Vec<u32> = gpu.read(&gpu.baffle.fsi_count);
-    let fsi: Vec<u32> = gpu.read(&gpu.baffle.fsi_pairs);
+    let fsi_count: Vec<u32> = gpu.read(&gpu.baffle.scratch.fsi_count);
+    let fsi: Vec<u32> = gpu.read(&gpu.baffle.scratch.fsi_pairs);
     let n_all = fsi_count.len();
     let (mut offset, mut fsi_pairs) = (0u32, 0);
     for (t, c) in cpu.iter().enumerate() {
@@ -579,7 +579,10 @@ fn trajectory_of_the_coarse_tank_under_active_strain_matches_cpu() {
         steps * cpu.params.acoustic_steps as u64
     );
     assert_eq!(cpu.baffle.as_ref().unwrap().drive.base_displacement, 0.0, "the base stays put");
-    assert_eq!(gpu.baffle.drives[0].base_displacement, 0.0, "the base stays put on the device");
+    assert_eq!(
+        gpu.baffle.actuator.drives[0].base_displacement, 0.0,
+        "the base stays put on the device"
+    );
     // The strain bends the baffle towards its contracting (left) layer.
     assert!(tip_cpu < -1e-3 * cpu.params.dp, "the tip moved left: {tip_cpu:.3e} m");
     assert_trajectory_close(&cpu, gaps);
@@ -644,7 +647,7 @@ fn baffle_probes_match_cpu() {
             let b = sim.baffle.as_mut().unwrap();
             b.update_active_strain();
             // The host's base is at the end of the step its step table holds.
-            b.drive.base_displacement = gpu.baffle.drives[t].base_displacement;
+            b.drive.base_displacement = gpu.baffle.actuator.drives[t].base_displacement;
             let want = layout.sample_baffle(sim).unwrap();
             let got = block.baffle.clone().unwrap();
             let b = sim.baffle.as_ref().unwrap();

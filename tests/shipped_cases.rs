@@ -16,10 +16,8 @@
 
 use std::path::PathBuf;
 
+use slosh::batch::{hold, Backend};
 use slosh::case::{BaffleMode, Case};
-use slosh::gpu::GpuBatch;
-use slosh::probes::ProbeLayout;
-use slosh::sph::simulation::TankSimulation;
 
 mod common;
 use common::runtime;
@@ -63,34 +61,34 @@ fn shipped_cases() -> Vec<(String, Case, f64, f64)> {
     cases
 }
 
-/// Advection steps covering `seconds` of `sim`'s case.
-fn steps_for(sim: &TankSimulation, seconds: f64) -> u64 {
-    (seconds / sim.params.advection_dt as f64).ceil() as u64
+/// Runs `case` for `seconds` on `backend`: `None` when it ran clean (no trip, the baffle's state
+/// finite), else what went wrong.
+fn run_clean(backend: &Backend, name: &str, case: &Case, seconds: f64) -> Option<String> {
+    let mut batch = backend.batch(case, 1).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let steps = (seconds / batch.params().advection_dt as f64).ceil() as u64;
+    if let Err(e) = batch.advance(steps, &mut hold) {
+        return Some(format!("{name}: {e}"));
+    }
+    let sim = &batch.read_state().unwrap_or_else(|e| panic!("{name}: {e}"))[0];
+    let on = match backend {
+        Backend::Cpu => "the CPU",
+        Backend::Gpu { .. } => "the GPU",
+    };
+    println!("{name}: {steps} advection steps ({:.3} s) clean on {on}", sim.time());
+    let baffle_ok = sim.baffle.as_ref().is_none_or(|b| b.solid.is_finite());
+    (!baffle_ok).then(|| format!("{name}: the baffle's state on {on} is not finite"))
 }
 
 #[test]
 #[ignore = "slow tier (229 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
 fn every_shipped_case_runs_on_the_cpu_path_without_a_trip() {
     let cases = shipped_cases();
+    // One case per thread: a CPU tank's passes do not fill two cores.
     let failures: Vec<String> = std::thread::scope(|s| {
         let runs: Vec<_> = cases
             .iter()
             .map(|(name, case, seconds, _)| {
-                s.spawn(move || {
-                    let mut sim = TankSimulation::new(case);
-                    let steps = steps_for(&sim, *seconds);
-                    for _ in 0..steps {
-                        if let Err(e) = sim.step(None) {
-                            return Some(format!("{name}: {e}"));
-                        }
-                    }
-                    let baffle_ok = sim.baffle.as_ref().is_none_or(|b| b.solid.is_finite());
-                    println!(
-                        "{name}: {steps} advection steps ({:.3} s) clean on the CPU",
-                        sim.time()
-                    );
-                    (!baffle_ok).then(|| format!("{name}: the baffle's state is not finite"))
-                })
+                s.spawn(move || run_clean(&Backend::Cpu, name, case, *seconds))
             })
             .collect();
         runs.into_iter().filter_map(|r| r.join().unwrap()).collect()
@@ -102,18 +100,10 @@ fn every_shipped_case_runs_on_the_cpu_path_without_a_trip() {
 #[ignore = "slow tier (266 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
 fn every_shipped_case_runs_on_the_gpu_path_without_a_trip() {
     let Some(rt) = runtime("shipped cases on the GPU path") else { return };
-    let mut failures = Vec::new();
-    for (name, case, _, seconds) in shipped_cases() {
-        let layout = ProbeLayout::from_case(&case);
-        let sims = [TankSimulation::new(&case)];
-        let steps = steps_for(&sims[0], seconds);
-        let mut batch = GpuBatch::new(rt.clone(), &sims, &layout, 64).unwrap();
-        match batch.advance(steps) {
-            Ok(()) => {
-                println!("{name}: {steps} advection steps ({:.3} s) clean on the GPU", batch.time())
-            }
-            Err(e) => failures.push(format!("{name}: {e}")),
-        }
-    }
+    let gpu = Backend::Gpu { runtime: rt, steps_per_submission: 64 };
+    let failures: Vec<String> = shipped_cases()
+        .iter()
+        .filter_map(|(name, case, _, seconds)| run_clean(&gpu, name, case, *seconds))
+        .collect();
     assert!(failures.is_empty(), "{failures:#?}");
 }

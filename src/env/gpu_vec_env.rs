@@ -270,7 +270,7 @@ impl GpuVecEnv {
                 eta_r: s.eta_right() as f64,
                 applied: applied[k].get(),
                 base_displacement: if coupled {
-                    self.batch.baffle.drives[k].base_displacement
+                    self.batch.baffle.actuator.drives[k].base_displacement
                 } else {
                     0.0
                 },
@@ -346,7 +346,7 @@ impl VecEnv for GpuVecEnv {
         let n = most_common(&wanted).min(self.batch.max_steps_per_submission as u64);
         // The ramp and the base bound of every tank, step by step, with the host's f64 base
         // displacement advanced as the device's host clock advances it (a copy of its drive).
-        let mut x: Vec<BaffleDrive> = self.batch.baffle.drives.clone();
+        let mut x: Vec<BaffleDrive> = self.batch.baffle.actuator.drives.clone();
         let mut j = vec![0u64; n_tanks];
         let last: Vec<Cell<f64>> = self.tanks.iter().map(|t| Cell::new(t.command)).collect();
         let readback = {
@@ -375,7 +375,8 @@ impl VecEnv for GpuVecEnv {
                 continue;
             }
             let mut info = std::mem::take(&mut infos[k]);
-            let base = if coupled { self.batch.baffle.drives[k].base_displacement } else { 0.0 };
+            let base =
+                if coupled { self.batch.baffle.actuator.drives[k].base_displacement } else { 0.0 };
             let command = act.end_of_interval(ramps[k].1, base, &mut info);
             let probes = &readback.probes[k];
             let deflection: Vec<f32> = match self.tanks[k].prototype.sim.baffle.as_ref() {

@@ -21,12 +21,28 @@ use crate::sph::active_strain::ActiveStrainProfile;
 use crate::sph::baffle::{TankBaffle, FSI_NEIGHBOR_CAPACITY};
 use crate::sph::simulation::TankSimulation;
 
-/// Baffle buffers of a batch (empty buffers for a batch without a coupled baffle).
+/// Baffle buffers of a batch (empty buffers for a batch without a coupled baffle), in the four
+/// parts a tank's baffle has on either backend: its state, its reference configuration, the
+/// scratch of a step and its actuator.
 #[derive(Debug)]
 pub struct GpuBaffle {
     /// Baffle particles per tank (0: none).
     pub n: usize,
     pub n_tanks: usize,
+    pub state: GpuBaffleBuffers,
+    pub reference: GpuBaffleReference,
+    pub scratch: GpuBaffleScratch,
+    pub actuator: GpuActuator,
+    /// Solid sub-steps per acoustic step and dt_s (s).
+    pub sub_steps: u32,
+    pub sub_dt: f32,
+}
+
+/// Every tank's baffle state (the CPU's `SolidBody`, the fluid's view of the baffle and the
+/// fluid forces, which carry into the next acoustic step): what a reset uploads and
+/// [`GpuBaffleState`] reads back.
+#[derive(Debug)]
+pub struct GpuBaffleBuffers {
     /// Displacement `u = r - r0` and displacement gradient `H = F - I`, the integrated state
     /// (see `SolidBody`).
     pub displacement: wgpu::Buffer,
@@ -40,26 +56,20 @@ pub struct GpuBaffle {
     pub viscous_force: wgpu::Buffer,
     pub pressure_force: wgpu::Buffer,
     pub dissipation_force: wgpu::Buffer,
+}
+
+/// The reference configuration, one for all tanks (the CPU's `SolidReference`, the active
+/// strain's profile and the probe block's row table), written once.
+#[derive(Debug)]
+pub struct GpuBaffleReference {
     pub pos0: wgpu::Buffer,
     pub normal0: wgpu::Buffer,
     pub correction0: wgpu::Buffer,
     pub constrained: wgpu::Buffer,
     pub neighbors: wgpu::Buffer,
     pub neighbor_count: wgpu::Buffer,
-    /// Per cell of every tank, the range of `sorted` holding its baffle particles.
-    pub cell_range: wgpu::Buffer,
-    pub sorted: wgpu::Buffer,
-    pub cell_of: wgpu::Buffer,
-    /// The fluid pairs of every baffle particle for the advection step (slot-major, see
-    /// `shaders/common.wgsl`) and their counts.
-    pub fsi_pairs: wgpu::Buffer,
-    pub fsi_count: wgpu::Buffer,
-    pub clock: wgpu::Buffer,
-    pub base_table: wgpu::Buffer,
     /// Per reference particle, `(layer, (b² - y0²)/b²)` of the active strain (zeros without).
     pub active_profile: wgpu::Buffer,
-    /// Per submission step and tank, the layer strains (left, right, centre, 0).
-    pub active_table: wgpu::Buffer,
     /// The row table of the probe block's baffle part (`baffle_row` in WGSL): rows,
     /// deformation probes, each particle's row, each probe's row.
     pub row: wgpu::Buffer,
@@ -71,15 +81,35 @@ pub struct GpuBaffle {
     pub deformation_probes: usize,
     /// The active strain's profile (active-strain mode only); the base is then fixed.
     pub active: Option<ActiveStrainProfile>,
+}
+
+/// What an advection step rebuilds from the state: the baffle's cells and its fluid pairs.
+#[derive(Debug)]
+pub struct GpuBaffleScratch {
+    /// Per cell of every tank, the range of `sorted` holding its baffle particles.
+    pub cell_range: wgpu::Buffer,
+    pub sorted: wgpu::Buffer,
+    pub cell_of: wgpu::Buffer,
+    /// The fluid pairs of every baffle particle for the advection step (slot-major, see
+    /// `shaders/common.wgsl`) and their counts.
+    pub fsi_pairs: wgpu::Buffer,
+    pub fsi_count: wgpu::Buffer,
+}
+
+/// The actuator: each tank's drive on the host and the tables the host writes from it for a
+/// submission.
+#[derive(Debug)]
+pub struct GpuActuator {
+    pub clock: wgpu::Buffer,
+    pub base_table: wgpu::Buffer,
+    /// Per submission step and tank, the layer strains (left, right, centre, 0).
+    pub active_table: wgpu::Buffer,
     /// Per tank, the control time (s) of the last step's active strain (as the CPU's
     /// `update_active_strain` at the start of the step).
     pub strain_time: Vec<f64>,
     /// Host side, per tank, as `TankBaffle`'s: the command, the base displacement X_b and the
     /// control clock, all f64.
     pub drives: Vec<BaffleDrive>,
-    /// Solid sub-steps per acoustic step and dt_s (s).
-    pub sub_steps: u32,
-    pub sub_dt: f32,
 }
 
 /// One tank's baffle state as read back from the device.
@@ -167,9 +197,7 @@ impl GpuBaffle {
             }
             None => (Vec::new(), Vec::new()),
         };
-        Ok(Self {
-            n,
-            n_tanks,
+        let state = GpuBaffleBuffers {
             displacement: buf("baffle_displacement", vec2s(all)),
             vel: buf("baffle_vel", vec2s(all)),
             displacement_gradient: buf("baffle_displacement_gradient", mat2s(all)),
@@ -181,6 +209,8 @@ impl GpuBaffle {
             viscous_force: buf("baffle_viscous_force", vec2s(all)),
             pressure_force: buf("baffle_pressure_force", vec2s(all)),
             dissipation_force: buf("baffle_dissipation_force", vec2s(all)),
+        };
+        let reference = GpuBaffleReference {
             pos0: buf("baffle_pos0", vec2s(n)),
             normal0: buf("baffle_normal0", vec2s(n)),
             correction0: buf("baffle_correction0", mat2s(n)),
@@ -190,20 +220,24 @@ impl GpuBaffle {
                 (n * SOLID_NEIGHBOR_CAPACITY * std::mem::size_of::<GpuSolidNeighbor>()) as u64,
             ),
             neighbor_count: buf("baffle_neighbor_count", u32s(n)),
-            cell_range: buf("baffle_cell_range", vec2s(n_tanks * cells_per_tank)),
-            sorted: buf("baffle_sorted", u32s(all)),
-            cell_of: buf("baffle_cell_of", u32s(all)),
-            fsi_pairs: buf("fsi_pairs", u32s(all * FSI_NEIGHBOR_CAPACITY)),
-            fsi_count: buf("fsi_count", u32s(all)),
-            clock: buf("baffle_clock", u32s(n_tanks)),
-            base_table: buf("base_table", vec2s(max_steps * n_tanks * per_step)),
             active_profile: buf("baffle_active_profile", vec2s(n)),
-            active_table: buf("active_table", (max_steps * n_tanks * 16) as u64),
             row: buf("baffle_row", u32s(row_table.len())),
             row_table,
             row_heights,
             deformation_probes: if n > 0 { deformation.len() } else { 0 },
             active: first.and_then(|b| b.active.clone()),
+        };
+        let scratch = GpuBaffleScratch {
+            cell_range: buf("baffle_cell_range", vec2s(n_tanks * cells_per_tank)),
+            sorted: buf("baffle_sorted", u32s(all)),
+            cell_of: buf("baffle_cell_of", u32s(all)),
+            fsi_pairs: buf("fsi_pairs", u32s(all * FSI_NEIGHBOR_CAPACITY)),
+            fsi_count: buf("fsi_count", u32s(all)),
+        };
+        let actuator = GpuActuator {
+            clock: buf("baffle_clock", u32s(n_tanks)),
+            base_table: buf("base_table", vec2s(max_steps * n_tanks * per_step)),
+            active_table: buf("active_table", (max_steps * n_tanks * 16) as u64),
             strain_time: sims
                 .iter()
                 .map(|s| s.baffle.as_ref().map_or(0.0, |b| b.drive.control_time))
@@ -212,6 +246,14 @@ impl GpuBaffle {
                 .iter()
                 .map(|s| s.baffle.as_ref().map_or(BaffleDrive::new(BaffleMode::Fixed), |b| b.drive))
                 .collect(),
+        };
+        Ok(Self {
+            n,
+            n_tanks,
+            state,
+            reference,
+            scratch,
+            actuator,
             sub_steps: first.map_or(0, |b| b.sub_steps),
             sub_dt: first.map_or(0.0, |b| b.sub_dt),
         })
@@ -224,14 +266,14 @@ impl GpuBaffle {
 
     /// Items of the `baffle_probes` dispatch: the sums, every row, every deformation probe.
     pub fn probe_items(&self) -> u32 {
-        (1 + self.row_heights.len() + self.deformation_probes) as u32
+        (1 + self.reference.row_heights.len() + self.reference.deformation_probes) as u32
     }
 
     /// Words of a tank's probe block after the fluid's: force (x, y), BK, BE, the von Mises
     /// strain of every row, the deflection of every deformation probe (0 without a baffle).
     pub fn probe_words(&self) -> usize {
         if self.is_coupled() {
-            4 + self.row_heights.len() + self.deformation_probes
+            4 + self.reference.row_heights.len() + self.reference.deformation_probes
         } else {
             0
         }
@@ -240,69 +282,77 @@ impl GpuBaffle {
     /// Every buffer with its binding index in `shaders/common.wgsl`.
     pub fn bindings(&self) -> [(u32, &wgpu::Buffer); 27] {
         [
-            (33, &self.displacement),
-            (34, &self.vel),
-            (35, &self.displacement_gradient),
-            (36, &self.deformation_rate),
-            (40, &self.vel_ave),
-            (41, &self.wall_acc),
-            (42, &self.wall_pos),
-            (43, &self.normal),
-            (44, &self.viscous_force),
-            (45, &self.pressure_force),
-            (46, &self.dissipation_force),
-            (47, &self.pos0),
-            (48, &self.normal0),
-            (49, &self.correction0),
-            (50, &self.constrained),
-            (51, &self.neighbors),
-            (52, &self.neighbor_count),
-            (53, &self.cell_range),
-            (55, &self.sorted),
-            (56, &self.cell_of),
-            (57, &self.clock),
-            (58, &self.base_table),
-            (59, &self.active_profile),
-            (60, &self.active_table),
-            (61, &self.row),
-            (65, &self.fsi_pairs),
-            (66, &self.fsi_count),
+            (33, &self.state.displacement),
+            (34, &self.state.vel),
+            (35, &self.state.displacement_gradient),
+            (36, &self.state.deformation_rate),
+            (40, &self.state.vel_ave),
+            (41, &self.state.wall_acc),
+            (42, &self.state.wall_pos),
+            (43, &self.state.normal),
+            (44, &self.state.viscous_force),
+            (45, &self.state.pressure_force),
+            (46, &self.state.dissipation_force),
+            (47, &self.reference.pos0),
+            (48, &self.reference.normal0),
+            (49, &self.reference.correction0),
+            (50, &self.reference.constrained),
+            (51, &self.reference.neighbors),
+            (52, &self.reference.neighbor_count),
+            (53, &self.scratch.cell_range),
+            (55, &self.scratch.sorted),
+            (56, &self.scratch.cell_of),
+            (57, &self.actuator.clock),
+            (58, &self.actuator.base_table),
+            (59, &self.reference.active_profile),
+            (60, &self.actuator.active_table),
+            (61, &self.reference.row),
+            (65, &self.scratch.fsi_pairs),
+            (66, &self.scratch.fsi_count),
         ]
     }
 
     /// Uploads the reference configuration (the same for every tank).
     pub fn write_reference(&self, queue: &wgpu::Queue, baffle: &TankBaffle) {
         let r = &baffle.solid.reference;
-        queue.write_buffer(&self.pos0, 0, bytemuck::cast_slice(&flat(&r.pos0)));
-        queue.write_buffer(&self.normal0, 0, bytemuck::cast_slice(&flat(&r.normal0)));
+        queue.write_buffer(&self.reference.pos0, 0, bytemuck::cast_slice(&flat(&r.pos0)));
+        queue.write_buffer(&self.reference.normal0, 0, bytemuck::cast_slice(&flat(&r.normal0)));
         let b0: Vec<[f32; 4]> = r.correction0.iter().map(mat4).collect();
-        queue.write_buffer(&self.correction0, 0, bytemuck::cast_slice(&b0));
+        queue.write_buffer(&self.reference.correction0, 0, bytemuck::cast_slice(&b0));
         let fixed: Vec<u32> = r.constrained.iter().map(|&c| u32::from(c)).collect();
-        queue.write_buffer(&self.constrained, 0, bytemuck::cast_slice(&fixed));
+        queue.write_buffer(&self.reference.constrained, 0, bytemuck::cast_slice(&fixed));
         let cap = r.neighbors.capacity;
         assert_eq!(cap, SOLID_NEIGHBOR_CAPACITY, "the solid's lists have the device's stride");
         let entries: Vec<GpuSolidNeighbor> = r.neighbors.entries.iter().map(Into::into).collect();
-        queue.write_buffer(&self.neighbors, 0, bytemuck::cast_slice(&entries));
-        queue.write_buffer(&self.neighbor_count, 0, bytemuck::cast_slice(&r.neighbors.count));
-        if let Some(a) = &self.active {
-            queue.write_buffer(&self.active_profile, 0, bytemuck::cast_slice(&a.device_table()));
+        queue.write_buffer(&self.reference.neighbors, 0, bytemuck::cast_slice(&entries));
+        queue.write_buffer(
+            &self.reference.neighbor_count,
+            0,
+            bytemuck::cast_slice(&r.neighbors.count),
+        );
+        if let Some(a) = &self.reference.active {
+            queue.write_buffer(
+                &self.reference.active_profile,
+                0,
+                bytemuck::cast_slice(&a.device_table()),
+            );
         }
-        queue.write_buffer(&self.row, 0, bytemuck::cast_slice(&self.row_table));
+        queue.write_buffer(&self.reference.row, 0, bytemuck::cast_slice(&self.reference.row_table));
     }
 
     /// Tank t's base velocity (m/s): its command, or zero in the active-strain mode.
     pub fn base_velocity(&self, t: usize) -> f64 {
-        self.drives.get(t).map_or(0.0, BaffleDrive::base_velocity)
+        self.actuator.drives.get(t).map_or(0.0, BaffleDrive::base_velocity)
     }
 
     /// Tank t's layer strains for its next advection step (zeros without an active strain,
     /// which leaves every stretch at 1), from the host clock before `step_table` advances it.
     pub fn strain_row(&mut self, t: usize) -> [f32; 4] {
-        if self.active.is_none() {
+        if self.reference.active.is_none() {
             return [0.0; 4];
         }
-        self.strain_time[t] = self.drives[t].control_time;
-        self.drives[t].layer_strains()
+        self.actuator.strain_time[t] = self.actuator.drives[t].control_time;
+        self.actuator.drives[t].layer_strains()
     }
 
     /// Uploads every tank's baffle state (the solid, the view the fluid has of it, the fluid
@@ -337,25 +387,25 @@ impl GpuBaffle {
             fv.extend(flat(&b.viscous_force));
             fp.extend(flat(&b.pressure_force));
             fd.extend(flat(&b.dissipation_force));
-            self.drives[t] = b.drive;
-            self.strain_time[t] = b.drive.control_time;
+            self.actuator.drives[t] = b.drive;
+            self.actuator.strain_time[t] = b.drive.control_time;
         }
         let v2: [(&wgpu::Buffer, &Vec<[f32; 2]>); 9] = [
-            (&self.displacement, &u),
-            (&self.vel, &vel),
-            (&self.vel_ave, &vel_ave),
-            (&self.wall_acc, &wall_acc),
-            (&self.wall_pos, &wall_pos),
-            (&self.normal, &normal),
-            (&self.viscous_force, &fv),
-            (&self.pressure_force, &fp),
-            (&self.dissipation_force, &fd),
+            (&self.state.displacement, &u),
+            (&self.state.vel, &vel),
+            (&self.state.vel_ave, &vel_ave),
+            (&self.state.wall_acc, &wall_acc),
+            (&self.state.wall_pos, &wall_pos),
+            (&self.state.normal, &normal),
+            (&self.state.viscous_force, &fv),
+            (&self.state.pressure_force, &fp),
+            (&self.state.dissipation_force, &fd),
         ];
         for (buf, data) in v2 {
             queue.write_buffer(buf, 0, bytemuck::cast_slice(data));
         }
-        queue.write_buffer(&self.displacement_gradient, 0, bytemuck::cast_slice(&h));
-        queue.write_buffer(&self.deformation_rate, 0, bytemuck::cast_slice(&df));
+        queue.write_buffer(&self.state.displacement_gradient, 0, bytemuck::cast_slice(&h));
+        queue.write_buffer(&self.state.deformation_rate, 0, bytemuck::cast_slice(&df));
     }
 
     /// The base displacement (m) in the middle and at the end of every solid sub-step of one
@@ -369,7 +419,7 @@ impl GpuBaffle {
     ) -> Vec<[f32; 2]> {
         let (steps, dt) = acoustic;
         let sub_dt = self.sub_dt as f64;
-        let drive = self.drives[t];
+        let drive = self.actuator.drives[t];
         let mut out = Vec::with_capacity((steps * self.sub_steps) as usize);
         for k in 0..steps {
             let offset = k as f64 * dt as f64;
@@ -380,7 +430,7 @@ impl GpuBaffle {
                 out.push([mid, end]);
             }
         }
-        self.drives[t].advance(advection_dt as f64);
+        self.actuator.drives[t].advance(advection_dt as f64);
         out
     }
 
@@ -399,17 +449,17 @@ impl GpuBaffle {
                 .collect())
         };
         let all = [
-            v2(&self.displacement)?,
-            v2(&self.vel)?,
-            v2(&self.vel_ave)?,
-            v2(&self.wall_acc)?,
-            v2(&self.wall_pos)?,
-            v2(&self.normal)?,
-            v2(&self.viscous_force)?,
-            v2(&self.pressure_force)?,
-            v2(&self.dissipation_force)?,
+            v2(&self.state.displacement)?,
+            v2(&self.state.vel)?,
+            v2(&self.state.vel_ave)?,
+            v2(&self.state.wall_acc)?,
+            v2(&self.state.wall_pos)?,
+            v2(&self.state.normal)?,
+            v2(&self.state.viscous_force)?,
+            v2(&self.state.pressure_force)?,
+            v2(&self.state.dissipation_force)?,
         ];
-        let (h, df) = (m2(&self.displacement_gradient)?, m2(&self.deformation_rate)?);
+        let (h, df) = (m2(&self.state.displacement_gradient)?, m2(&self.state.deformation_rate)?);
         Ok((0..if self.is_coupled() { self.n_tanks } else { 0 })
             .map(|t| {
                 let r = t * self.n..(t + 1) * self.n;
@@ -446,8 +496,8 @@ impl GpuBaffle {
         b.viscous_force.clone_from(&state.viscous_force);
         b.pressure_force.clone_from(&state.pressure_force);
         b.dissipation_force.clone_from(&state.dissipation_force);
-        b.drive = self.drives[t];
-        b.update_active_strain_at(self.strain_time[t]);
+        b.drive = self.actuator.drives[t];
+        b.update_active_strain_at(self.actuator.strain_time[t]);
         let range = b.boundary_offset..b.boundary_offset + b.solid.len();
         sim.boundary.pos[range.clone()].copy_from_slice(&state.wall_pos);
         sim.boundary.normal[range.clone()].copy_from_slice(&state.normal);

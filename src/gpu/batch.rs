@@ -506,7 +506,7 @@ impl GpuBatch {
     /// Sets the actuator command (base velocity u_x, m/s) of tank t for the next advection
     /// steps, as `TankSimulation::set_command`. No effect without a coupled baffle.
     pub fn set_command(&mut self, t: usize, command: f64) {
-        if let Some(a) = self.baffle.drives.get_mut(t) {
+        if let Some(a) = self.baffle.actuator.drives.get_mut(t) {
             a.command = command;
         }
     }

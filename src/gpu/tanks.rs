@@ -48,7 +48,7 @@ impl GpuTanks {
 
 /// Every tank's held command (0 without a driven baffle).
 fn held_commands(batch: &GpuBatch) -> Vec<f64> {
-    let drives = &batch.baffle.drives;
+    let drives = &batch.baffle.actuator.drives;
     (0..batch.tanks()).map(|t| drives.get(t).map_or(0.0, |d| d.command)).collect()
 }
 
@@ -108,7 +108,7 @@ impl TankBatch for GpuTanks {
     }
 
     fn start_control(&mut self, t: usize) {
-        if let Some(d) = self.batch.baffle.drives.get_mut(t) {
+        if let Some(d) = self.batch.baffle.actuator.drives.get_mut(t) {
             d.control_time = 0.0;
         }
     }

@@ -218,7 +218,7 @@ impl GpuBatch {
         let n_velocity = self.probe_layout.velocity.len();
         let fluid = n_gauges + 2 * n_velocity + 2;
         let stride = fluid + self.baffle.probe_words();
-        let rows = self.baffle.row_heights.len();
+        let rows = self.baffle.reference.row_heights.len();
         let coupled = self.baffle.is_coupled();
         (0..self.tanks.len())
             .map(|t| {
@@ -257,7 +257,7 @@ impl GpuBatch {
     /// [`BaffleSample`]: the deflections are the rows' mean displacements minus the host's f64
     /// base displacement, as `TankBaffle::deflection_of` takes them.
     fn baffle_sample(&self, t: usize, w: &[f32], rows: usize) -> BaffleSample {
-        let base = self.baffle.drives[t].base_displacement;
+        let base = self.baffle.actuator.drives[t].base_displacement;
         BaffleSample {
             base_displacement: base,
             base_velocity: self.baffle.base_velocity(t),

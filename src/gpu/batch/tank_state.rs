@@ -106,8 +106,8 @@ impl GpuBatch {
             q.write_buffer(&fluid.correction, first * 16, bytemuck::cast_slice(&correction));
         }
         if let Some(b) = sim.baffle.as_ref() {
-            let g = &self.baffle;
-            let at = (t * g.n) as u64;
+            let g = &self.baffle.state;
+            let at = (t * self.baffle.n) as u64;
             let range = b.boundary_offset..b.boundary_offset + b.solid.len();
             let body = &b.solid.body;
             for (buf, data) in [
@@ -133,8 +133,8 @@ impl GpuBatch {
                 at * 16,
                 bytemuck::cast_slice(&m4(&body.deformation_rate)),
             );
-            self.baffle.drives[t] = b.drive;
-            self.baffle.strain_time[t] = b.drive.control_time;
+            self.baffle.actuator.drives[t] = b.drive;
+            self.baffle.actuator.strain_time[t] = b.drive.control_time;
         }
         self.tank_params[t] = sim.params;
         self.step_offset[t] = sim.steps() as i64 - self.steps as i64;
@@ -180,7 +180,7 @@ impl GpuBatch {
         for t in 0..n_tanks {
             for &(first, len) in &point_runs {
                 let from = ((t * self.baffle.n + first) * 8) as u64;
-                let source = &self.baffle.displacement;
+                let source = &self.baffle.state.displacement;
                 encoder.copy_buffer_to_buffer(source, from, &staging, at, len as u64 * 8);
                 at += len as u64 * 8;
             }

@@ -41,7 +41,7 @@ impl GpuBatch {
             for stage in STAGES.iter().filter(|s| s.runs == Runs::Host) {
                 self.trace.visit(stage);
                 match stage.id {
-                    StageId::ActiveStrain if self.baffle.active.is_some() => {
+                    StageId::ActiveStrain if self.baffle.reference.active.is_some() => {
                         strains.extend((0..self.tanks.len()).map(|t| self.baffle.strain_row(t)));
                     }
                     StageId::ActiveStrain => {}
@@ -66,10 +66,14 @@ impl GpuBatch {
             queue.write_buffer(&self.scratch.tank_table, 0, &bytes);
         }
         if !base.is_empty() {
-            queue.write_buffer(&self.baffle.base_table, 0, bytemuck::cast_slice(&base));
+            queue.write_buffer(&self.baffle.actuator.base_table, 0, bytemuck::cast_slice(&base));
         }
         if !strains.is_empty() {
-            queue.write_buffer(&self.baffle.active_table, 0, bytemuck::cast_slice(&strains));
+            queue.write_buffer(
+                &self.baffle.actuator.active_table,
+                0,
+                bytemuck::cast_slice(&strains),
+            );
         }
     }
 
