@@ -231,7 +231,7 @@ impl TankBatch for CpuBatch {
 
     fn start_control(&mut self, t: usize) {
         if let Some(b) = self.tanks[t].baffle.as_mut() {
-            b.drive.control_time = 0.0;
+            b.actuator.drive.control_time = 0.0;
         }
     }
 }

@@ -107,7 +107,7 @@ impl ProbeLayout {
     pub fn sample_baffle(&self, sim: &TankSimulation) -> Option<BaffleSample> {
         let b = sim.baffle.as_ref()?;
         Some(BaffleSample {
-            base_displacement: b.drive.base_displacement,
+            base_displacement: b.actuator.drive.base_displacement,
             base_velocity: b.base_velocity(),
             deflection: self.deformation.iter().map(|&y| b.deflection_at(y)).collect(),
             force: b.fluid_force(),

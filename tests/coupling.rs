@@ -68,8 +68,8 @@ fn momentum_exchange_between_fluid_and_baffle_is_equal_and_opposite() {
     viscous_force(&params, body_acc, &mut without, boundary, inner, &bare);
     let on_fluid = difference(&with.force_prior, &without.force_prior);
     fsi_viscous_force(&params, &with, boundary, baffle);
-    let on_baffle = sum(&baffle.viscous_force);
-    let scale = baffle.viscous_force.iter().map(|f| f.norm() as f64).sum::<f64>();
+    let on_baffle = sum(&baffle.coupling.viscous_force);
+    let scale = baffle.coupling.viscous_force.iter().map(|f| f.norm() as f64).sum::<f64>();
     assert!(scale > 0.0, "the fluid moves against the baffle");
     let r = residual(on_fluid, on_baffle);
     assert!(r <= 1e-4 * scale, "viscous {on_fluid:?} vs {on_baffle:?}: residual {r}");
@@ -84,16 +84,16 @@ fn momentum_exchange_between_fluid_and_baffle_is_equal_and_opposite() {
     acoustic_second_half(&params, dt, &mut second, boundary, inner, contact);
     acoustic_second_half(&params, dt, &mut second_bare, boundary, inner, &bare);
     let dissipation_on_fluid = force_difference(&second, &second_bare);
-    let on_baffle = sum(&baffle.pressure_force);
-    let scale = baffle.pressure_force.iter().map(|f| f.norm() as f64).sum::<f64>();
+    let on_baffle = sum(&baffle.coupling.pressure_force);
+    let scale = baffle.coupling.pressure_force.iter().map(|f| f.norm() as f64).sum::<f64>();
     assert!(scale > 1.0, "water presses on the baffle: {scale} N/m");
     let r = residual(pressure_on_fluid, on_baffle);
     assert!(r <= 1e-4 * scale, "pressure {pressure_on_fluid:?} vs {on_baffle:?}: residual {r}");
 
     // Dissipation (second half), against the baffle's dissipation force from the same state.
     fsi_dissipation_force(&params, &second, boundary, baffle);
-    let on_baffle = sum(&baffle.dissipation_force);
-    let scale = baffle.dissipation_force.iter().map(|f| f.norm() as f64).sum::<f64>();
+    let on_baffle = sum(&baffle.coupling.dissipation_force);
+    let scale = baffle.coupling.dissipation_force.iter().map(|f| f.norm() as f64).sum::<f64>();
     assert!(scale > 0.0, "the water moves against the baffle");
     let r = residual(dissipation_on_fluid, on_baffle);
     assert!(
@@ -113,7 +113,7 @@ fn coupled_baffle_base_follows_its_command_exactly() {
     }
     let b = sim.baffle.as_ref().unwrap();
     let expected = u * 5.0 * sim.params.advection_dt as f64;
-    assert!((b.drive.base_displacement - expected).abs() < 1e-12);
+    assert!((b.actuator.drive.base_displacement - expected).abs() < 1e-12);
     for (i, p) in b.solid.body.pos.iter().enumerate() {
         if b.solid.reference.constrained[i] {
             let p0 = b.solid.reference.pos0[i];
@@ -150,8 +150,8 @@ fn active_strain_tip(chi: f64) -> (f32, f32) {
     case.baffle.as_mut().unwrap().mode = slosh::case::BaffleMode::ActiveStrain;
     let mut sim = TankSimulation::new(&case);
     let b = sim.baffle.as_mut().unwrap();
-    b.drive.command = chi;
-    b.drive.control_time = 10.0; // the onset 1 - e^(-2 t_c) is complete
+    b.actuator.drive.command = chi;
+    b.actuator.drive.control_time = 10.0; // the onset 1 - e^(-2 t_c) is complete
     b.update_active_strain();
     let still = b.base_motion(0.0);
     for _ in 0..(0.2 / b.sub_dt as f64) as usize {

@@ -118,8 +118,8 @@ fn random_tank(case: &Case, n: usize, seed: u32, command: f64) -> TankSimulation
     }
     sim.fluid = fluid;
     let b = sim.baffle.as_mut().unwrap();
-    b.drive.command = command;
-    b.drive.base_displacement = rng.range(-0.002, 0.002) as f64;
+    b.actuator.drive.command = command;
+    b.actuator.drive.base_displacement = rng.range(-0.002, 0.002) as f64;
     let body = &mut b.solid.body;
     for i in 0..body.len() {
         let pos0 = b.solid.reference.pos0[i];
@@ -128,9 +128,9 @@ fn random_tank(case: &Case, n: usize, seed: u32, command: f64) -> TankSimulation
         body.place(i, pos0, pos0 + u, Mat2::IDENTITY + rng.mat(0.01));
         body.deformation_rate[i] = rng.mat(0.5);
         body.vel_ave[i] = rng.vec(0.05);
-        b.viscous_force[i] = rng.vec(1e-4);
-        b.pressure_force[i] = rng.vec(0.05);
-        b.dissipation_force[i] = rng.vec(0.01);
+        b.coupling.viscous_force[i] = rng.vec(1e-4);
+        b.coupling.pressure_force[i] = rng.vec(0.05);
+        b.coupling.dissipation_force[i] = rng.vec(0.01);
     }
     b.solid.update_normals();
     let range = b.boundary_offset..b.boundary_offset + b.solid.len();
@@ -169,9 +169,9 @@ fn baffle_field(g: &GpuBaffleState, c: &TankSimulation, name: &str) -> (Vec<f32>
         "wall_vel" => (flat2(&g.vel), flat2(&c.boundary.vel[range.clone()])),
         "wall_acc" => (flat2(&g.wall_acc), flat2(&c.boundary.acc_ave[range])),
         "normal" => (flat2(&g.normal), flat2(&body.normal)),
-        "viscous_force" => (flat2(&g.viscous_force), flat2(&b.viscous_force)),
-        "pressure_force" => (flat2(&g.pressure_force), flat2(&b.pressure_force)),
-        "dissipation_force" => (flat2(&g.dissipation_force), flat2(&b.dissipation_force)),
+        "viscous_force" => (flat2(&g.viscous_force), flat2(&b.coupling.viscous_force)),
+        "pressure_force" => (flat2(&g.pressure_force), flat2(&b.coupling.pressure_force)),
+        "dissipation_force" => (flat2(&g.dissipation_force), flat2(&b.coupling.dissipation_force)),
         other => panic!("no baffle field {other}"),
     }
 }
@@ -194,7 +194,7 @@ fn random_batch(
         .map(|(t, (&n, u))| {
             let mut sim = random_tank(&case, n, seed + 7 * t as u32, u);
             if active {
-                sim.baffle.as_mut().unwrap().drive.control_time = CONTROL_TIMES[t];
+                sim.baffle.as_mut().unwrap().actuator.drive.control_time = CONTROL_TIMES[t];
             }
             sim
         })
@@ -399,7 +399,7 @@ fn neighbor_search_stores_contacts_and_the_baffles_fluid_pairs_in_the_cpu_order(
         let b = c.baffle.as_ref().unwrap();
         for s in 0..b.solid.len() {
             let g = t * b.solid.len() + s;
-            let list = b.fluid_neighbors.of(s);
+            let list = b.coupling.fluid_neighbors.of(s);
             assert_eq!(fsi_count[g], list.len() as u32, "tank {t} baffle particle {s}: count");
             let want: Vec<u32> = list.iter().map(|n| n.j + offset).collect();
             let got: Vec<u32> = (0..list.len()).map(|k| fsi[k * n_all + g]).collect();
@@ -530,7 +530,7 @@ fn trajectory_of_the_coarse_baffle_tank_with_a_cosine_base_matches_cpu() {
     assert_eq!(gpu.steps(), cpu.steps());
     let gaps = trajectory_gaps(&gpu, &cpu);
     let [tip_gpu, tip_cpu, dx, db] = gaps;
-    let base = cpu.baffle.as_ref().unwrap().drive.base_displacement;
+    let base = cpu.baffle.as_ref().unwrap().actuator.drive.base_displacement;
     eprintln!(
         "{} acoustic steps: base X_b = {base:.3e} m, tip displacement gpu {tip_gpu:.6e} cpu \
          {tip_cpu:.6e} m, max |Δr| fluid {dx:.2e} m, baffle {db:.2e} m",
@@ -578,7 +578,11 @@ fn trajectory_of_the_coarse_tank_under_active_strain_matches_cpu() {
          m, max |Δr| fluid {dx:.2e} m, baffle {db:.2e} m",
         steps * cpu.params.acoustic_steps as u64
     );
-    assert_eq!(cpu.baffle.as_ref().unwrap().drive.base_displacement, 0.0, "the base stays put");
+    assert_eq!(
+        cpu.baffle.as_ref().unwrap().actuator.drive.base_displacement,
+        0.0,
+        "the base stays put"
+    );
     assert_eq!(
         gpu.baffle.actuator.drives[0].base_displacement, 0.0,
         "the base stays put on the device"
@@ -647,7 +651,7 @@ fn baffle_probes_match_cpu() {
             let b = sim.baffle.as_mut().unwrap();
             b.update_active_strain();
             // The host's base is at the end of the step its step table holds.
-            b.drive.base_displacement = gpu.baffle.actuator.drives[t].base_displacement;
+            b.actuator.drive.base_displacement = gpu.baffle.actuator.drives[t].base_displacement;
             let want = layout.sample_baffle(sim).unwrap();
             let got = block.baffle.clone().unwrap();
             let b = sim.baffle.as_ref().unwrap();
@@ -664,7 +668,7 @@ fn baffle_probes_match_cpu() {
             }
             assert_eq!(
                 (got.base_displacement, got.base_velocity),
-                (b.drive.base_displacement, b.base_velocity())
+                (b.actuator.drive.base_displacement, b.base_velocity())
             );
             let defl_scale = want.deflection.iter().fold(1e-9f32, |m, d| m.max(d.abs()));
             assert_eq!(got.deflection.len(), want.deflection.len());

@@ -386,7 +386,7 @@ impl TankEnv {
         let (first, last) = interval_steps(start, self.actions, dt);
         let sample_every = output_steps(self.case(), dt);
         for step in first..last {
-            let x = self.sim.baffle.as_ref().map(|b| b.drive.base_displacement);
+            let x = self.sim.baffle.as_ref().map(|b| b.actuator.drive.base_displacement);
             let ramp = (step - first, last - first);
             let applied = act.applied((previous, target), ramp, x, dt, &mut info);
             self.sim.set_command(applied);
@@ -420,7 +420,7 @@ impl TankEnv {
 
     /// Base displacement X_b (m); 0 without a driven baffle.
     pub fn base_displacement(&self) -> f64 {
-        self.sim.baffle.as_ref().map_or(0.0, |b| b.drive.base_displacement)
+        self.sim.baffle.as_ref().map_or(0.0, |b| b.actuator.drive.base_displacement)
     }
 
     /// η at the left and right gauges (m).

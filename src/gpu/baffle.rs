@@ -225,7 +225,7 @@ impl GpuBaffle {
             row_table,
             row_heights,
             deformation_probes: if n > 0 { deformation.len() } else { 0 },
-            active: first.and_then(|b| b.active.clone()),
+            active: first.and_then(|b| b.actuator.active.clone()),
         };
         let scratch = GpuBaffleScratch {
             cell_range: buf("baffle_cell_range", vec2s(n_tanks * cells_per_tank)),
@@ -240,11 +240,15 @@ impl GpuBaffle {
             active_table: buf("active_table", (max_steps * n_tanks * 16) as u64),
             strain_time: sims
                 .iter()
-                .map(|s| s.baffle.as_ref().map_or(0.0, |b| b.drive.control_time))
+                .map(|s| s.baffle.as_ref().map_or(0.0, |b| b.actuator.drive.control_time))
                 .collect(),
             drives: sims
                 .iter()
-                .map(|s| s.baffle.as_ref().map_or(BaffleDrive::new(BaffleMode::Fixed), |b| b.drive))
+                .map(|s| {
+                    s.baffle
+                        .as_ref()
+                        .map_or(BaffleDrive::new(BaffleMode::Fixed), |b| b.actuator.drive)
+                })
                 .collect(),
         };
         Ok(Self {
@@ -384,11 +388,11 @@ impl GpuBaffle {
             wall_acc.extend(flat(&s.boundary.acc_ave[range.clone()]));
             wall_pos.extend(flat(&s.boundary.pos[range.clone()]));
             normal.extend(flat(&s.boundary.normal[range]));
-            fv.extend(flat(&b.viscous_force));
-            fp.extend(flat(&b.pressure_force));
-            fd.extend(flat(&b.dissipation_force));
-            self.actuator.drives[t] = b.drive;
-            self.actuator.strain_time[t] = b.drive.control_time;
+            fv.extend(flat(&b.coupling.viscous_force));
+            fp.extend(flat(&b.coupling.pressure_force));
+            fd.extend(flat(&b.coupling.dissipation_force));
+            self.actuator.drives[t] = b.actuator.drive;
+            self.actuator.strain_time[t] = b.actuator.drive.control_time;
         }
         let v2: [(&wgpu::Buffer, &Vec<[f32; 2]>); 9] = [
             (&self.state.displacement, &u),
@@ -493,10 +497,10 @@ impl GpuBaffle {
         body.deformation_rate.clone_from(&state.deformation_rate);
         body.vel_ave.clone_from(&state.vel_ave);
         body.normal.clone_from(&state.normal);
-        b.viscous_force.clone_from(&state.viscous_force);
-        b.pressure_force.clone_from(&state.pressure_force);
-        b.dissipation_force.clone_from(&state.dissipation_force);
-        b.drive = self.actuator.drives[t];
+        b.coupling.viscous_force.clone_from(&state.viscous_force);
+        b.coupling.pressure_force.clone_from(&state.pressure_force);
+        b.coupling.dissipation_force.clone_from(&state.dissipation_force);
+        b.actuator.drive = self.actuator.drives[t];
         b.update_active_strain_at(self.actuator.strain_time[t]);
         let range = b.boundary_offset..b.boundary_offset + b.solid.len();
         sim.boundary.pos[range.clone()].copy_from_slice(&state.wall_pos);

@@ -13,31 +13,48 @@ use crate::sph::params::SimParams;
 /// Fluid neighbours per baffle particle: about half a full support.
 pub const FSI_NEIGHBOR_CAPACITY: usize = 40;
 
-/// A driven, fluid-coupled baffle.
+/// A driven, fluid-coupled baffle: the solid (its state, reference configuration and scratch),
+/// what couples it to the fluid, and its actuator.
 #[derive(Debug, Clone)]
 pub struct TankBaffle {
     pub mode: BaffleMode,
     pub solid: Solid,
     /// First index of the baffle's particles in the tank's boundary arrays.
     pub boundary_offset: usize,
-    /// Fluid neighbours of every baffle particle, frozen for an advection step.
-    pub fluid_neighbors: NeighborLists,
-    /// Viscous force of the fluid on each baffle particle (N), per advection step.
-    pub viscous_force: Vec<Vec2>,
-    /// Pressure force of the fluid on each baffle particle (N), per acoustic step.
-    pub pressure_force: Vec<Vec2>,
-    /// Riemann dissipation force of the fluid on each baffle particle (N), from the last second
-    /// half, applied in the next acoustic step (as the fluid applies its opposite).
-    pub dissipation_force: Vec<Vec2>,
+    /// The fluid's pairs with the baffle and the forces it puts on it.
+    pub coupling: FluidCoupling,
     /// Solid sub-steps per acoustic step, and their length dt_s (s): `Σ dt_s = dt`.
     pub sub_steps: u32,
     pub sub_dt: f32,
-    /// The command held over the current advection step (base velocity u_x in m/s, or χ), the
-    /// base displacement X_b and the control clock, in f64.
-    pub drive: BaffleDrive,
+    pub actuator: BaffleActuator,
     /// Baffle height b (m) and centre line x (m).
     pub height: f32,
     pub x_center: f32,
+}
+
+/// What couples the baffle to the fluid (docs/method.md §3.4): the pairs, frozen for an
+/// advection step, and the fluid's forces on every baffle particle (N), rebuilt by the FSI
+/// passes.
+#[derive(Debug, Clone)]
+pub struct FluidCoupling {
+    /// Fluid neighbours of every baffle particle, frozen for an advection step.
+    pub fluid_neighbors: NeighborLists,
+    /// Viscous force, per advection step.
+    pub viscous_force: Vec<Vec2>,
+    /// Pressure force, per acoustic step.
+    pub pressure_force: Vec<Vec2>,
+    /// Riemann dissipation force from the last second half, applied in the next acoustic step
+    /// (as the fluid applies its opposite).
+    pub dissipation_force: Vec<Vec2>,
+}
+
+/// What drives the baffle (docs/method.md §1 modes): the base's command and clocks, and the
+/// active strain's profile.
+#[derive(Debug, Clone)]
+pub struct BaffleActuator {
+    /// The command held over the current advection step (base velocity u_x in m/s, or χ), the
+    /// base displacement X_b and the control clock, in f64.
+    pub drive: BaffleDrive,
     /// The layers and height profile of the active strain (active-strain mode only).
     pub active: Option<ActiveStrainProfile>,
 }
@@ -80,28 +97,29 @@ impl TankBaffle {
             mode: b.mode,
             solid,
             boundary_offset,
-            fluid_neighbors: NeighborLists::new(FSI_NEIGHBOR_CAPACITY),
-            viscous_force: vec![Vec2::ZERO; n],
-            pressure_force: vec![Vec2::ZERO; n],
-            dissipation_force: vec![Vec2::ZERO; n],
+            coupling: FluidCoupling {
+                fluid_neighbors: NeighborLists::new(FSI_NEIGHBOR_CAPACITY),
+                viscous_force: vec![Vec2::ZERO; n],
+                pressure_force: vec![Vec2::ZERO; n],
+                dissipation_force: vec![Vec2::ZERO; n],
+            },
             sub_steps,
             sub_dt: params.acoustic_dt / sub_steps as f32,
-            drive: BaffleDrive::new(b.mode),
+            actuator: BaffleActuator { drive: BaffleDrive::new(b.mode), active },
             height: b.height as f32,
             x_center: b.x_center as f32,
-            active,
         }))
     }
 
     /// Commanded base velocity u_x (m/s); zero in the active-strain mode.
     pub fn base_velocity(&self) -> f64 {
-        self.drive.base_velocity()
+        self.actuator.drive.base_velocity()
     }
 
     /// The base motion `s` seconds into the current advection step.
     pub fn base_motion(&self, s: f64) -> BaseMotion {
         BaseMotion {
-            displacement: Vec2::new(self.drive.base_at(s) as f32, 0.0),
+            displacement: Vec2::new(self.actuator.drive.base_at(s) as f32, 0.0),
             velocity: Vec2::new(self.base_velocity() as f32, 0.0),
         }
     }
@@ -109,13 +127,13 @@ impl TankBaffle {
     /// Sets the active stretch of every particle for the current χ and control time
     /// (docs/method.md §3.5, [`super::active_strain`]).
     pub fn update_active_strain(&mut self) {
-        self.update_active_strain_at(self.drive.control_time);
+        self.update_active_strain_at(self.actuator.drive.control_time);
     }
 
     /// As [`TankBaffle::update_active_strain`], at control time `control_time` (s).
     pub fn update_active_strain_at(&mut self, control_time: f64) {
-        let Some(profile) = &self.active else { return };
-        let strains = BaffleDrive { control_time, ..self.drive }.layer_strains();
+        let Some(profile) = &self.actuator.active else { return };
+        let strains = BaffleDrive { control_time, ..self.actuator.drive }.layer_strains();
         for (i, stretch) in self.solid.body.active_stretch.iter_mut().enumerate() {
             *stretch = profile.stretch(i, &strains);
         }
@@ -123,7 +141,8 @@ impl TankBaffle {
 
     /// Fluid force on each baffle particle (N): pressure, dissipation and viscous.
     pub fn particle_fluid_force(&self, i: usize) -> Vec2 {
-        self.pressure_force[i] + self.dissipation_force[i] + self.viscous_force[i]
+        let c = &self.coupling;
+        c.pressure_force[i] + c.dissipation_force[i] + c.viscous_force[i]
     }
 
     /// Total fluid force on the baffle (N per metre of depth): pressure, dissipation, viscous.
@@ -135,7 +154,7 @@ impl TankBaffle {
     /// mean x displacement of the particle row nearest to `y`, minus the base displacement.
     pub fn deflection_at(&self, y: f32) -> f32 {
         let row = self.deflection_row(y);
-        let base = self.drive.base_displacement;
+        let base = self.actuator.drive.base_displacement;
         self.deflection_of(&row, |i| self.solid.body.displacement[i], base)
     }
 

@@ -141,7 +141,7 @@ pub fn advection_step(
                 let fsi = baffle.as_mut().and_then(|b| {
                     let from_baffle = CellIndexed { same_set: false, ..fluid_candidates };
                     let range = b.boundary_offset..b.boundary_offset + b.solid.len();
-                    let lists = &mut b.fluid_neighbors;
+                    let lists = &mut b.coupling.fluid_neighbors;
                     neighbor_search(&grid, &kernel, &boundary.pos[range], &from_baffle, lists)
                         .map(|(i, n)| (i, n, lists.capacity))
                 });
@@ -207,7 +207,7 @@ pub fn advection_step(
             // The base moves on with the command it held; the control clock advances.
             StageId::BaseClock => {
                 let b = baffle.as_mut().expect("a baffle stage runs with the baffle");
-                b.drive.advance(params.advection_dt as f64);
+                b.actuator.drive.advance(params.advection_dt as f64);
                 None
             }
             StageId::Guards => guards(fluid, params.u_ref).or_else(|| {

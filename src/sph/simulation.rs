@@ -150,7 +150,7 @@ impl TankSimulation {
     /// moving modes, χ in the active-strain mode. No effect without a driven baffle.
     pub fn set_command(&mut self, command: f64) {
         if let Some(b) = self.baffle.as_mut() {
-            b.drive.command = command;
+            b.actuator.drive.command = command;
         }
     }
 

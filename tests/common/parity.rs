@@ -27,7 +27,7 @@ pub fn cpu_bin_and_search(sim: &mut TankSimulation) -> Vec<u32> {
     if let Some(b) = baffle.as_mut() {
         let from_baffle = CellIndexed { same_set: false, ..fc };
         let range = b.boundary_offset..b.boundary_offset + b.solid.len();
-        let lists = &mut b.fluid_neighbors;
+        let lists = &mut b.coupling.fluid_neighbors;
         let pos = &boundary.pos[range];
         assert_eq!(neighbor_search(grid, &kernel, pos, &from_baffle, lists), None);
     }

@@ -117,9 +117,9 @@ impl GpuBatch {
                 (&g.wall_acc, v2(&sim.boundary.acc_ave[range.clone()])),
                 (&g.wall_pos, v2(&sim.boundary.pos[range.clone()])),
                 (&g.normal, v2(&sim.boundary.normal[range])),
-                (&g.viscous_force, v2(&b.viscous_force)),
-                (&g.pressure_force, v2(&b.pressure_force)),
-                (&g.dissipation_force, v2(&b.dissipation_force)),
+                (&g.viscous_force, v2(&b.coupling.viscous_force)),
+                (&g.pressure_force, v2(&b.coupling.pressure_force)),
+                (&g.dissipation_force, v2(&b.coupling.dissipation_force)),
             ] {
                 q.write_buffer(buf, at * 8, bytemuck::cast_slice(&data));
             }
@@ -133,8 +133,8 @@ impl GpuBatch {
                 at * 16,
                 bytemuck::cast_slice(&m4(&body.deformation_rate)),
             );
-            self.baffle.actuator.drives[t] = b.drive;
-            self.baffle.actuator.strain_time[t] = b.drive.control_time;
+            self.baffle.actuator.drives[t] = b.actuator.drive;
+            self.baffle.actuator.strain_time[t] = b.actuator.drive.control_time;
         }
         self.tank_params[t] = sim.params;
         self.step_offset[t] = sim.steps() as i64 - self.steps as i64;

@@ -19,8 +19,8 @@ pub fn fsi_dissipation_force(
     baffle: &mut TankBaffle,
 ) {
     let offset = baffle.boundary_offset;
-    let lists = &baffle.fluid_neighbors;
-    baffle.dissipation_force.par_iter_mut().enumerate().for_each(|(s, force)| {
+    let lists = &baffle.coupling.fluid_neighbors;
+    baffle.coupling.dissipation_force.par_iter_mut().enumerate().for_each(|(s, force)| {
         let k = offset + s;
         let (vs, normal) = (boundary.vel[k], boundary.normal[k]);
         let mut sum = Vec2::ZERO;

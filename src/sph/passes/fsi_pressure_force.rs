@@ -24,9 +24,9 @@ pub fn fsi_pressure_force(
     baffle: &mut TankBaffle,
 ) {
     let offset = baffle.boundary_offset;
-    let lists = &baffle.fluid_neighbors;
+    let lists = &baffle.coupling.fluid_neighbors;
     let mass = params.mass;
-    baffle.pressure_force.par_iter_mut().enumerate().for_each(|(s, force)| {
+    baffle.coupling.pressure_force.par_iter_mut().enumerate().for_each(|(s, force)| {
         let acc_s = boundary.acc_ave[offset + s];
         let mut sum = Vec2::ZERO;
         for n in lists.of(s) {

@@ -19,8 +19,8 @@ pub fn fsi_viscous_force(
 ) {
     let (mu, eps) = (params.mu, VISCOUS_REGULARISER * params.h);
     let offset = baffle.boundary_offset;
-    let lists = &baffle.fluid_neighbors;
-    baffle.viscous_force.par_iter_mut().enumerate().for_each(|(s, force)| {
+    let lists = &baffle.coupling.fluid_neighbors;
+    baffle.coupling.viscous_force.par_iter_mut().enumerate().for_each(|(s, force)| {
         let k = offset + s;
         let vs = boundary.vel[k];
         let mut sum = Vec2::ZERO;

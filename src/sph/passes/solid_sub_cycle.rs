@@ -46,7 +46,9 @@ pub fn solid_sub_cycle(
 ) {
     let body = &mut baffle.solid.body;
     for (i, f) in body.force_from_fluid.iter_mut().enumerate() {
-        *f = baffle.pressure_force[i] + baffle.dissipation_force[i] + baffle.viscous_force[i];
+        *f = baffle.coupling.pressure_force[i]
+            + baffle.coupling.dissipation_force[i]
+            + baffle.coupling.viscous_force[i];
     }
     baffle.solid.begin_acoustic_step();
     let sub_dt = baffle.sub_dt as f64;
