@@ -21,9 +21,9 @@ use cache::{load_run, run_cache_path, store_run, Run};
 pub use sweep::{sweep_table, sweep_variants, SweepRow};
 
 use super::policy::{NoPolicy, Policy};
-use super::tank::{TankEnv, TraceSample, ACTION_INTERVAL, EVAL_ACTIONS};
+use super::tank::{TraceSample, ACTION_INTERVAL, EVAL_ACTIONS};
 use super::vec_env::prototype;
-use super::{EnvOptions, GpuVecEnv, VecEnv};
+use super::{EnvOptions, GpuVecEnv, TankVecEnv, TracedVecEnv};
 use crate::gpu::GpuRuntime;
 
 /// How an evaluation runs.
@@ -101,38 +101,12 @@ pub struct EvalReport {
     pub wall_time_s: f64,
 }
 
-fn run(
-    env: &mut TankEnv,
-    policy: &mut dyn Policy,
-    actions: usize,
-    mut progress: impl FnMut(usize),
-) -> anyhow::Result<Run> {
-    env.trace = Some(Vec::new());
-    env.episode_actions = actions;
-    env.first_command = env.actuator.first;
-    let start = env.context();
-    if let Some(c) = policy.first_command(&start) {
-        env.first_command = c;
-    }
-    let mut obs = env.reset(None);
-    policy.reset();
-    let mut rewards = Vec::with_capacity(actions);
-    for k in 0..actions {
-        let a = policy.act(&obs, &env.context());
-        let step = env.step(a).with_context(|| {
-            format!("{} run of case {} blew up at action {k}", policy.name(), env.case().name)
-        })?;
-        rewards.push(step.reward);
-        obs = step.obs;
-        progress(k + 1);
-    }
-    Ok(Run { trace: env.trace.take().unwrap_or_default(), rewards, cached: false })
-}
-
-/// The runs of `policies` (the uncontrolled one first) as the tanks of one GPU batch, all from
-/// the warm start of `case`; `progress(k)` after every action k of all of them.
-fn runs_on_gpu(
-    runtime: &Arc<GpuRuntime>,
+/// The runs of `policies` (the uncontrolled one first) as the tanks of one vector env, all from
+/// the warm start of `case`, on the CPU (the tanks in parallel) or on `gpu`'s device (one
+/// batch, its traces read back every output interval); `progress(k)` after every action k of
+/// all of them.
+fn runs(
+    gpu: Option<&Arc<GpuRuntime>>,
     case: &Case,
     options: &EvalOptions,
     policies: &mut [&mut dyn Policy],
@@ -147,7 +121,10 @@ fn runs_on_gpu(
         record_trace: true,
         ..EnvOptions::default()
     };
-    let mut env = GpuVecEnv::new(runtime.clone(), case, env_options)?;
+    let mut env: Box<dyn TracedVecEnv> = match gpu {
+        Some(runtime) => Box::new(GpuVecEnv::new(runtime.clone(), case, env_options)?),
+        None => Box::new(TankVecEnv::new(case, env_options)?),
+    };
     for (k, policy) in policies.iter().enumerate() {
         if let Some(c) = policy.first_command(&env.context(k)) {
             env.set_first_command(k, c);
@@ -254,7 +231,6 @@ pub fn eval_many_on(
     options: &EvalOptions,
     progress: impl Fn(usize, usize) + Sync,
 ) -> anyhow::Result<Vec<EvalReport>> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
     anyhow::ensure!(options.actions >= 1, "--actions must be at least 1");
     anyhow::ensure!(options.periods >= 1, "--periods must be at least 1");
     let started = std::time::Instant::now();
@@ -289,28 +265,11 @@ pub fn eval_many_on(
     let (mut todo, mut pending): (Vec<usize>, Vec<&mut dyn Policy>) =
         all.into_iter().enumerate().filter(|(i, _)| stored[*i].is_none()).unzip();
     let total = todo.len() * options.actions;
-    let done: Vec<AtomicUsize> = (0..todo.len()).map(|_| AtomicUsize::new(0)).collect();
-    let report = |i: usize, k: usize| {
-        done[i].store(k, Ordering::Relaxed);
-        progress(done.iter().map(|d| d.load(Ordering::Relaxed)).sum(), total);
-    };
-    let fresh: Vec<Run> = match (gpu, pending.is_empty()) {
-        (_, true) => Vec::new(),
-        (Some(runtime), false) => {
-            let report = |k: usize| (0..done.len()).for_each(|i| report(i, k));
-            runs_on_gpu(runtime, case, options, &mut pending, report)?
-        }
-        (None, false) => {
-            use rayon::prelude::*;
-            let mut jobs: Vec<(TankEnv, &mut dyn Policy)> =
-                pending.into_iter().map(|p| (TankEnv::new(proto.clone()), p)).collect();
-            let results: Vec<anyhow::Result<Run>> = jobs
-                .par_iter_mut()
-                .enumerate()
-                .map(|(i, (env, policy))| run(env, *policy, options.actions, |k| report(i, k)))
-                .collect();
-            results.into_iter().collect::<anyhow::Result<Vec<Run>>>()?
-        }
+    let fresh: Vec<Run> = if pending.is_empty() {
+        Vec::new()
+    } else {
+        // The runs step together: after action k, k actions of each.
+        runs(gpu, case, options, &mut pending, |k| progress(k * todo.len(), total))?
     };
     for (i, run) in todo.drain(..).zip(fresh) {
         if let Some(path) = &cache_paths[i] {

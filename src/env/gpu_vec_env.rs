@@ -40,7 +40,7 @@ use super::tank::{
     TraceSample,
 };
 use super::vec_env::{check_actions, draw_prototype, prototypes, tank_rng, SplitMix64};
-use super::{EnvOptions, Step, StepInfo, VecEnv};
+use super::{EnvOptions, Step, StepInfo, TracedVecEnv, VecEnv};
 
 /// What the host keeps of one tank.
 #[derive(Debug, Clone)]
@@ -164,29 +164,6 @@ impl GpuVecEnv {
     /// Actions tank k has taken in its current episode.
     pub fn tank_actions(&self, k: usize) -> usize {
         self.tanks[k].actions
-    }
-
-    /// Sets tank k's command at the start of control for its next episodes (a policy's own
-    /// first command, as `TankEnv::first_command`).
-    pub fn set_first_command(&mut self, k: usize, command: f64) {
-        self.first_commands[k] = command;
-    }
-
-    /// What a policy of tank k knows besides the observation, at the start of its next interval.
-    pub fn context(&self, k: usize) -> PolicyContext {
-        let tank = &self.tanks[k];
-        let time = self.batch.tank_steps(k) as f64 * self.batch.params(k).advection_dt as f64;
-        PolicyContext {
-            time,
-            control_time: time - tank.prototype.control_start,
-            command: tank.command,
-            actuator: self.actuator,
-        }
-    }
-
-    /// Each tank's trace of its current episode (with `record_trace`), emptied.
-    pub fn take_traces(&mut self) -> Vec<Vec<TraceSample>> {
-        self.traces.as_mut().map(std::mem::take).unwrap_or_default()
     }
 
     /// Restarts tank k from a warm start drawn with its generator; its first observation.
@@ -422,6 +399,27 @@ impl VecEnv for GpuVecEnv {
             }
         }
         Ok(steps)
+    }
+}
+
+impl TracedVecEnv for GpuVecEnv {
+    fn context(&self, k: usize) -> PolicyContext {
+        let tank = &self.tanks[k];
+        let time = self.batch.tank_steps(k) as f64 * self.batch.params(k).advection_dt as f64;
+        PolicyContext {
+            time,
+            control_time: time - tank.prototype.control_start,
+            command: tank.command,
+            actuator: self.actuator,
+        }
+    }
+
+    fn take_traces(&mut self) -> Vec<Vec<TraceSample>> {
+        self.traces.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+
+    fn set_first_command(&mut self, k: usize, command: f64) {
+        self.first_commands[k] = command;
     }
 }
 

@@ -79,6 +79,18 @@ pub trait VecEnv {
     }
 }
 
+/// A vector environment an evaluation drives (`slosh eval`, either backend): each tank's
+/// policy context and first command, and the traces of its episodes.
+pub trait TracedVecEnv: VecEnv {
+    /// What a policy of tank k knows besides the observation, at the start of its next interval.
+    fn context(&self, k: usize) -> PolicyContext;
+    /// Sets tank k's command at the start of control for its next episodes (a policy's own
+    /// first command, as `TankEnv::first_command`).
+    fn set_first_command(&mut self, k: usize, command: f64);
+    /// Each tank's trace of its current episode (with `record_trace`), emptied.
+    fn take_traces(&mut self) -> Vec<Vec<TraceSample>>;
+}
+
 /// A boxed environment of either backend (chosen at run time by `--backend`).
 impl<E: VecEnv + ?Sized> VecEnv for Box<E> {
     fn num_envs(&self) -> usize {
@@ -109,6 +121,9 @@ pub mod soak;
 pub mod tank;
 pub mod vec_env;
 pub mod warmup;
+
+use policy::PolicyContext;
+use tank::TraceSample;
 
 pub use gpu_vec_env::GpuVecEnv;
 pub use tank::TankEnv;

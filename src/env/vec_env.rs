@@ -22,9 +22,10 @@ use rayon::prelude::*;
 
 use crate::case::Case;
 
-use super::tank::{TankEnv, TankPrototype, EPISODE_ACTIONS};
+use super::policy::PolicyContext;
+use super::tank::{TankEnv, TankPrototype, TraceSample, EPISODE_ACTIONS};
 use super::warmup;
-use super::{Step, VecEnv};
+use super::{Step, TracedVecEnv, VecEnv};
 
 /// Per-episode variation of the tanks (docs/method.md §1 variants). Each episode of each tank draws
 /// one combination `(frequency, depth)` uniformly with the tank's seeded generator; an empty list
@@ -370,6 +371,23 @@ impl VecEnv for TankVecEnv {
             .collect();
         self.blow_ups += steps.iter().filter(|s| s.info.blow_up.is_some()).count() as u64;
         Ok(steps)
+    }
+}
+
+impl TracedVecEnv for TankVecEnv {
+    fn context(&self, k: usize) -> PolicyContext {
+        self.tanks[k].context()
+    }
+
+    fn set_first_command(&mut self, k: usize, command: f64) {
+        self.tanks[k].first_command = command;
+    }
+
+    fn take_traces(&mut self) -> Vec<Vec<TraceSample>> {
+        self.tanks
+            .iter_mut()
+            .map(|t| t.trace.as_mut().map(std::mem::take).unwrap_or_default())
+            .collect()
     }
 }
 
