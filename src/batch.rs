@@ -4,14 +4,17 @@
 //! it; what a backend does not hold (the device's particles, between read-backs) it reads into
 //! CPU tanks on demand, so every measurement is the CPU path's code.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use rayon::prelude::*;
 
 use crate::case::Case;
+use crate::gpu::batch::encode::CommandCount;
 use crate::gpu::{GpuError, GpuRuntime};
 use crate::probes::{BaffleSample, ProbeLayout, ProbeSample};
 use crate::sph::params::SimParams;
+use crate::sph::schedule::PassTimings;
 use crate::sph::simulation::{GuardError, TankSimulation};
 
 /// One tank's measurements at one time (docs/method.md §4): the probe block, the energies and,
@@ -28,6 +31,45 @@ pub struct TankProbe {
     /// The largest von Mises strain of every particle row of the baffle, bottom to top (empty
     /// without a baffle).
     pub von_mises: Vec<f64>,
+}
+
+/// What runs a batch and what it holds, for reports (`slosh bench`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchInfo {
+    /// `cpu` or `gpu`.
+    pub backend: &'static str,
+    /// The rayon pool, or the device adapter's name.
+    pub adapter: String,
+    /// Host threads that advance the tanks (the device's host drives it from one).
+    pub threads: usize,
+    /// Fluid particles of all tanks.
+    pub fluid_particles: usize,
+    /// Baffle particles of one tank (0 with a fixed baffle).
+    pub solid_particles: usize,
+    /// Solid sub-steps per acoustic step (0 with a fixed baffle).
+    pub solid_sub_steps: u32,
+    /// What only the device has.
+    pub device: Option<DeviceInfo>,
+}
+
+/// The device's part of [`BatchInfo`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeviceInfo {
+    /// The adapter's kind: `discrete_gpu`, `integrated_gpu`, `cpu`, ...
+    pub device_type: String,
+    /// Device memory of the batch's buffers per tank (bytes).
+    pub memory_per_tank_bytes: u64,
+    /// Advection steps per submission at most.
+    pub steps_per_submission: usize,
+    /// The commands one advection step records, by kind (counted by the encoder).
+    pub commands_per_advection_step: CommandCount,
+}
+
+/// Mean seconds per call of each pass, and how they were timed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassSeconds {
+    pub passes: BTreeMap<String, f64>,
+    pub timing: String,
 }
 
 /// Why a batch could not go on.
@@ -96,6 +138,17 @@ pub trait TankBatch {
     fn write_state(&mut self, t: usize, state: &TankSimulation) -> Result<(), BatchError>;
     /// Control starts in tank t: its control clock (the active strain's onset) restarts at 0.
     fn start_control(&mut self, t: usize);
+    /// What runs the batch and what it holds.
+    fn describe(&self) -> BatchInfo;
+    /// From now on, times each pass of the advances where the backend can time them in place
+    /// (the CPU's: the wall time of every call); the device's passes are timed alone, by
+    /// [`TankBatch::pass_seconds`].
+    fn time_passes(&mut self);
+    /// Mean seconds per call of each pass: on the CPU, of the advances since
+    /// [`TankBatch::time_passes`] (every tank's calls); on the device, of a few dispatches of
+    /// each pass alone, over all tanks, timed by timestamp queries where the adapter has them,
+    /// otherwise by submit-and-wait.
+    fn pass_seconds(&mut self) -> Result<PassSeconds, BatchError>;
 }
 
 /// Which backend runs a batch.
@@ -142,6 +195,8 @@ pub const GPU_STEPS_PER_SUBMISSION: usize = 1024;
 pub struct CpuBatch {
     tanks: Vec<TankSimulation>,
     layout: ProbeLayout,
+    /// Each tank's pass timings, once [`TankBatch::time_passes`] asked for them.
+    timings: Option<Vec<PassTimings>>,
 }
 
 impl CpuBatch {
@@ -155,7 +210,7 @@ impl CpuBatch {
                 sim
             })
             .collect();
-        Self { tanks, layout: ProbeLayout::from_case(case) }
+        Self { tanks, layout: ProbeLayout::from_case(case), timings: None }
     }
 
     /// The tanks (their states are always at hand on the CPU).
@@ -198,8 +253,15 @@ impl TankBatch for CpuBatch {
                     sim.set_command(c);
                 }
             }
-            let trips: Vec<Result<(), GuardError>> =
-                self.tanks.par_iter_mut().map(|sim| sim.step(None)).collect();
+            let trips: Vec<Result<(), GuardError>> = match self.timings.as_mut() {
+                Some(timings) => self
+                    .tanks
+                    .par_iter_mut()
+                    .zip(timings.par_iter_mut())
+                    .map(|(sim, timings)| sim.step(Some(timings)))
+                    .collect(),
+                None => self.tanks.par_iter_mut().map(|sim| sim.step(None)).collect(),
+            };
             trips.into_iter().collect::<Result<(), GuardError>>()?;
         }
         Ok(())
@@ -233,6 +295,37 @@ impl TankBatch for CpuBatch {
         if let Some(b) = self.tanks[t].baffle.as_mut() {
             b.actuator.drive.control_time = 0.0;
         }
+    }
+
+    fn describe(&self) -> BatchInfo {
+        let threads = rayon::current_num_threads();
+        let baffle = self.tanks[0].baffle.as_ref();
+        BatchInfo {
+            backend: "cpu",
+            adapter: format!("rayon ({threads} threads)"),
+            threads,
+            fluid_particles: self.tanks.iter().map(|s| s.fluid.len()).sum(),
+            solid_particles: baffle.map_or(0, |b| b.solid.len()),
+            solid_sub_steps: baffle.map_or(0, |b| b.sub_steps),
+            device: None,
+        }
+    }
+
+    fn time_passes(&mut self) {
+        self.timings = Some(vec![PassTimings::new(); self.tanks.len()]);
+    }
+
+    fn pass_seconds(&mut self) -> Result<PassSeconds, BatchError> {
+        let mut all = PassTimings::new();
+        for timings in self.timings.iter().flatten() {
+            all.absorb(timings);
+        }
+        Ok(PassSeconds {
+            passes: all.per_call().into_iter().map(|(n, s)| (n.to_string(), s)).collect(),
+            timing: "wall time of every call in the timed steps, every tank's (the tanks in \
+                     parallel)"
+                .into(),
+        })
     }
 }
 

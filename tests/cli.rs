@@ -147,6 +147,33 @@ fn bench_prints_json_with_throughput_and_passes() {
     assert!(v["solid_particles"].as_u64().unwrap() > 100, "{v}");
 }
 
+/// `--envs 2 --repeats 2` on the CPU: two tanks timed together (twice the particles), one
+/// sample per repeat with their median and spread, every tank's passes timed.
+#[test]
+fn bench_times_several_cpu_tanks_over_repeats() {
+    let args = ["bench", "baseline_coarse", "--steps", "1", "--repeats", "2", "--json"];
+    let run = |envs: &str| {
+        let out = slosh().args(args).args(["--envs", envs]).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let (one, two) = (run("1"), run("2"));
+    assert_eq!(two["envs"], 2, "{two}");
+    assert_eq!(two["backend"], "cpu", "{two}");
+    let particles = |v: &serde_json::Value| v["fluid_particles"].as_u64().unwrap();
+    assert_eq!(particles(&two), 2 * particles(&one), "{two}");
+    let samples = two["particle_steps_per_s_samples"].as_array().unwrap();
+    assert_eq!(samples.len(), 2, "{two}");
+    // The throughput at the median wall time: of two repeats, the samples' harmonic mean.
+    let median = two["particle_steps_per_s"].as_f64().unwrap();
+    let harmonic = 2.0 / samples.iter().map(|s| 1.0 / s.as_f64().unwrap()).sum::<f64>();
+    assert!((median - harmonic).abs() <= 1e-9 * median, "the median wall's throughput: {two}");
+    let per_tank = two["particle_steps_per_s_per_tank"].as_f64().unwrap();
+    assert!((per_tank - median / 2.0).abs() <= 1e-9 * median, "{two}");
+    assert!(two["passes"]["density_summation"].as_f64().unwrap() > 0.0, "{two}");
+    assert!(two.get("device_type").is_none(), "no device on the CPU: {two}");
+}
+
 #[test]
 fn bench_of_a_fixed_baffle_reports_only_the_passes_that_ran() {
     let dir = tempfile::tempdir().unwrap();
@@ -179,6 +206,7 @@ fn zero_tanks_are_refused_by_every_command_that_takes_envs() {
     for args in [
         vec!["train", "--envs", "0", "--out", out],
         vec!["simulate", "--backend", "gpu", "--envs", "0", "--out", out],
+        vec!["bench", "--envs", "0"],
         vec!["bench", "--backend", "gpu", "--envs", "0"],
         vec!["bench", "--env", "--envs", "0"],
         vec!["bench", "--env", "--soak", "--envs", "0"],

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use indicatif::ProgressBar;
 
+use slosh::bench::bench;
 use slosh::case::Case;
 
 use super::Backend;
@@ -27,8 +28,8 @@ pub struct BenchCmd {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
-    /// Tanks advanced together: one count for the GPU backend (default 1), a list of batch
-    /// sizes with --env (default 1,8).
+    /// Tanks advanced together: one count for the solver (default 1), a list of batch sizes
+    /// with --env (default 1,8).
     #[arg(long, value_delimiter = ',')]
     envs: Option<Vec<usize>>,
     /// Use the GPU adapter whose name contains NAME (see `slosh info`).
@@ -37,8 +38,8 @@ pub struct BenchCmd {
     /// GPU backend: also time the CPU path on the same case, in the same run.
     #[arg(long)]
     compare_cpu: bool,
-    /// GPU backend: time the --steps this many times; the report gives the median, each
-    /// sample and their spread.
+    /// Time the --steps this many times; the report gives the median, each sample and their
+    /// spread.
     #[arg(long, default_value_t = 1)]
     repeats: usize,
     /// GPU backend: instead of timing, run --steps advection steps of one tank on the device
@@ -115,8 +116,9 @@ impl BenchCmd {
         Ok(())
     }
 
-    /// `slosh bench`: the solver's throughput and time per pass on the CPU path or the GPU
-    /// backend.
+    /// `slosh bench`: the solver's throughput and time per pass of --envs tanks on the CPU
+    /// path or the GPU backend (5 advection steps of warm-up, then --steps timed, --repeats
+    /// times), with --compare-cpu the CPU path on the same case too.
     fn solver(self) -> Result<()> {
         let BenchCmd { case, backend, steps, json, envs, adapter, compare_cpu, repeats, .. } = self;
         let envs = match envs.as_deref() {
@@ -125,122 +127,101 @@ impl BenchCmd {
             Some(list) => anyhow::bail!("--envs takes one tank count here, got {list:?}"),
         };
         anyhow::ensure!(steps > 0, "--steps must be at least 1");
+        anyhow::ensure!(envs >= 1, "--envs must be at least 1");
+        anyhow::ensure!(repeats >= 1, "--repeats must be at least 1");
+        anyhow::ensure!(
+            !compare_cpu || backend == Backend::Gpu,
+            "--compare-cpu compares the GPU backend with the CPU path: it needs --backend gpu"
+        );
         let case = match case {
             Some(p) => Case::load_or_builtin(&p)?,
             None => slosh::bench::bench_case(),
         };
-        if backend == Backend::Gpu {
-            anyhow::ensure!(envs >= 1, "--envs must be at least 1");
-            let runtime = slosh::gpu::GpuRuntime::new(adapter.as_deref())?;
-            return bench_gpu(runtime, &case, envs, steps, repeats, compare_cpu, json);
-        }
-        anyhow::ensure!(envs == 1, "--envs needs --backend gpu");
-        let bar = ProgressBar::new(steps);
-        let report = slosh::bench::bench_cpu(&case, 5, steps, |k| bar.set_position(k))?;
+        let on = match backend.open(adapter.as_deref())? {
+            // A submission of at most 64 steps: the timed steps' progress shows.
+            slosh::batch::Backend::Gpu { runtime, .. } => slosh::batch::Backend::Gpu {
+                runtime,
+                steps_per_submission: steps.clamp(1, 64) as usize,
+            },
+            cpu => cpu,
+        };
+        let bar = ProgressBar::new(steps * repeats as u64);
+        let mut batch = on.batch(&case, envs)?;
+        let report = bench(batch.as_mut(), &case, 5, steps, repeats, |k| bar.set_position(k))?;
+        drop(batch);
         bar.finish_and_clear();
+        let cpu = if compare_cpu {
+            let mut batch = slosh::batch::Backend::Cpu.batch(&case, 1)?;
+            Some(bench(batch.as_mut(), &case, 5, steps, 1, |_| {})?)
+        } else {
+            None
+        };
+        let ratio = cpu.as_ref().map(|c| report.particle_steps_per_s / c.particle_steps_per_s);
         if json {
-            println!("{}", serde_json::to_string(&report)?);
+            let mut v = serde_json::to_value(&report)?;
+            if let Some(c) = &cpu {
+                v["cpu_particle_steps_per_s"] = c.particle_steps_per_s.into();
+                v["gpu_to_cpu_ratio"] = ratio.into();
+            }
+            println!("{}", serde_json::to_string(&v)?);
             return Ok(());
         }
+        let r = &report;
+        let memory = r.device.as_ref().map_or(String::new(), |d| {
+            format!(", {:.1} MB per tank", d.device_memory_per_tank_bytes as f64 / 1e6)
+        });
         println!(
-            "{}: {} fluid particles, {} acoustic steps ({} per advection step) in {:.2} s: \
-             {:.3} M particle-steps/s, {:.1} wall s per simulated s",
-            report.case,
-            report.fluid_particles,
-            report.acoustic_steps,
-            report.acoustic_steps_per_advection_step,
-            report.wall_time_s,
-            report.particle_steps_per_s / 1e6,
-            report.wall_s_per_simulated_s
+            "{} on {}: {} tank(s), {} fluid particles, {} acoustic steps ({} per advection step) \
+             in {:.2} s: {:.3} M particle-steps/s ({:.3} M per tank), {:.1} wall s per \
+             simulated s{memory}",
+            r.case,
+            r.adapter,
+            r.envs,
+            r.fluid_particles,
+            r.acoustic_steps,
+            r.acoustic_steps_per_advection_step,
+            r.wall_time_s,
+            r.particle_steps_per_s / 1e6,
+            r.particle_steps_per_s_per_tank / 1e6,
+            r.wall_s_per_simulated_s,
         );
-        for (pass, s) in &report.passes {
+        if let (Some(c), Some(ratio)) = (&cpu, ratio) {
+            println!(
+                "CPU path, same case: {:.3} M particle-steps/s; GPU/CPU = {ratio:.2}",
+                c.particle_steps_per_s / 1e6
+            );
+        }
+        if r.repeats > 1 {
+            println!(
+                "median of {} repeats, spread {:.1} %",
+                r.repeats,
+                100.0 * r.particle_steps_per_s_spread
+            );
+        }
+        if let Some(d) = &r.device {
+            println!(
+                "{:.1} commands per acoustic step ({} dispatches, {} compute passes, {} copies \
+                 per advection step)",
+                d.commands_per_acoustic_step,
+                d.commands_per_advection_step.dispatches,
+                d.commands_per_advection_step.compute_passes,
+                d.commands_per_advection_step.copies
+            );
+        }
+        for (pass, s) in &r.passes {
             println!("  {pass:<22} {:.3} ms/call", s * 1e3);
         }
-        if let Some(s) = report.solid_sub_step_s {
+        if let Some(s) = r.solid_sub_step_s {
             println!(
                 "  solid sub-step         {:.4} ms ({} baffle particles, {} sub-steps per \
                  acoustic step)",
                 s * 1e3,
-                report.solid_particles,
-                report.solid_sub_steps
+                r.solid_particles,
+                r.solid_sub_steps
             );
         }
         Ok(())
     }
-}
-
-/// `slosh bench --backend gpu`: `envs` tanks on the device (5 advection steps of warm-up, then
-/// `steps` timed, `repeats` times), with `compare_cpu` the CPU path on the same case too.
-fn bench_gpu(
-    runtime: std::sync::Arc<slosh::gpu::GpuRuntime>,
-    case: &Case,
-    envs: usize,
-    steps: u64,
-    repeats: usize,
-    compare_cpu: bool,
-    json: bool,
-) -> Result<()> {
-    let bar = ProgressBar::new(steps);
-    anyhow::ensure!(repeats >= 1, "--repeats must be at least 1");
-    bar.set_length(steps * repeats as u64);
-    let report = slosh::gpu::bench::bench_gpu(runtime, case, envs, 5, steps, repeats, |k| {
-        bar.set_position(k)
-    })?;
-    bar.finish_and_clear();
-    let cpu =
-        if compare_cpu { Some(slosh::bench::bench_cpu(case, 5, steps, |_| {})?) } else { None };
-    let ratio = cpu.as_ref().map(|c| report.particle_steps_per_s / c.particle_steps_per_s);
-    if json {
-        let mut v = serde_json::to_value(&report)?;
-        if let Some(c) = &cpu {
-            v["cpu_particle_steps_per_s"] = c.particle_steps_per_s.into();
-            v["gpu_to_cpu_ratio"] = ratio.into();
-        }
-        println!("{}", serde_json::to_string(&v)?);
-        return Ok(());
-    }
-    let r = &report;
-    println!(
-        "{} on {}: {} tanks, {} fluid particles, {} acoustic steps ({} per advection step) in \
-         {:.2} s: {:.3} M particle-steps/s ({:.3} M per tank), {:.1} wall s per simulated s, \
-         {:.1} MB per tank",
-        r.case,
-        r.adapter,
-        r.envs,
-        r.fluid_particles,
-        r.acoustic_steps,
-        r.acoustic_steps_per_advection_step,
-        r.wall_time_s,
-        r.particle_steps_per_s / 1e6,
-        r.particle_steps_per_s_per_tank / 1e6,
-        r.wall_s_per_simulated_s,
-        r.device_memory_per_tank_bytes as f64 / 1e6
-    );
-    if let (Some(c), Some(ratio)) = (&cpu, ratio) {
-        println!(
-            "CPU path, same case: {:.3} M particle-steps/s; GPU/CPU = {ratio:.2}",
-            c.particle_steps_per_s / 1e6
-        );
-    }
-    if r.repeats > 1 {
-        println!(
-            "median of {} repeats, spread {:.1} %",
-            r.repeats,
-            100.0 * r.particle_steps_per_s_spread
-        );
-    }
-    println!(
-        "{:.1} commands per acoustic step ({} dispatches, {} compute passes, {} copies per \
-         advection step)",
-        r.commands_per_acoustic_step,
-        r.commands_per_advection_step.dispatches,
-        r.commands_per_advection_step.compute_passes,
-        r.commands_per_advection_step.copies
-    );
-    for (pass, s) in &r.passes {
-        println!("  {pass:<22} {:.3} ms/call", s * 1e3);
-    }
-    Ok(())
 }
 
 /// `slosh bench --learner` (the `learner` feature).

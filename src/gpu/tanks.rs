@@ -4,7 +4,9 @@
 
 use std::sync::Arc;
 
-use crate::batch::{BatchError, Commands, TankBatch, TankProbe};
+use crate::batch::{
+    BatchError, BatchInfo, Commands, DeviceInfo, PassSeconds, TankBatch, TankProbe,
+};
 use crate::case::Case;
 use crate::gpu::{GpuBatch, GpuError, GpuRuntime};
 use crate::probes::ProbeLayout;
@@ -112,4 +114,33 @@ impl TankBatch for GpuTanks {
             d.control_time = 0.0;
         }
     }
+
+    fn describe(&self) -> BatchInfo {
+        let adapter = &self.batch.runtime().ctx.adapter;
+        let baffle = self.host[0].baffle.as_ref();
+        BatchInfo {
+            backend: "gpu",
+            adapter: adapter.name.clone(),
+            threads: 1,
+            fluid_particles: (0..self.batch.tanks()).map(|t| self.batch.fluid_count(t)).sum(),
+            solid_particles: baffle.map_or(0, |b| b.solid.len()),
+            solid_sub_steps: baffle.map_or(0, |b| b.sub_steps),
+            device: Some(DeviceInfo {
+                device_type: adapter.device_type.clone(),
+                memory_per_tank_bytes: self.batch.device_memory_per_tank(),
+                steps_per_submission: self.batch.max_steps_per_submission,
+                commands_per_advection_step: self.batch.commands_per_advection_step(),
+            }),
+        }
+    }
+
+    /// The device's passes are timed alone, in [`TankBatch::pass_seconds`].
+    fn time_passes(&mut self) {}
+
+    fn pass_seconds(&mut self) -> Result<PassSeconds, BatchError> {
+        Ok(crate::gpu::bench::pass_seconds(&self.batch, PASS_REPEATS)?)
+    }
 }
+
+/// Dispatches of each pass that [`TankBatch::pass_seconds`] times on the device.
+const PASS_REPEATS: u32 = 10;

@@ -40,6 +40,15 @@ impl PassTimings {
         }
     }
 
+    /// Adds `other`'s seconds and calls to these (several tanks' timings as one).
+    pub fn absorb(&mut self, other: &PassTimings) {
+        for (entry, more) in self.passes.iter_mut().zip(&other.passes) {
+            debug_assert_eq!(entry.0, more.0, "timings list the passes in one order");
+            entry.1 += more.1;
+            entry.2 += more.2;
+        }
+    }
+
     /// Mean seconds per call of each pass that ran.
     pub fn per_call(&self) -> Vec<(&'static str, f64)> {
         self.passes.iter().filter(|p| p.2 > 0).map(|&(n, s, c)| (n, s / c as f64)).collect()
