@@ -243,9 +243,14 @@ fn simulate_and_eval_stop_on_a_blow_up_naming_tank_time_and_trip() {
         .env(TRIP_FAILPOINT, "3"));
     assert!(!ok, "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
-    for part in ["run of case test_tiny blew up at action 0", "tank 0 at t = ", "reference speed"] {
+    for part in ["run of case test_tiny blew up at action 0", "reference speed"] {
         assert!(stderr.contains(part), "missing {part:?}: {stderr}");
     }
+    // The planted step is the process's third, so either run's tank may take it (the tanks
+    // step in parallel): the uncontrolled run is tank 0 of eval's batch, the expert's tank 1.
+    let named =
+        if stderr.contains("none run of case") { "tank 0 at t = " } else { "tank 1 at t = " };
+    assert!(stderr.contains(named), "missing {named:?}: {stderr}");
 }
 
 #[test]
