@@ -52,15 +52,18 @@ pub struct BatchInfo {
     pub device: Option<DeviceInfo>,
 }
 
-/// The device's part of [`BatchInfo`].
-#[derive(Debug, Clone, PartialEq)]
+/// The device's part of [`BatchInfo`] (and of `slosh bench --json`, under these names).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct DeviceInfo {
     /// The adapter's kind: `discrete_gpu`, `integrated_gpu`, `cpu`, ...
     pub device_type: String,
     /// Device memory of the batch's buffers per tank (bytes).
-    pub memory_per_tank_bytes: u64,
+    pub device_memory_per_tank_bytes: u64,
     /// Advection steps per submission at most.
     pub steps_per_submission: usize,
+    /// Dispatches + compute passes + copies that one advection step records, over its acoustic
+    /// steps.
+    pub commands_per_acoustic_step: f64,
     /// The commands one advection step records, by kind (counted by the encoder).
     pub commands_per_advection_step: CommandCount,
 }

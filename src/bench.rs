@@ -6,9 +6,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::batch::{hold, BatchError, PassSeconds, TankBatch};
+use crate::batch::{hold, BatchError, DeviceInfo, PassSeconds, TankBatch};
 use crate::case::Case;
-use crate::gpu::batch::encode::CommandCount;
 
 /// The bench case: the baseline tank at dp = 2 mm with the moving elastic baffle (base still).
 pub const BENCH_CASE: &str = include_str!("../assets/cases/bench.toml");
@@ -62,23 +61,7 @@ pub struct BenchReport {
     pub particle_steps_per_s_spread: f64,
     /// What only the device has (GPU backend).
     #[serde(flatten)]
-    pub device: Option<DeviceBench>,
-}
-
-/// The GPU backend's part of [`BenchReport`].
-#[derive(Debug, Clone, Serialize)]
-pub struct DeviceBench {
-    /// The adapter's kind: `discrete_gpu`, `integrated_gpu`, `cpu`, ...
-    pub device_type: String,
-    /// Device memory of the batch's buffers per tank (bytes).
-    pub device_memory_per_tank_bytes: u64,
-    /// Advection steps per submission.
-    pub steps_per_submission: usize,
-    /// Dispatches + compute passes + copies that one advection step records, over its acoustic
-    /// steps (counted by the encoder).
-    pub commands_per_acoustic_step: f64,
-    /// The commands of one advection step by kind.
-    pub commands_per_advection_step: CommandCount,
+    pub device: Option<DeviceInfo>,
 }
 
 pub fn bench_case() -> Case {
@@ -128,14 +111,6 @@ pub fn bench(
     let PassSeconds { passes, timing } = batch.pass_seconds()?;
     let solid_sub_step_s = passes.get("solid_sub_cycle").map(|s| s / info.solid_sub_steps as f64);
     let envs = batch.tanks();
-    let device = info.device.map(|d| DeviceBench {
-        device_type: d.device_type,
-        device_memory_per_tank_bytes: d.memory_per_tank_bytes,
-        steps_per_submission: d.steps_per_submission,
-        commands_per_acoustic_step: d.commands_per_advection_step.total() as f64
-            / params.acoustic_steps as f64,
-        commands_per_advection_step: d.commands_per_advection_step,
-    });
     Ok(BenchReport {
         backend: info.backend.into(),
         adapter: info.adapter,
@@ -158,7 +133,7 @@ pub fn bench(
         repeats,
         particle_steps_per_s_samples: samples,
         particle_steps_per_s_spread: spread,
-        device,
+        device: info.device,
     })
 }
 

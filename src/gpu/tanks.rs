@@ -118,6 +118,7 @@ impl TankBatch for GpuTanks {
     fn describe(&self) -> BatchInfo {
         let adapter = &self.batch.runtime().ctx.adapter;
         let baffle = self.host[0].baffle.as_ref();
+        let commands = self.batch.commands_per_advection_step();
         BatchInfo {
             backend: "gpu",
             adapter: adapter.name.clone(),
@@ -127,9 +128,11 @@ impl TankBatch for GpuTanks {
             solid_sub_steps: baffle.map_or(0, |b| b.sub_steps),
             device: Some(DeviceInfo {
                 device_type: adapter.device_type.clone(),
-                memory_per_tank_bytes: self.batch.device_memory_per_tank(),
+                device_memory_per_tank_bytes: self.batch.device_memory_per_tank(),
                 steps_per_submission: self.batch.max_steps_per_submission,
-                commands_per_advection_step: self.batch.commands_per_advection_step(),
+                commands_per_acoustic_step: commands.total() as f64
+                    / self.batch.params(0).acoustic_steps as f64,
+                commands_per_advection_step: commands,
             }),
         }
     }
