@@ -5,11 +5,12 @@
 //! coupling took the baffle's end-of-step velocity (`solid_sub_cycle`), the medium case tripped
 //! at t = 0.109 s and the coarse case without the added-mass step bound at t = 0.068 s.
 //!
-//! The simulated times are sized for CI (the finest cases run a few hundredths of a second, the
-//! GPU path's shorter, as lavapipe is several times slower than the CPU path): the CPU path's
+//! The simulated times are sized for tests (the finest cases run a few hundredths of a second,
+//! the GPU path's shorter, as lavapipe is several times slower than the CPU path): the CPU path's
 //! runs reach past those trip times, the GPU path's check that every case builds, couples and
 //! steps on the device (its passes are held to the CPU's by the parity tests). A case file added
-//! to `assets/cases/` fails the test until it is given its times here.
+//! to `assets/cases/` fails the tests until it is given its times here. The CPU test is in the
+//! slow tier, the GPU test in the long tier.
 //!
 //! Without an adapter the GPU test fails, unless `SLOSH_ALLOW_NO_ADAPTER=1`: then it prints that
 //! it skipped.
@@ -96,14 +97,21 @@ fn every_shipped_case_runs_on_the_cpu_path_without_a_trip() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-#[test]
-#[ignore = "slow tier (266 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
-fn every_shipped_case_runs_on_the_gpu_path_without_a_trip() {
-    let Some(rt) = runtime("shipped cases on the GPU path") else { return };
-    let gpu = Backend::Gpu { runtime: rt, steps_per_submission: 64 };
-    let failures: Vec<String> = shipped_cases()
-        .iter()
-        .filter_map(|(name, case, _, seconds)| run_clean(&gpu, name, case, *seconds))
-        .collect();
-    assert!(failures.is_empty(), "{failures:#?}");
+/// Several minutes on lavapipe for the finest cases, so not in CI: `./scripts/test-long` runs it
+/// (README "Tests"). CI's GPU runs of the shipped cases are the parity, environment and
+/// validation tests' (the tiny and coarse cases).
+mod long_tier {
+    use super::*;
+
+    #[test]
+    #[ignore = "long tier (266 s measured): ./scripts/test-long runs it"]
+    fn every_shipped_case_runs_on_the_gpu_path_without_a_trip() {
+        let Some(rt) = runtime("shipped cases on the GPU path") else { return };
+        let gpu = Backend::Gpu { runtime: rt, steps_per_submission: 64 };
+        let failures: Vec<String> = shipped_cases()
+            .iter()
+            .filter_map(|(name, case, _, seconds)| run_clean(&gpu, name, case, *seconds))
+            .collect();
+        assert!(failures.is_empty(), "{failures:#?}");
+    }
 }

@@ -1,5 +1,7 @@
-//! The validation cases at their default resolution: each must pass and report its numbers in
-//! the JSON contract `{"case", "metrics", "reference", "tolerance", "pass"}`.
+//! The validation cases: each must pass and report its numbers in the JSON contract
+//! `{"case", "metrics", "reference", "tolerance", "pass"}`. The slow tier runs hydrostatic at its
+//! resolution and the timed ones coarser or shorter; the long tier (`mod long_tier`) the others
+//! at their own resolutions.
 
 use slosh::batch::Backend;
 use slosh::validate::{run, ValidationReport};
@@ -18,14 +20,6 @@ fn hydrostatic_passes() {
     let report = run("hydrostatic", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
     check(&report);
     assert_eq!(report.metrics["particles_through_walls"], 0);
-}
-
-#[test]
-#[ignore = "slow tier (197 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
-fn standing_wave_passes() {
-    let report = run("standing-wave", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
-    check(&report);
-    assert!(report.metrics["periods_measured"].as_u64().unwrap() >= 2);
 }
 
 #[test]
@@ -50,34 +44,6 @@ fn unknown_validation_names_the_known_ones() {
     assert!(err.contains("dam-break") && err.contains("hydrostatic"), "{err}");
 }
 
-/// The dam break passes against Koshizuka & Oka's MPS simulation (a converged particle method)
-/// at L/40, and reports the experiment (which both simulations run ahead of) and the run at L/80
-/// beside it.
-#[test]
-#[ignore = "slow tier (95 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
-fn dam_break_passes_against_the_mps_front() {
-    let report = run("dam-break", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
-    check(&report);
-    let m = &report.metrics;
-    let points = m["points"].as_array().unwrap();
-    assert_eq!(points.len(), 12, "twelve MPS points in T ∈ [1, 3]: {m:#}");
-    let mut last = 0.0;
-    for p in points {
-        let z = p["Z_sim"].as_f64().unwrap();
-        assert!(z > last, "front advances: {m:#}");
-        assert!(p["error_rel"].as_f64().unwrap().abs() <= 0.05, "{p}");
-        last = z;
-    }
-    // The experiment is information: its five points in the window, the front ahead of them.
-    let experiment = m["experiment"]["points"].as_array().unwrap();
-    assert_eq!(experiment.len(), 5, "{m:#}");
-    assert!(experiment.iter().all(|p| p["error_rel"].as_f64().unwrap() > 0.0), "{m:#}");
-    // The finer run is reported against the same reference, at half the spacing.
-    assert_eq!(m["finer"]["column_over_dp"].as_f64().unwrap(), 80.0);
-    assert_eq!(m["finer"]["points"].as_array().unwrap().len(), 12);
-    assert!(m["max_front_change_rel_finer"].as_f64().unwrap().is_finite(), "{m:#}");
-}
-
 /// The half-tanks' first mode rings down at linear theory's frequency with the rigid baffle, and
 /// decays with either baffle; 6 s each (about 7 periods) at twice the default spacing here
 /// (dp = 10 mm, a minute of CPU), 10 s each at the default 5 mm in `slosh validate free-decay`.
@@ -99,16 +65,6 @@ fn free_decay_passes_and_reports_the_elastic_baffle_beside_the_rigid_one() {
         let shift = m["elastic_frequency_shift_vs_rigid_rel"]["left_gauge"].as_f64().unwrap();
         assert!(shift.is_finite(), "{m:#}");
     }
-}
-
-#[test]
-#[ignore = "slow tier (230 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
-fn oscillating_plate_passes() {
-    let report = run("oscillating-plate", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
-    check(&report);
-    let fine = report.metrics["finer"]["period_error_rel"].as_f64().unwrap();
-    let coarse = report.metrics["period_error_rel"].as_f64().unwrap();
-    assert!(fine.abs() < coarse.abs());
 }
 
 /// The baffle-tank validation's diagnostics on a 10 s run of the tiny tank (the full 30 s run of
@@ -170,5 +126,57 @@ fn baffle_tank_reports_its_spectrum_and_the_tank_modes() {
     for key in ["potential_energy_change_last_10_max_rel", "amplitude_change_last_10_max_rel"] {
         let change = m[key].as_f64().unwrap_or_else(|| panic!("{key}: {m:#}"));
         assert!(change.is_finite() && change >= 0.0, "{key}: {m:#}");
+    }
+}
+
+/// The validations at their own resolutions, as `slosh validate NAME` runs them: minutes each,
+/// so not in CI (`./scripts/test-long` runs them; README "Tests").
+mod long_tier {
+    use super::*;
+
+    #[test]
+    #[ignore = "long tier (197 s measured): ./scripts/test-long runs it"]
+    fn standing_wave_passes() {
+        let report = run("standing-wave", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
+        check(&report);
+        assert!(report.metrics["periods_measured"].as_u64().unwrap() >= 2);
+    }
+
+    /// The dam break passes against Koshizuka & Oka's MPS simulation (a converged particle method)
+    /// at L/40, and reports the experiment (which both simulations run ahead of) and the run at L/80
+    /// beside it.
+    #[test]
+    #[ignore = "long tier (95 s measured): ./scripts/test-long runs it"]
+    fn dam_break_passes_against_the_mps_front() {
+        let report = run("dam-break", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
+        check(&report);
+        let m = &report.metrics;
+        let points = m["points"].as_array().unwrap();
+        assert_eq!(points.len(), 12, "twelve MPS points in T ∈ [1, 3]: {m:#}");
+        let mut last = 0.0;
+        for p in points {
+            let z = p["Z_sim"].as_f64().unwrap();
+            assert!(z > last, "front advances: {m:#}");
+            assert!(p["error_rel"].as_f64().unwrap().abs() <= 0.05, "{p}");
+            last = z;
+        }
+        // The experiment is information: its five points in the window, the front ahead of them.
+        let experiment = m["experiment"]["points"].as_array().unwrap();
+        assert_eq!(experiment.len(), 5, "{m:#}");
+        assert!(experiment.iter().all(|p| p["error_rel"].as_f64().unwrap() > 0.0), "{m:#}");
+        // The finer run is reported against the same reference, at half the spacing.
+        assert_eq!(m["finer"]["column_over_dp"].as_f64().unwrap(), 80.0);
+        assert_eq!(m["finer"]["points"].as_array().unwrap().len(), 12);
+        assert!(m["max_front_change_rel_finer"].as_f64().unwrap().is_finite(), "{m:#}");
+    }
+
+    #[test]
+    #[ignore = "long tier (230 s measured): ./scripts/test-long runs it"]
+    fn oscillating_plate_passes() {
+        let report = run("oscillating-plate", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
+        check(&report);
+        let fine = report.metrics["finer"]["period_error_rel"].as_f64().unwrap();
+        let coarse = report.metrics["period_error_rel"].as_f64().unwrap();
+        assert!(fine.abs() < coarse.abs());
     }
 }
