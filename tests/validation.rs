@@ -22,6 +22,52 @@ fn hydrostatic_passes() {
     assert_eq!(report.metrics["particles_through_walls"], 0);
 }
 
+/// The dam break's report: it passes (`check`), its front advances within 5 % of the MPS curve at
+/// each of the twelve points in T ∈ [1, 3], the experiment's five points are reported (the front
+/// ahead of them), and the finer run (at L/dp = `finer_column_over_dp`) against the same curve.
+fn check_dam_break(report: &ValidationReport, finer_column_over_dp: f64) {
+    check(report);
+    let m = &report.metrics;
+    let points = m["points"].as_array().unwrap();
+    assert_eq!(points.len(), 12, "twelve MPS points in T ∈ [1, 3]: {m:#}");
+    let mut last = 0.0;
+    for p in points {
+        let z = p["Z_sim"].as_f64().unwrap();
+        assert!(z > last, "front advances: {m:#}");
+        assert!(p["error_rel"].as_f64().unwrap().abs() <= 0.05, "{p}");
+        last = z;
+    }
+    // The experiment is information: its five points in the window, the front ahead of them.
+    let experiment = m["experiment"]["points"].as_array().unwrap();
+    assert_eq!(experiment.len(), 5, "{m:#}");
+    assert!(experiment.iter().all(|p| p["error_rel"].as_f64().unwrap() > 0.0), "{m:#}");
+    // The finer run is reported against the same reference, at half the spacing.
+    let finer = m["finer"]["column_over_dp"].as_f64().unwrap();
+    assert!((finer - finer_column_over_dp).abs() < 1e-9, "{m:#}");
+    assert_eq!(m["finer"]["points"].as_array().unwrap().len(), 12);
+    assert!(m["max_front_change_rel_finer"].as_f64().unwrap().is_finite(), "{m:#}");
+}
+
+/// The dam break at L/20 (dp = 7.3 mm; its finer run at L/40, the default's spacing) passes
+/// against the MPS front as the default L/40 does (`slosh validate dam-break`, the long tier).
+#[test]
+#[ignore = "slow tier (12 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
+fn dam_break_at_l20_passes_against_the_mps_front() {
+    let report = run("dam-break", Some(0.0073), None, &Backend::Cpu, &mut |_| {}).unwrap();
+    check_dam_break(&report, 40.0);
+}
+
+/// The standing wave at twice the default spacing (dp = 10 mm, 2,000 particles): its first
+/// mode's period within the validation's 2 % of linear theory, as at the default 5 mm (the long
+/// tier).
+#[test]
+#[ignore = "slow tier (23 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
+fn standing_wave_at_twice_the_spacing_passes() {
+    let report = run("standing-wave", Some(0.01), None, &Backend::Cpu, &mut |_| {}).unwrap();
+    check(&report);
+    assert!(report.metrics["periods_measured"].as_u64().unwrap() >= 2);
+}
+
 #[test]
 fn duration_is_for_the_timed_validations_only_and_must_be_positive() {
     let err =
@@ -149,25 +195,7 @@ mod long_tier {
     #[ignore = "long tier (95 s measured): ./scripts/test-long runs it"]
     fn dam_break_passes_against_the_mps_front() {
         let report = run("dam-break", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
-        check(&report);
-        let m = &report.metrics;
-        let points = m["points"].as_array().unwrap();
-        assert_eq!(points.len(), 12, "twelve MPS points in T ∈ [1, 3]: {m:#}");
-        let mut last = 0.0;
-        for p in points {
-            let z = p["Z_sim"].as_f64().unwrap();
-            assert!(z > last, "front advances: {m:#}");
-            assert!(p["error_rel"].as_f64().unwrap().abs() <= 0.05, "{p}");
-            last = z;
-        }
-        // The experiment is information: its five points in the window, the front ahead of them.
-        let experiment = m["experiment"]["points"].as_array().unwrap();
-        assert_eq!(experiment.len(), 5, "{m:#}");
-        assert!(experiment.iter().all(|p| p["error_rel"].as_f64().unwrap() > 0.0), "{m:#}");
-        // The finer run is reported against the same reference, at half the spacing.
-        assert_eq!(m["finer"]["column_over_dp"].as_f64().unwrap(), 80.0);
-        assert_eq!(m["finer"]["points"].as_array().unwrap().len(), 12);
-        assert!(m["max_front_change_rel_finer"].as_f64().unwrap().is_finite(), "{m:#}");
+        check_dam_break(&report, 80.0);
     }
 
     #[test]
