@@ -63,7 +63,12 @@ fn dam_break_at_l20_passes_against_the_mps_front() {
 #[test]
 #[ignore = "slow tier (23 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
 fn standing_wave_at_twice_the_spacing_passes() {
-    let report = run("standing-wave", Some(0.01), None, &Backend::Cpu, &mut |_| {}).unwrap();
+    check_standing_wave(Some(0.01));
+}
+
+/// The standing wave at spacing `dp` (default: the case's) passes over at least two periods.
+fn check_standing_wave(dp: Option<f64>) {
+    let report = run("standing-wave", dp, None, &Backend::Cpu, &mut |_| {}).unwrap();
     check(&report);
     assert!(report.metrics["periods_measured"].as_u64().unwrap() >= 2);
 }
@@ -183,9 +188,7 @@ mod long_tier {
     #[test]
     #[ignore = "long tier (197 s measured): ./scripts/test-long runs it"]
     fn standing_wave_passes() {
-        let report = run("standing-wave", None, None, &Backend::Cpu, &mut |_| {}).unwrap();
-        check(&report);
-        assert!(report.metrics["periods_measured"].as_u64().unwrap() >= 2);
+        check_standing_wave(None);
     }
 
     /// The dam break passes against Koshizuka & Oka's MPS simulation (a converged particle method)
