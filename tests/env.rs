@@ -189,20 +189,29 @@ fn base_stops_at_its_bound() {
     assert!(s.info.base_displacement < BASE_BOUND - 1e-3);
 }
 
+/// Episodes are 200 actions by default (10 s, docs/method.md §5); the truncation and the reset
+/// run here on an episode of 6, which takes what 200 would, 33 times sooner.
 #[test]
-#[ignore = "slow tier (111 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
-fn episodes_are_truncated_at_200_actions_and_reset_automatically() {
+fn episodes_are_200_actions_by_default() {
+    assert_eq!(EnvOptions::default().episode_actions, 200);
+    assert_eq!(EvalOptions::default().episode_actions, 200);
+}
+
+#[test]
+fn episodes_are_truncated_after_their_last_action_and_reset_automatically() {
+    const ACTIONS: usize = 6;
     let case = quick();
-    let mut e = one(&case);
+    let mut e = env(&case, EnvOptions { episode_actions: ACTIONS, ..Default::default() });
     let first = e.reset(0).unwrap().remove(0);
-    for k in 1..=200 {
+    for k in 1..=2 * ACTIONS {
         let s = e.step(&[vec![0.0]]).unwrap().remove(0);
         assert!(!s.terminated);
         assert!(s.info.blow_up.is_none());
-        if k < 200 {
+        if k % ACTIONS != 0 {
             assert!(!s.truncated && s.final_obs.is_none(), "action {k}");
+            assert_eq!(e.tanks()[0].actions, k % ACTIONS);
         } else {
-            assert!(s.truncated, "the 200th action truncates");
+            assert!(s.truncated, "the episode's last action truncates");
             let last = s.final_obs.expect("the episode's last observation");
             assert_eq!(last.len(), OBS_LEN_RIGID);
             assert_ne!(last, first);
