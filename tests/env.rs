@@ -189,14 +189,15 @@ fn base_stops_at_its_bound() {
     assert!(s.info.base_displacement < BASE_BOUND - 1e-3);
 }
 
-/// Episodes are 200 actions by default (10 s, docs/method.md §5); the truncation and the reset
-/// run here on an episode of 6, which takes what 200 would, 33 times sooner.
+/// Episodes are 200 actions by default (10 s, docs/method.md §5).
 #[test]
 fn episodes_are_200_actions_by_default() {
     assert_eq!(EnvOptions::default().episode_actions, 200);
     assert_eq!(EvalOptions::default().episode_actions, 200);
 }
 
+/// Truncation and reset are the same code at any episode length: two episodes of 6 actions
+/// check them in a few seconds (200 actions took 111 s).
 #[test]
 fn episodes_are_truncated_after_their_last_action_and_reset_automatically() {
     const ACTIONS: usize = 6;
