@@ -115,9 +115,11 @@ fn the_baffle_validations_on_the_gpu_report_what_the_cpu_reports() {
 }
 
 #[test]
-fn the_oscillating_plate_refuses_the_gpu_and_says_why() {
+fn the_solid_alone_validations_refuse_the_gpu_and_say_why() {
     let Some(rt) = runtime("GPU validations") else { return };
-    let err = run("oscillating-plate", None, None, &Backend::gpu(rt), &mut |_| {}).unwrap_err();
-    assert!(matches!(err, ValidateError::CpuOnly), "{err}");
-    assert!(err.to_string().contains("--backend cpu"), "{err}");
+    for name in ["oscillating-plate", "baffle-bending"] {
+        let err = run(name, None, None, &Backend::gpu(rt.clone()), &mut |_| {}).unwrap_err();
+        assert!(matches!(err, ValidateError::CpuOnly(n) if n == name), "{err}");
+        assert!(err.to_string().contains("--backend cpu"), "{err}");
+    }
 }

@@ -1,13 +1,18 @@
-//! The elastic solid (docs/method.md §3.3): kinematics on a particle block, the clamped base, and
-//! the oscillating plate at a coarse resolution.
+//! The elastic solid (docs/method.md §3.3): kinematics on a particle block, the clamped base, the
+//! oscillating plate at a coarse resolution, and the default case's baffle bending dry.
 
+use slosh::case::Case;
 use slosh::kernel::WendlandC2;
 use slosh::math::{Mat2, Vec2};
 use slosh::solid::passes::solid_first_half::solid_first_half;
 use slosh::solid::passes::solid_second_half::solid_second_half;
 use slosh::solid::passes::solid_stress::solid_stress;
 use slosh::solid::{BaseMotion, Solid, SolidMaterial, SolidParams};
-use slosh::validate::oscillating_plate::{self, analytic_period, PlateSetup, THICKNESS};
+use slosh::validate::baffle_bending::{self, BeamTheory, K1L};
+use slosh::validate::oscillating_plate::{
+    self, analytic_period, first_mode, PlateSetup, THICKNESS,
+};
+use slosh::validate::ValidateError;
 
 fn block(nx: usize, ny: usize, dp: f32, constrained_columns: usize) -> Solid {
     let params = SolidParams {
@@ -237,4 +242,69 @@ fn coarse_oscillating_plate_period_within_five_percent() {
     let amp_ref = oscillating_plate::VELOCITY_FACTOR * oscillating_plate::c0()
         / oscillating_plate::analytic_omega();
     assert!((amp / amp_ref - 1.0).abs() < 0.06, "amplitude {amp} vs {amp_ref}");
+}
+
+/// The mode shape is clamped at 0 (no deflection, no slope) and free at L (no moment, no shear),
+/// and 1 at the tip.
+#[test]
+fn first_mode_is_clamped_at_the_base_and_free_at_the_tip() {
+    // Central differences of the closed form (defined on either side of 0 and L).
+    let (l, e) = (0.174, 1e-4);
+    let w = |s: f64| first_mode(s, l, K1L);
+    let slope = |s: f64| (w(s + e) - w(s - e)) / (2.0 * e);
+    let curvature = |s: f64| (w(s + e) - 2.0 * w(s) + w(s - e)) / (e * e);
+    let shear = |s: f64| (curvature(s + e) - curvature(s - e)) / (2.0 * e);
+    assert!(w(0.0).abs() < 1e-12);
+    assert!(slope(0.0).abs() < 1e-4 * slope(l), "slope at the clamp: {}", slope(0.0));
+    assert!((w(l) - 1.0).abs() < 1e-9, "tip {}", w(l));
+    assert!(curvature(l).abs() < 1e-3 * curvature(0.0).abs(), "moment at the tip");
+    assert!(shear(l).abs() < 1e-2 * shear(0.0).abs(), "shear at the tip");
+}
+
+/// Beam theory of the default case's 6 mm baffle, worked by hand: E' = 30 MPa/(1 − 0.47²),
+/// I = t³/12, ρ_s t = 7.5 kg/m², L = 0.2 − 0.026 m.
+#[test]
+fn beam_theory_of_the_default_baffle() {
+    let theory = BeamTheory::of(&Case::default_case()).unwrap();
+    assert!((theory.length - 0.174).abs() < 1e-12);
+    let f = 1.0 / theory.period();
+    assert!((f - 5.618_780).abs() < 1e-5, "f1 = {f} Hz");
+    let tip = theory.tip_deflection(1.0);
+    assert!((tip / 0.001_239_846 - 1.0).abs() < 1e-6, "tip {tip} m at 1 m/s²");
+    assert!((theory.deflection(theory.length, 1.0) - tip).abs() < 1e-15);
+}
+
+/// The dry baffle as the tank builds it at `dp`: it stays finite, rings for at least 5 half
+/// periods, and its two measurements agree on one bending stiffness, `(f/f_th)² = δ_th/δ` within
+/// 3 %, whatever each is against beam theory (README "Validation status" gives those errors).
+fn check_one_stiffness(dp: f64) {
+    let case = Case::default_case().with_dp(dp);
+    let r = baffle_bending::measure(&case, &mut |_| {}).unwrap();
+    let m = &r.metrics;
+    assert!(r.finite && r.half_periods >= 5, "dp {dp}: {m}");
+    let from_frequency = (1.0 + r.frequency_error).powi(2);
+    let from_deflection = 1.0 / (1.0 + r.deflection_error);
+    let gap = from_frequency / from_deflection - 1.0;
+    assert!(gap.abs() < 0.03, "dp {dp}: stiffness ratios {from_frequency} and {from_deflection}");
+}
+
+/// The default case's baffle: 2 particles across its 10 mm modelled thickness.
+#[test]
+fn dry_baffle_frequency_and_deflection_give_one_stiffness() {
+    check_one_stiffness(0.005);
+}
+
+/// The default case at dp = 2.5 mm: 4 particles across, as the paper resolves its baffle.
+#[test]
+#[ignore = "slow tier (20-30 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
+fn dry_baffle_at_four_particles_across_gives_one_stiffness() {
+    check_one_stiffness(0.0025);
+}
+
+#[test]
+fn a_case_without_a_baffle_has_nothing_to_bend() {
+    let mut case = Case::default_case();
+    case.baffle = None;
+    let err = baffle_bending::measure(&case, &mut |_| {}).expect_err("no baffle");
+    assert!(matches!(err, ValidateError::NoBaffle), "{err}");
 }

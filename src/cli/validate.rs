@@ -9,10 +9,11 @@ use super::Backend;
 /// `slosh validate`'s arguments.
 #[derive(clap::Args)]
 pub struct ValidateCmd {
-    /// One of: hydrostatic, dam-break, standing-wave, oscillating-plate, free-decay,
-    /// baffle-tank.
+    /// One of: hydrostatic, dam-break, standing-wave, oscillating-plate, baffle-bending,
+    /// free-decay, baffle-tank.
     name: String,
-    /// Override the particle spacing dp (m), e.g. to run finer than the default.
+    /// Override the particle spacing dp (m), e.g. to run finer than the default (baffle-bending:
+    /// the default case's; the paper case's baffle runs at its own).
     #[arg(long)]
     dp: Option<f64>,
     /// Seconds of simulated time for free-decay (each ring-down; default 10) and baffle-tank
@@ -23,7 +24,8 @@ pub struct ValidateCmd {
     /// Print the report as one line of JSON (default: pretty-printed).
     #[arg(long)]
     json: bool,
-    /// The backend the validation's tank runs on (oscillating-plate: cpu only). The measurements
+    /// The backend the validation's tank runs on (oscillating-plate and
+    /// baffle-bending, the solid alone: cpu only). The measurements
     /// are the CPU path's code on either, the device's state read back for them.
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     backend: Backend,

@@ -1,6 +1,7 @@
 //! `slosh validate NAME`: physics checks against published data and closed forms. Each prints one
 //! JSON object `{"case", "metrics", "reference", "tolerance", "pass"}`.
 
+pub mod baffle_bending;
 pub mod baffle_tank;
 pub mod dam_break;
 pub mod free_decay;
@@ -16,8 +17,15 @@ use crate::case::{Case, CaseError};
 use crate::sph::simulation::GuardError;
 
 /// The validation cases, by the name `slosh validate` takes.
-pub const VALIDATIONS: [&str; 6] =
-    ["hydrostatic", "dam-break", "standing-wave", "oscillating-plate", "free-decay", "baffle-tank"];
+pub const VALIDATIONS: [&str; 7] = [
+    "hydrostatic",
+    "dam-break",
+    "standing-wave",
+    "oscillating-plate",
+    "baffle-bending",
+    "free-decay",
+    "baffle-tank",
+];
 /// The validations that take `--duration`.
 pub const TIMED: [&str; 2] = ["free-decay", "baffle-tank"];
 
@@ -52,10 +60,12 @@ pub enum ValidateError {
     #[error("--duration must be a positive number of seconds, got {0}")]
     Duration(f64),
     #[error(
-        "oscillating-plate runs the solid alone, with no fluid and no tank, and the GPU path runs \
-         the solid only inside a coupled tank: it takes --backend cpu only"
+        "{0} runs the solid alone, with no fluid and no tank, and the GPU path runs the solid \
+         only inside a coupled tank: it takes --backend cpu only"
     )]
-    CpuOnly,
+    CpuOnly(&'static str),
+    #[error("the case has no baffle to bend")]
+    NoBaffle,
 }
 
 impl From<GuardError> for ValidateError {
@@ -91,7 +101,11 @@ pub fn run(
         "standing-wave" => standing_wave::run(&case(standing_wave::CASE, dp)?, backend, progress),
         "oscillating-plate" => match backend {
             Backend::Cpu => oscillating_plate::run(dp, progress),
-            Backend::Gpu { .. } => Err(ValidateError::CpuOnly),
+            Backend::Gpu { .. } => Err(ValidateError::CpuOnly("oscillating-plate")),
+        },
+        "baffle-bending" => match backend {
+            Backend::Cpu => baffle_bending::run(&default_case(dp)?, progress),
+            Backend::Gpu { .. } => Err(ValidateError::CpuOnly("baffle-bending")),
         },
         "free-decay" => free_decay::run(
             &default_case(dp)?,

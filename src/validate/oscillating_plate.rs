@@ -70,13 +70,18 @@ pub fn c0() -> f64 {
 
 /// Initial vertical velocity of the first mode at `x` (m/s); `v_y(L) = V_f c0`.
 pub fn initial_velocity(x: f64) -> f64 {
-    let kl = KL;
-    let k = KL / LENGTH;
+    VELOCITY_FACTOR * c0() * first_mode(x, LENGTH, KL)
+}
+
+/// The first clamped–free bending mode of a beam of `length` at `x` from the clamp, with
+/// `k = kl/length`: `[M(cos kx - cosh kx) - N(sin kx - sinh kx)]/Q`, `M = sin kL + sinh kL`,
+/// `N = cos kL + cosh kL`, `Q = 2(cos kL sinh kL - sin kL cosh kL)`; 1 at the free end.
+pub fn first_mode(x: f64, length: f64, kl: f64) -> f64 {
     let m = kl.sin() + kl.sinh();
     let n = kl.cos() + kl.cosh();
     let q = 2.0 * (kl.cos() * kl.sinh() - kl.sin() * kl.cosh());
-    let kx = k * x;
-    VELOCITY_FACTOR * c0() * (m * (kx.cos() - kx.cosh()) - n * (kx.sin() - kx.sinh())) / q
+    let kx = kl / length * x;
+    (m * (kx.cos() - kx.cosh()) - n * (kx.sin() - kx.sinh())) / q
 }
 
 /// Discretisation of the plate.
