@@ -14,8 +14,9 @@
 //! Both are run for the default case (or the case at `--dp`) and for the paper case
 //! (`baseline.toml`, 4 particles across the 6 mm baffle); the check is both within
 //! [`TOLERANCE`]. Gravity is left out: on the standing baffle it is an axial load, which beam
-//! theory's frequency does not have (dry, it would lower it by a few per cent; in the tank,
-//! buoyancy takes most of it).
+//! theory's frequency does not have (dry, it would lower it by about 3–4 %, estimated from the
+//! ratio of its weight to its self-weight buckling load, 7.837 E'I/L³; in the tank, buoyancy
+//! takes most of it).
 
 use serde_json::json;
 
