@@ -50,6 +50,8 @@ const SAMPLES_PER_PERIOD: f64 = 400.0;
 /// Beam theory for a case's baffle as built (its physical thickness, E, ρ_s and ν).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BeamTheory {
+    /// Height of the clamp (m): the rigid base's top, from which `s` is measured.
+    pub clamp_height: f64,
     /// Elastic length L = height − base height (m).
     pub length: f64,
     /// Physical thickness t (m).
@@ -65,6 +67,7 @@ impl BeamTheory {
     pub fn of(case: &Case) -> Option<Self> {
         let b = case.baffle.as_ref()?;
         Some(Self {
+            clamp_height: b.base_height,
             length: b.height - b.base_height,
             thickness: b.thickness,
             plane_strain_modulus: b.youngs_modulus / (1.0 - b.poisson_ratio * b.poisson_ratio),
@@ -110,6 +113,7 @@ pub struct BendingRun {
 }
 
 /// The case's baffle as the tank builds it, bending (base held fixed whatever the case's mode).
+#[derive(Clone)]
 pub struct DryBaffle {
     pub baffle: TankBaffle,
     pub theory: BeamTheory,
@@ -117,6 +121,9 @@ pub struct DryBaffle {
     pub across: usize,
     /// Free (not base) particles.
     pub free: usize,
+    /// The top row's particles, whose mean deflection is the tip's, and its reference height (m).
+    tip_row: Vec<usize>,
+    tip_height: f64,
 }
 
 impl DryBaffle {
@@ -128,27 +135,18 @@ impl DryBaffle {
         let scene = Scene::from_case(&case);
         let params = SimParams::from_case(&case);
         let baffle = TankBaffle::new(&case, &scene, &params, 0)?.ok_or(ValidateError::NoBaffle)?;
-        let r = &baffle.solid.reference;
-        let bottom = r.pos0.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
-        let across = r.pos0.iter().filter(|p| (p.y - bottom).abs() < 1e-6).count();
-        let free = r.constrained.iter().filter(|c| !**c).count();
-        Ok(Self { baffle, theory, across, free })
-    }
-
-    /// Height of the clamp (m): the rigid base's top, from which the mode shape is measured.
-    fn clamp_height(&self, case: &Case) -> f64 {
-        case.baffle.as_ref().map_or(0.0, |b| b.base_height)
+        let across = baffle.deflection_row(0.0).len();
+        let free = baffle.solid.reference.constrained.iter().filter(|c| !**c).count();
+        let tip_row = baffle.deflection_row(baffle.height);
+        let tip_height = tip_row.first().map_or(0.0, |&i| baffle.solid.reference.pos0[i].y) as f64;
+        Ok(Self { baffle, theory, across, free, tip_row, tip_height })
     }
 
     /// Tip deflection (m): the top row's.
     fn tip(&self) -> f64 {
-        self.baffle.deflection_at(self.baffle.height) as f64
-    }
-
-    /// Reference height of the top row (m).
-    fn tip_height(&self) -> f64 {
-        let r = &self.baffle.solid.reference;
-        r.pos0.iter().map(|p| p.y).fold(f32::NEG_INFINITY, f32::max) as f64
+        let b = &self.baffle;
+        let displacement = |i: usize| b.solid.body.displacement[i];
+        b.deflection_of(&self.tip_row, displacement, b.actuator.drive.base_displacement) as f64
     }
 
     /// Where the discrete clamp ends (m): midway between the highest base row and the lowest
@@ -206,9 +204,10 @@ pub struct BendingResult {
 /// Runs both checks on `case`'s baffle, reporting progress in [0, 1].
 pub fn measure(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<BendingResult, ValidateError> {
     let mut dry = DryBaffle::new(case)?;
+    let mut loading = dry.clone();
     let theory = dry.theory;
     let period = theory.period();
-    let clamp = dry.clamp_height(case);
+    let clamp = theory.clamp_height;
 
     // Free vibration from the first mode's velocity profile.
     let speed = AMPLITUDE_OVER_LENGTH * theory.length * theory.omega();
@@ -229,18 +228,17 @@ pub fn measure(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<BendingResu
     let frequency_error = (frequency - frequency_theory) / frequency_theory;
 
     // The load, ramped in, then held for two measured periods.
-    let mut dry = DryBaffle::new(case)?;
     let acc = DEFLECTION_OVER_LENGTH * theory.length / theory.tip_deflection(1.0);
     let ramp = RAMP_PERIODS * period;
     let hold = if measured.is_finite() { 2.0 * measured } else { 2.0 * period };
-    let loaded = dry.run(ramp + hold, |t| {
+    let loaded = loading.run(ramp + hold, |t| {
         acc * if t < ramp { 0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos()) } else { 1.0 }
     });
     progress(1.0);
     let held: Vec<f64> =
         loaded.t.iter().zip(&loaded.tip).filter(|(t, _)| **t >= ramp).map(|(_, d)| *d).collect();
     let deflection = held.iter().sum::<f64>() / held.len().max(1) as f64;
-    let tip_s = dry.tip_height() - clamp;
+    let tip_s = dry.tip_height - clamp;
     let deflection_theory = theory.deflection(tip_s, acc);
     let deflection_error = (deflection - deflection_theory) / deflection_theory;
 
