@@ -236,6 +236,12 @@ pub struct Baffle {
     /// thickness).
     #[serde(default)]
     pub model_thickness: Option<f64>,
+    /// Particle spacing of the solid (m), its own, apart from the fluid's `resolution.dp`: the
+    /// model thickness must be a whole number (at least 2) of it, and it must not be coarser
+    /// than the fluid (default: 4 particles across the model thickness, more where the fluid is
+    /// finer than a quarter of it; see [`Baffle::solid_spacing`]).
+    #[serde(default)]
+    pub dp: Option<f64>,
     /// Height of the rigid base (slot clamp) (m, default: 0.026).
     #[serde(default = "default_base_height")]
     pub base_height: f64,
@@ -540,6 +546,13 @@ fn parse_toml(s: &str, path: Option<&Path>) -> Result<Case, CaseError> {
 // ---------------------------------------------------------------------------------------------
 // Effective baffle (docs/method.md §2)
 
+/// Solid particles across the model thickness where the case does not set `baffle.dp`: the
+/// paper's `dp_s = l/4`.
+const DEFAULT_ACROSS: f64 = 4.0;
+
+/// Relative slack for "a whole number of spacings", so that a spacing written in decimal passes.
+pub(crate) const SPACING_SLACK: f64 = 1e-6;
+
 /// The baffle as the model builds it: thickened to `model_thickness` when the case asks, with
 /// `E` and `ρ_s` scaled to keep the bending stiffness `EI` and the mass per height (docs/method.md
 /// §2).
@@ -559,6 +572,36 @@ impl Baffle {
     /// Whether the baffle deforms under the fluid load (moving elastic or active strain).
     pub fn is_elastic(&self) -> bool {
         matches!(self.mode, BaffleMode::MovingElastic | BaffleMode::ActiveStrain)
+    }
+
+    /// The solid's particles across the model thickness at fluid spacing `fluid_dp`: the
+    /// thickness over `dp` where the case sets it, else 4, or more where the fluid is finer
+    /// than a quarter of the thickness (the solid is never coarser than the fluid that it
+    /// bounds).
+    pub fn particles_across(&self, fluid_dp: f64) -> u32 {
+        let thickness = self.effective().thickness;
+        let n = match self.dp {
+            Some(dp) => (thickness / dp).round(),
+            None => (thickness / fluid_dp * (1.0 - SPACING_SLACK)).ceil().max(DEFAULT_ACROSS),
+        };
+        n.max(1.0) as u32
+    }
+
+    /// The solid's particle spacing dp_s (m) at fluid spacing `fluid_dp`: the model thickness
+    /// over [`Baffle::particles_across`] (README, "The baffle's own particle spacing").
+    pub fn solid_spacing(&self, fluid_dp: f64) -> f64 {
+        self.effective().thickness / self.particles_across(fluid_dp) as f64
+    }
+
+    /// One line for the user on the solid's lattice at fluid spacing `fluid_dp`, e.g. "baffle
+    /// particles: 4 across, dp_s = 2.5 mm (the fluid's dp = 5.0 mm)".
+    pub fn spacing_summary(&self, fluid_dp: f64) -> String {
+        format!(
+            "baffle particles: {} across, dp_s = {} mm (the fluid's dp = {} mm)",
+            self.particles_across(fluid_dp),
+            fmt_mm(self.solid_spacing(fluid_dp)),
+            fmt_mm(fluid_dp)
+        )
     }
 
     /// The thickness, Young's modulus and density the model uses (docs/method.md §2):

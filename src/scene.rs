@@ -66,8 +66,12 @@ pub struct Scene {
     pub fluid: Vec<Vec2>,
     /// Dummy wall particles (`wall_layers` outside the interior) with inward normals.
     pub walls: BoundaryPoints,
-    /// Baffle particles (empty without a baffle) with outward normals.
+    /// Baffle particles (empty without a baffle) with outward normals, on the baffle's own
+    /// lattice of spacing `baffle_dp`.
     pub baffle: BoundaryPoints,
+    /// The baffle's particle spacing dp_s (m; `dp` without a baffle), see
+    /// [`crate::case::Baffle::solid_spacing`].
+    pub baffle_dp: f64,
     /// Baffle rectangle in the model (equivalent thickness), if any.
     pub baffle_rect: Option<Rect>,
 }
@@ -81,7 +85,8 @@ impl Scene {
             Rect::new(b.x_center - half, b.x_center + half, 0.0, b.height)
         });
         let walls = wall_particles(&tank, case.tank.wall_layers, dp);
-        let baffle = baffle_rect.map(|r| baffle_particles(&r, dp)).unwrap_or_default();
+        let baffle_dp = case.baffle.as_ref().map_or(dp, |b| b.solid_spacing(dp));
+        let baffle = baffle_rect.map(|r| baffle_particles(&r, baffle_dp)).unwrap_or_default();
         let default_block = [WaterBlock {
             x: [0.0, case.tank.length],
             y: [0.0, case.fluid.depth],
@@ -99,7 +104,7 @@ impl Scene {
                 fluid.push(Vec2::new(x as f32, y as f32));
             }
         }
-        Scene { dp, tank, fluid, walls, baffle, baffle_rect }
+        Scene { dp, tank, fluid, walls, baffle, baffle_dp, baffle_rect }
     }
 }
 
@@ -217,5 +222,30 @@ mod tests {
         let top_left = b.pos.iter().position(|p| p.x < 0.4985 && p.y > 0.1985).unwrap();
         let n = b.normal[top_left];
         assert!(n.x < -0.7 && n.y > 0.7, "tip corner normal {n:?}");
+    }
+
+    #[test]
+    fn the_baffle_lattice_has_its_own_spacing_and_the_water_keeps_the_fluids() {
+        let case = Case::default_case();
+        let scene = Scene::from_case(&case);
+        assert!((scene.baffle_dp - 0.0025).abs() < 1e-12);
+        // 10 mm × 200 mm at 2.5 mm: 4 columns, 80 rows, centred on x = 0.5.
+        assert_eq!(scene.baffle.pos.len(), 4 * 80);
+        let mut xs: Vec<f32> = scene.baffle.pos.iter().map(|p| p.x).collect();
+        xs.sort_by(f32::total_cmp);
+        xs.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+        let expect = [0.49625, 0.49875, 0.50125, 0.50375];
+        assert_eq!(xs.len(), 4, "{xs:?}");
+        for (x, e) in xs.iter().zip(expect) {
+            assert!((x - e).abs() < 1e-6, "{xs:?}");
+        }
+        // The fluid lattice stays dp/2 (the fluid's) from the baffle's faces.
+        let rect = scene.baffle_rect.unwrap();
+        let nearest = scene
+            .fluid
+            .iter()
+            .map(|p| rect.distance(p.x as f64, p.y as f64))
+            .fold(f64::INFINITY, f64::min);
+        assert!((nearest - 0.5 * case.resolution.dp).abs() < 1e-6, "nearest water {nearest}");
     }
 }

@@ -143,18 +143,21 @@ fn coupled_elastic_baffle_stays_stable_under_forcing() {
     assert!(max_tip < 0.05, "tip {max_tip} m over {} s", sim.time());
 }
 
-/// Tip deflection and drop (m) of the coarse baffle, without fluid or gravity, after 0.2 s at
-/// full active strain with parameter χ.
+/// Tip deflection and drop (m) of the default case's baffle (4 particles across), without fluid
+/// or gravity, after 0.5 s of active strain with parameter χ switched on as the tank switches it
+/// on (the onset `1 - e^(-2 t_c)` from t_c = 0, updated every sub-step). Switched on at full
+/// strain at once, the baffle rings axially at about 3 % strain, far above its buckling load, and
+/// then buckles from rounding (measured: a 2 mm tip at χ = 0.03 after 0.2 s, growing ~10-fold
+/// every 0.02 s), which says nothing of the profile's symmetry.
 fn active_strain_tip(chi: f64) -> (f32, f32) {
     let mut case = Case::default_case();
     case.baffle.as_mut().unwrap().mode = slosh::case::BaffleMode::ActiveStrain;
     let mut sim = TankSimulation::new(&case);
     let b = sim.baffle.as_mut().unwrap();
     b.actuator.drive.command = chi;
-    b.actuator.drive.control_time = 10.0; // the onset 1 - e^(-2 t_c) is complete
-    b.update_active_strain();
     let still = b.base_motion(0.0);
-    for _ in 0..(0.2 / b.sub_dt as f64) as usize {
+    for k in 0..(0.5 / b.sub_dt as f64) as usize {
+        b.update_active_strain_at((k as f64 + 0.5) * b.sub_dt as f64);
         b.solid.sub_step(b.sub_dt, Vec2::ZERO, still, still);
     }
     let r = &b.solid.reference;
@@ -169,4 +172,54 @@ fn neutral_active_strain_leaves_the_baffle_straight() {
     assert!(drop > 1e-3, "both layers shorten: the tip drops {drop} m");
     assert!(bent < -1e-3, "a shorter left layer bends the baffle to the left: {bent} m");
     assert!(straight.abs() < 1e-3 * bent.abs(), "χ = 0.03: tip {straight} m vs {bent} m");
+}
+
+/// The normalised kernel sum `σ_i/σ0 = [W(0) + Σ_j W_ij + Σ_k W_ik V_k/V0]/σ0` of the fluid
+/// particle nearest `at`, before `density_summation`'s clip at ρ0 (which would hide a deficit).
+fn kernel_sum_near(sim: &TankSimulation, at: Vec2) -> f32 {
+    let i = (0..sim.fluid.len())
+        .min_by(|&a, &b| (sim.fluid.pos[a] - at).norm().total_cmp(&(sim.fluid.pos[b] - at).norm()))
+        .unwrap();
+    let (inner, contact) = (&sim.scratch.inner, &sim.scratch.contact);
+    let inv_v0 = 1.0 / sim.params.volume0;
+    let sigma = sim.params.kernel().w0()
+        + inner.of(i).iter().map(|n| n.w).sum::<f32>()
+        + contact
+            .of(i)
+            .iter()
+            .map(|n| n.w * sim.boundary.volume[n.j as usize] * inv_v0)
+            .sum::<f32>();
+    sigma / sim.params.sigma0
+}
+
+#[test]
+fn the_fluid_sees_a_baffle_of_finer_spacing_as_it_sees_a_wall_of_its_own() {
+    // The default case: fluid at 5 mm, the baffle's own lattice at 2.5 mm (4 across 10 mm).
+    let case = Case::default_case();
+    let mut sim = TankSimulation::new(&case);
+    let baffle = sim.baffle.as_ref().unwrap();
+    let dp = sim.params.dp;
+    assert_eq!(baffle.solid.reference.volume0[0], 0.0025 * 0.0025);
+    assert!((baffle.solid.params.kernel.h - 1.3 * 0.0025).abs() < 1e-9);
+    let (offset, n) = (baffle.boundary_offset, baffle.solid.len());
+    assert!(sim.boundary.volume[offset..offset + n].iter().all(|&v| v == 0.0025 * 0.0025));
+    assert!(sim.boundary.volume[..offset].iter().all(|&v| v == dp * dp));
+    sim.step(None).unwrap();
+    // Mid-depth, half a fluid spacing from the baffle's left face, from the left wall, and in
+    // the open water. The wall, on the fluid's own lattice, continues it: the same sum to
+    // rounding. The baffle's finer lattice samples the fluid's kernel (h = 1.3 dp) at other
+    // distances, which puts the sum 1.6 % high (the same sum over the two lattices done by hand:
+    // 1.01603): the water next to it starts that much denser and relaxes away in the first
+    // steps. Had the baffle's particles the fluid's volume, the sum would be 1.71 (by hand).
+    let beside_baffle = kernel_sum_near(&sim, Vec2::new(0.495 - 0.5 * dp, 0.1));
+    let beside_wall = kernel_sum_near(&sim, Vec2::new(0.5 * dp, 0.1));
+    let open = kernel_sum_near(&sim, Vec2::new(0.25, 0.1));
+    assert!(
+        (beside_wall - open).abs() <= 1e-3 * open,
+        "beside the wall: {beside_wall}, open {open}"
+    );
+    assert!(
+        (beside_baffle - open).abs() <= 0.02 * open,
+        "beside the baffle: {beside_baffle}, open {open}"
+    );
 }

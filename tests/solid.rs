@@ -274,31 +274,51 @@ fn beam_theory_of_the_default_baffle() {
     assert!((theory.deflection(theory.length, 1.0) - tip).abs() < 1e-15);
 }
 
-/// The dry baffle as the tank builds it at `dp`: it stays finite, rings for at least 5 half
+/// The dry baffle of `case` as the tank builds it: it stays finite, rings for at least 5 half
 /// periods, and its two measurements agree on one bending stiffness, `(f/f_th)² = δ_th/δ` within
 /// 3 %, whatever each is against beam theory (README "Validation status" gives those errors).
-fn check_one_stiffness(dp: f64) {
-    let case = Case::default_case().with_dp(dp);
-    let r = baffle_bending::measure(&case, &mut |_| {}).unwrap();
+fn check_one_stiffness(case: &Case) -> baffle_bending::BendingResult {
+    let r = baffle_bending::measure(case, &mut |_| {}).unwrap();
     let m = &r.metrics;
-    assert!(r.finite && r.half_periods >= 5, "dp {dp}: {m}");
+    assert!(r.finite && r.half_periods >= 5, "{m}");
     let from_frequency = (1.0 + r.frequency_error).powi(2);
     let from_deflection = 1.0 / (1.0 + r.deflection_error);
     let gap = from_frequency / from_deflection - 1.0;
-    assert!(gap.abs() < 0.03, "dp {dp}: stiffness ratios {from_frequency} and {from_deflection}");
+    assert!(gap.abs() < 0.03, "stiffness ratios {from_frequency} and {from_deflection}: {m}");
+    r
 }
 
-/// The default case's baffle: 2 particles across its 10 mm modelled thickness.
+/// The default case's baffle at `baffle.dp` = 5 mm: 2 particles across its 10 mm modelled
+/// thickness.
 #[test]
 fn dry_baffle_frequency_and_deflection_give_one_stiffness() {
-    check_one_stiffness(0.005);
+    let mut case = Case::default_case();
+    case.baffle.as_mut().unwrap().dp = Some(0.005);
+    case.validate().unwrap();
+    let r = check_one_stiffness(&case);
+    assert_eq!(r.metrics["particles_across"], 2, "{}", r.metrics);
 }
 
-/// The default case at dp = 2.5 mm: 4 particles across, as the paper resolves its baffle.
+/// The default case's baffle at its default spacing, 4 particles across (as the paper resolves
+/// its baffle), and the same baffle with the fluid at half the spacing: the solid's spacing is
+/// its own, so it bends alike (the sub-step, a whole fraction of the fluid's acoustic step,
+/// differs a little).
 #[test]
-#[ignore = "slow tier (20-30 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
-fn dry_baffle_at_four_particles_across_gives_one_stiffness() {
-    check_one_stiffness(0.0025);
+#[ignore = "slow tier (40-60 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
+fn dry_baffle_at_four_particles_across_gives_one_stiffness_whatever_the_fluid() {
+    let coarse = check_one_stiffness(&Case::default_case());
+    let fine_fluid = Case::default_case().with_dp(0.0025);
+    assert_eq!(fine_fluid.baffle.as_ref().unwrap().solid_spacing(0.0025), 0.0025);
+    let fine = check_one_stiffness(&fine_fluid);
+    for r in [&coarse, &fine] {
+        assert_eq!(r.metrics["particles_across"], 4, "{}", r.metrics);
+        assert_eq!(r.metrics["solid_dp_m"], 0.0025, "{}", r.metrics);
+    }
+    let (a, b) = (&coarse.metrics, &fine.metrics);
+    for key in ["frequency_hz", "tip_deflection_m"] {
+        let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
+        assert!((x / y - 1.0).abs() < 0.01, "{key}: {x} at fluid dp 5 mm, {y} at 2.5 mm");
+    }
 }
 
 #[test]

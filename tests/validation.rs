@@ -4,7 +4,7 @@
 //! at their own resolutions.
 
 use slosh::batch::Backend;
-use slosh::validate::{run, ValidationReport};
+use slosh::validate::{run, run_at, Spacing, ValidationReport};
 
 fn check(report: &ValidationReport) {
     let json = serde_json::to_value(report).unwrap();
@@ -87,6 +87,20 @@ fn duration_is_for_the_timed_validations_only_and_must_be_positive() {
     let err =
         run("baffle-tnak", None, Some(5.0), &Backend::Cpu, &mut |_| {}).unwrap_err().to_string();
     assert!(err.contains("unknown validation"), "{err}");
+}
+
+#[test]
+fn baffle_dp_is_for_the_validations_with_a_baffle_and_is_checked() {
+    let at = |baffle_dp| Spacing { dp: None, baffle_dp: Some(baffle_dp) };
+    let err = run_at("hydrostatic", at(0.0025), None, &Backend::Cpu, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("--baffle-dp") && err.contains("`hydrostatic` has no baffle"), "{err}");
+    // 3 mm does not divide the default case's 10 mm model thickness: the case's own error.
+    let err = run_at("baffle-bending", at(0.003), None, &Backend::Cpu, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("baffle.dp") && err.contains("whole number"), "{err}");
 }
 
 #[test]

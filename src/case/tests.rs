@@ -502,3 +502,46 @@ fn a_shipped_case_is_found_by_name_where_no_file_is() {
     let err = Case::load_or_builtin(Path::new("no_such_case")).unwrap_err();
     assert!(matches!(err, CaseError::Io { .. }), "{err}");
 }
+
+#[test]
+fn the_baffle_has_its_own_spacing_4_across_unless_the_fluid_is_finer() {
+    let default = Case::default_case();
+    let b = default.baffle.as_ref().unwrap();
+    assert_eq!(b.dp, None);
+    assert_eq!(b.particles_across(0.005), 4);
+    assert!(close(b.solid_spacing(0.005), 0.0025));
+    assert_eq!(
+        b.spacing_summary(0.005),
+        "baffle particles: 4 across, dp_s = 2.5 mm (the fluid's dp = 5.0 mm)"
+    );
+    // The paper case: 6 mm as built at 1.5 mm, the same 4 across as the fluid's.
+    let paper = asset("baseline.toml");
+    let p = paper.baffle.as_ref().unwrap();
+    assert_eq!((p.particles_across(0.0015), p.solid_spacing(0.0015)), (4, 0.0015));
+    // A fluid finer than a quarter of the thickness: the solid follows it (6 mm at 1 mm: 6
+    // across), never coarser than the fluid.
+    let fine = paper.with_dp(0.001);
+    fine.validate().unwrap();
+    assert_eq!(fine.baffle.as_ref().unwrap().particles_across(0.001), 6);
+    assert!(close(fine.baffle.as_ref().unwrap().solid_spacing(0.001), 0.001));
+    // Set in the case, it is kept.
+    let set = format!("{MINIMAL}\n[baffle]\nmodel_thickness = 0.01\ndp = 0.00125\n");
+    let case = Case::from_toml_str(&set).unwrap();
+    let b = case.baffle.as_ref().unwrap();
+    assert_eq!((b.particles_across(0.005), b.solid_spacing(0.005)), (8, 0.00125));
+}
+
+#[test]
+fn rejects_a_baffle_spacing_that_is_coarser_than_the_fluid_or_does_not_divide_it() {
+    let with = |dp: &str| format!("{MINIMAL}\n[baffle]\nmodel_thickness = 0.01\ndp = {dp}\n");
+    for bad in ["0.0", "-0.001", "0.01", "0.0051", "0.003", "nan"] {
+        assert_eq!(range_field(&with(bad)), "baffle.dp", "dp = {bad}");
+    }
+    let msg = rejection(&with("0.003"));
+    assert!(msg.contains("whole number of at least 2 particles across (it gives 3.333"), "{msg}");
+    let msg = rejection(&with("0.0051"));
+    assert!(msg.contains("resolution.dp"), "{msg}");
+    // 5 mm is 2 across 10 mm and no coarser than the fluid; written in decimal, 10/3 mm passes.
+    Case::from_toml_str(&with("0.005")).unwrap();
+    Case::from_toml_str(&with("0.0033333333333")).unwrap();
+}

@@ -225,6 +225,9 @@ impl Baffle {
             }
             None => {}
         }
+        if let Some(solid_dp) = self.dp {
+            self.validate_solid_spacing(solid_dp, dp)?;
+        }
         let half = self.model_thickness.unwrap_or(self.thickness) / 2.0;
         let left = named("half the model thickness", open(half));
         let right = named("tank.length - half the model thickness", open(tank.length - half));
@@ -236,6 +239,28 @@ impl Baffle {
         check("baffle.youngs_modulus", self.youngs_modulus, open(0.0), closed(1e12))?;
         check("baffle.density", self.density, open(0.0), closed(1e5))?;
         check("baffle.poisson_ratio", self.poisson_ratio, closed(0.0), open(0.5))
+    }
+}
+
+impl Baffle {
+    /// `baffle.dp`: positive, not coarser than the fluid, and a whole number (≥ 2) of it across
+    /// the model thickness.
+    fn validate_solid_spacing(&self, solid_dp: f64, fluid_dp: f64) -> Result<(), CaseError> {
+        let field = "baffle.dp";
+        check(field, solid_dp, open(0.0), named("resolution.dp", closed(fluid_dp)))?;
+        let thickness = self.effective().thickness;
+        let across = thickness / solid_dp;
+        let whole = across.round();
+        if whole < 2.0 || (across - whole).abs() > SPACING_SLACK * whole {
+            let allowed = format!(
+                "must divide the model thickness ({} m) into a whole number of at least 2 \
+                 particles across (it gives {}); the default, unset, is 4 across",
+                fmt_bound(thickness),
+                fmt_sig(across, 6)
+            );
+            return Err(CaseError::range(field, fmt_num(solid_dp), allowed));
+        }
+        Ok(())
     }
 }
 

@@ -101,6 +101,7 @@ pub fn load_case(path: Option<&PathBuf>, dp: Option<f64>) -> Result<Case> {
     };
     if let Some(b) = &case.baffle {
         eprintln!("{}", b.summary());
+        eprintln!("{}", b.spacing_summary(case.resolution.dp));
     }
     Ok(case)
 }

@@ -16,6 +16,11 @@ pub struct ValidateCmd {
     /// the default case's; the paper case's baffle runs at its own).
     #[arg(long)]
     dp: Option<f64>,
+    /// Override the baffle's own particle spacing `baffle.dp` (m) of the default case, for
+    /// baffle-bending, free-decay and baffle-tank (default: 4 particles across its model
+    /// thickness; the paper case's baffle in baffle-bending keeps its own).
+    #[arg(long, value_name = "M")]
+    baffle_dp: Option<f64>,
     /// Seconds of simulated time for free-decay (each ring-down; default 10) and baffle-tank
     /// (default 60: a 20 s start-up, then the 40 s that its spectrum and its two 10-period
     /// settle windows are taken over).
@@ -36,10 +41,11 @@ pub struct ValidateCmd {
 
 impl ValidateCmd {
     pub fn run(self) -> Result<()> {
-        let ValidateCmd { name, dp, duration, json, backend, adapter } = self;
+        let ValidateCmd { name, dp, baffle_dp, duration, json, backend, adapter } = self;
         let backend = backend.open(adapter.as_deref())?;
         let mut bar = Progress::new(1.0, &name, "");
-        let report = slosh::validate::run(&name, dp, duration, &backend, &mut |f| {
+        let spacing = slosh::validate::Spacing { dp, baffle_dp };
+        let report = slosh::validate::run_at(&name, spacing, duration, &backend, &mut |f| {
             bar.set(f, format!("{:.0} %", 100.0 * f))
         })?;
         bar.finish();

@@ -27,7 +27,7 @@ use crate::probes::ProbeLayout;
 use crate::schedule::StageTrace;
 use crate::sph::params::SimParams;
 use crate::sph::passes::cell_binning::cell_binning;
-use crate::sph::simulation::{TankSimulation, BOUNDARY_NEIGHBOR_CAPACITY, FLUID_NEIGHBOR_CAPACITY};
+use crate::sph::simulation::{TankSimulation, FLUID_NEIGHBOR_CAPACITY};
 use crate::sph::state::{BoundaryParticles, FluidParticles};
 
 mod bindings;
@@ -244,6 +244,8 @@ impl GpuBatch {
         let n_fluid: usize = sims.iter().map(|s| s.fluid.len()).sum();
         let grid = first.grid;
         let cells = grid.cells();
+        // Every tank of a batch is one case, so one contact capacity.
+        let contact_capacity = first.scratch.contact.capacity;
         // Walls only: a coupled baffle's particles (the end of the CPU's boundary arrays) live
         // in `GpuBaffle`, one set per tank.
         let n_walls = first.baffle.as_ref().map_or(first.boundary.len(), |b| b.boundary_offset);
@@ -333,7 +335,7 @@ impl GpuBatch {
             contact_pairs: storage_buffer(
                 device,
                 "contact_pairs",
-                f32s(n_fluid * BOUNDARY_NEIGHBOR_CAPACITY),
+                f32s(n_fluid * contact_capacity),
             ),
             pair_count: storage_buffer(device, "pair_count", vec2s(n_fluid)),
         };
@@ -375,7 +377,7 @@ impl GpuBatch {
             n_tanks,
             n_fluid,
             nb,
-            (FLUID_NEIGHBOR_CAPACITY, BOUNDARY_NEIGHBOR_CAPACITY),
+            (FLUID_NEIGHBOR_CAPACITY, contact_capacity),
             (n_gauges, n_velocity),
         );
         if let Some(b) = first.baffle.as_ref() {

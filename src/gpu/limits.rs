@@ -21,7 +21,7 @@ use crate::gpu::shaders::solid_capacity;
 use crate::probes::ProbeLayout;
 use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
 use crate::sph::baffle::FSI_NEIGHBOR_CAPACITY;
-use crate::sph::simulation::{TankSimulation, BOUNDARY_NEIGHBOR_CAPACITY, FLUID_NEIGHBOR_CAPACITY};
+use crate::sph::simulation::{TankSimulation, FLUID_NEIGHBOR_CAPACITY};
 
 use super::{GpuError, GpuRuntime};
 
@@ -69,6 +69,9 @@ pub struct BatchShape {
     /// Wall particles (stored once).
     pub walls: usize,
     pub cells_per_tank: usize,
+    /// Boundary neighbours a fluid particle's contact list holds
+    /// (`sph::simulation::contact_capacity`).
+    pub contact_capacity: usize,
     /// Particles of one tank's coupled baffle (0 without one).
     pub baffle_per_tank: usize,
     /// Base-motion table entries per advection step (acoustic steps × solid sub-steps).
@@ -102,6 +105,7 @@ impl BatchShape {
             fluid_per_tank_max,
             walls: baffle.map_or(first.boundary.len(), |b| b.boundary_offset),
             cells_per_tank: first.grid.cells(),
+            contact_capacity: first.scratch.contact.capacity,
             baffle_per_tank: baffle.map_or(0, |b| b.solid.len()),
             base_entries_per_step: baffle
                 .map_or(0, |b| first.params.acoustic_steps as usize * b.sub_steps as usize),
@@ -147,7 +151,7 @@ impl BatchShape {
         add("correction", mat2s(nf));
         // The frozen pairs of an advection step.
         add("inner_pairs", f32s(nf * FLUID_NEIGHBOR_CAPACITY));
-        add("contact_pairs", f32s(nf * BOUNDARY_NEIGHBOR_CAPACITY));
+        add("contact_pairs", f32s(nf * self.contact_capacity));
         add("pair_count", vec2s(nf));
         // Walls, stored once.
         for name in ["boundary_pos", "boundary_normal", "boundary_vel", "boundary_acc_ave"] {

@@ -3,6 +3,7 @@
 
 use crate::case::{BaffleMode, Case};
 use crate::drive::BaffleDrive;
+use crate::kernel::WendlandC2;
 use crate::math::Vec2;
 use crate::neighbors::NeighborLists;
 use crate::scene::Scene;
@@ -77,13 +78,17 @@ impl TankBaffle {
             youngs_modulus: eff.youngs_modulus as f32,
             poisson_ratio: b.poisson_ratio as f32,
         };
-        let solid_params = SolidParams { material, kernel: params.kernel(), damping_factor: 0.25 };
+        // The solid's own spacing dp_s (scene.baffle_dp) sets its kernel, h_s = (h/dp) dp_s, its
+        // particle volume dp_s² and, through h_s, its sub-step; the fluid keeps its own.
+        let kernel = WendlandC2::new((case.resolution.smoothing_ratio * scene.baffle_dp) as f32);
+        let solid_params = SolidParams { material, kernel, damping_factor: 0.25 };
+        let volume0 = (scene.baffle_dp * scene.baffle_dp) as f32;
         let pos0 = scene.baffle.pos.clone();
         let n = pos0.len();
         let base = b.base_height as f32;
         let constrained: Vec<bool> =
             pos0.iter().map(|p| b.mode == BaffleMode::MovingRigid || p.y < base).collect();
-        let mut solid = Solid::new(solid_params, pos0, vec![params.volume0; n], constrained)?;
+        let mut solid = Solid::new(solid_params, pos0, vec![volume0; n], constrained)?;
         // The geometry knows the normals exactly (nearest face, diagonal at the tip corners).
         solid.reference.normal0.clone_from(&scene.baffle.normal);
         solid.update_normals();

@@ -17,8 +17,26 @@ use crate::sph::state::{BoundaryParticles, FluidParticles};
 /// Neighbour-list capacity per fluid particle: ~20 at rest for h = 1.3 dp, room for strong
 /// compression (a dam-break impact).
 pub const FLUID_NEIGHBOR_CAPACITY: usize = 48;
-/// Boundary neighbours per fluid particle: ~20 at most in a corner.
+/// Boundary neighbours per fluid particle with every boundary at the fluid's spacing: ~20 at
+/// most in a corner.
 pub const BOUNDARY_NEIGHBOR_CAPACITY: usize = 40;
+
+/// Boundary neighbours per fluid particle in a tank of `case`: [`BOUNDARY_NEIGHBOR_CAPACITY`],
+/// plus, where the baffle is finer than the fluid, the extra baffle particles that one support
+/// can hold: a support (radius 2h) covers at most every column of the baffle and `4h/dp_s + 1`
+/// of its rows, against `4h/dp + 1` rows of the thickness over dp columns at the fluid's spacing.
+pub fn contact_capacity(case: &Case) -> usize {
+    let Some(b) = &case.baffle else { return BOUNDARY_NEIGHBOR_CAPACITY };
+    let dp = case.resolution.dp;
+    let dp_s = b.solid_spacing(dp);
+    let diameter = 4.0 * case.resolution.smoothing_ratio * dp;
+    let bound = |spacing: f64| {
+        let columns = (b.effective().thickness / spacing).round().max(1.0);
+        columns * ((diameter / spacing).floor() + 1.0)
+    };
+    let extra = (bound(dp_s) - bound(dp)).max(0.0) as usize;
+    BOUNDARY_NEIGHBOR_CAPACITY + extra
+}
 
 /// Plants a blow-up, for the tests of what `simulate`, `eval` and `train` do on one: with
 /// `SLOSH_FAILPOINT_TRIP=K` in the environment, the K-th advection step this process takes (over
@@ -85,7 +103,8 @@ impl TankSimulation {
         boundary.push_static(&scene.walls.pos, &scene.walls.normal, params.volume0);
         let baffle = TankBaffle::new(case, &scene, &params, boundary.len())
             .expect("a lattice baffle has fewer reference neighbours than the lists hold");
-        boundary.push_static(&scene.baffle.pos, &scene.baffle.normal, params.volume0);
+        let baffle_volume = (scene.baffle_dp * scene.baffle_dp) as f32;
+        boundary.push_static(&scene.baffle.pos, &scene.baffle.normal, baffle_volume);
         let margin = (case.tank.wall_layers as f64 * case.resolution.dp) as f32;
         let grid = CellGrid::covering(
             Vec2::new(-margin, -margin),
@@ -97,7 +116,7 @@ impl TankSimulation {
             fluid_cells: CellList::default(),
             boundary_cells: CellList::default(),
             inner: NeighborLists::new(FLUID_NEIGHBOR_CAPACITY),
-            contact: NeighborLists::new(BOUNDARY_NEIGHBOR_CAPACITY),
+            contact: NeighborLists::new(contact_capacity(case)),
             trace: StageTrace::default(),
         };
         let mut sim = Self {

@@ -247,6 +247,7 @@ pub fn measure(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<BendingResu
     let metrics = json!({
         "case": case.name,
         "dp": case.resolution.dp,
+        "solid_dp_m": b.solid_spacing(case.resolution.dp),
         "thickness_m": b.thickness,
         "model_thickness_m": b.effective().thickness,
         "particles_across": dry.across,

@@ -28,6 +28,8 @@ pub const VALIDATIONS: [&str; 7] = [
 ];
 /// The validations that take `--duration`.
 pub const TIMED: [&str; 2] = ["free-decay", "baffle-tank"];
+/// The validations of the default case's baffle, which take `--baffle-dp`.
+pub const WITH_BAFFLE: [&str; 3] = ["baffle-bending", "free-decay", "baffle-tank"];
 
 /// The outcome of one validation.
 #[derive(Debug, Clone, Serialize)]
@@ -60,6 +62,12 @@ pub enum ValidateError {
     #[error("--duration must be a positive number of seconds, got {0}")]
     Duration(f64),
     #[error(
+        "--baffle-dp is taken by the validations of the default case's baffle ({list}) only; \
+         `{0}` has no baffle",
+        list = WITH_BAFFLE.join(", ")
+    )]
+    BaffleDpNotTaken(String),
+    #[error(
         "{0} runs the solid alone, with no fluid and no tank, and the GPU path runs the solid \
          only inside a coupled tank: it takes --backend cpu only"
     )]
@@ -74,6 +82,15 @@ impl From<GuardError> for ValidateError {
     }
 }
 
+/// The particle spacings a validation runs at, where given (else its case's).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Spacing {
+    /// The fluid's `resolution.dp` (m), applied with [`Case::with_dp`].
+    pub dp: Option<f64>,
+    /// The baffle's own `baffle.dp` (m), for the validations of [`WITH_BAFFLE`].
+    pub baffle_dp: Option<f64>,
+}
+
 /// Runs validation `name` on `backend`, at `dp` if given (else the case's default), for
 /// `duration` seconds if given (free-decay and baffle-tank only; else their `DURATION`),
 /// reporting progress as a fraction in [0, 1].
@@ -84,6 +101,21 @@ pub fn run(
     backend: &Backend,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ValidationReport, ValidateError> {
+    run_at(name, Spacing { dp, baffle_dp: None }, duration, backend, progress)
+}
+
+/// As [`run`], at the fluid's and the baffle's spacing where given (else the case's).
+pub fn run_at(
+    name: &str,
+    spacing: Spacing,
+    duration: Option<f64>,
+    backend: &Backend,
+    progress: &mut dyn FnMut(f64),
+) -> Result<ValidationReport, ValidateError> {
+    let dp = spacing.dp;
+    if spacing.baffle_dp.is_some() && VALIDATIONS.contains(&name) && !WITH_BAFFLE.contains(&name) {
+        return Err(ValidateError::BaffleDpNotTaken(name.to_string()));
+    }
     if let Some(d) = duration {
         if !VALIDATIONS.contains(&name) {
             return Err(ValidateError::Unknown(name.to_string()));
@@ -104,17 +136,17 @@ pub fn run(
             Backend::Gpu { .. } => Err(ValidateError::CpuOnly("oscillating-plate")),
         },
         "baffle-bending" => match backend {
-            Backend::Cpu => baffle_bending::run(&default_case(dp)?, progress),
+            Backend::Cpu => baffle_bending::run(&default_case(spacing)?, progress),
             Backend::Gpu { .. } => Err(ValidateError::CpuOnly("baffle-bending")),
         },
         "free-decay" => free_decay::run(
-            &default_case(dp)?,
+            &default_case(spacing)?,
             duration.unwrap_or(free_decay::DURATION),
             backend,
             progress,
         ),
         "baffle-tank" => baffle_tank::run(
-            &default_case(dp)?,
+            &default_case(spacing)?,
             duration.unwrap_or(baffle_tank::DURATION),
             backend,
             progress,
@@ -123,12 +155,14 @@ pub fn run(
     }
 }
 
-/// The built-in default case, at `dp` if given.
-fn default_case(dp: Option<f64>) -> Result<Case, CaseError> {
-    match dp {
-        Some(dp) => case(crate::case::DEFAULT_CASE_TOML, Some(dp)),
-        None => Ok(Case::default_case()),
+/// The built-in default case, at the fluid's and the baffle's spacing if given.
+fn default_case(spacing: Spacing) -> Result<Case, CaseError> {
+    let mut case = case(crate::case::DEFAULT_CASE_TOML, spacing.dp)?;
+    if let (Some(b), Some(dp_s)) = (case.baffle.as_mut(), spacing.baffle_dp) {
+        b.dp = Some(dp_s);
+        case.validate()?;
     }
+    Ok(case)
 }
 
 fn case(toml: &str, dp: Option<f64>) -> Result<Case, CaseError> {
