@@ -106,6 +106,11 @@ impl Scene {
         }
         Scene { dp, tank, fluid, walls, baffle, baffle_dp, baffle_rect }
     }
+
+    /// Volume `dp_s²` of every baffle particle (m²), the solid's and what the fluid sees.
+    pub fn baffle_volume(&self) -> f32 {
+        (self.baffle_dp * self.baffle_dp) as f32
+    }
 }
 
 /// `layers` of dummy particles around the tank interior, as four rectangles (bottom and top span

@@ -240,9 +240,7 @@ impl Baffle {
         check("baffle.density", self.density, open(0.0), closed(1e5))?;
         check("baffle.poisson_ratio", self.poisson_ratio, closed(0.0), open(0.5))
     }
-}
 
-impl Baffle {
     /// `baffle.dp`: positive, not coarser than the fluid, and a whole number (≥ 2) of it across
     /// the model thickness.
     fn validate_solid_spacing(&self, solid_dp: f64, fluid_dp: f64) -> Result<(), CaseError> {

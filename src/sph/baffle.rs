@@ -82,7 +82,7 @@ impl TankBaffle {
         // particle volume dp_s² and, through h_s, its sub-step; the fluid keeps its own.
         let kernel = WendlandC2::new((case.resolution.smoothing_ratio * scene.baffle_dp) as f32);
         let solid_params = SolidParams { material, kernel, damping_factor: 0.25 };
-        let volume0 = (scene.baffle_dp * scene.baffle_dp) as f32;
+        let volume0 = scene.baffle_volume();
         let pos0 = scene.baffle.pos.clone();
         let n = pos0.len();
         let base = b.base_height as f32;

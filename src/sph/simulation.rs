@@ -25,10 +25,11 @@ pub const BOUNDARY_NEIGHBOR_CAPACITY: usize = 40;
 /// plus, where the baffle is finer than the fluid, the extra baffle particles that one support
 /// can hold: a support (radius 2h) covers at most every column of the baffle and `4h/dp_s + 1`
 /// of its rows, against `4h/dp + 1` rows of the thickness over dp columns at the fluid's spacing.
-pub fn contact_capacity(case: &Case) -> usize {
+/// `scene` is the tank's, whose baffle lattice has the spacing dp_s.
+pub fn contact_capacity(case: &Case, scene: &Scene) -> usize {
     let Some(b) = &case.baffle else { return BOUNDARY_NEIGHBOR_CAPACITY };
     let dp = case.resolution.dp;
-    let dp_s = b.solid_spacing(dp);
+    let dp_s = scene.baffle_dp;
     let diameter = 4.0 * case.resolution.smoothing_ratio * dp;
     let bound = |spacing: f64| {
         let columns = (b.effective().thickness / spacing).round().max(1.0);
@@ -103,8 +104,7 @@ impl TankSimulation {
         boundary.push_static(&scene.walls.pos, &scene.walls.normal, params.volume0);
         let baffle = TankBaffle::new(case, &scene, &params, boundary.len())
             .expect("a lattice baffle has fewer reference neighbours than the lists hold");
-        let baffle_volume = (scene.baffle_dp * scene.baffle_dp) as f32;
-        boundary.push_static(&scene.baffle.pos, &scene.baffle.normal, baffle_volume);
+        boundary.push_static(&scene.baffle.pos, &scene.baffle.normal, scene.baffle_volume());
         let margin = (case.tank.wall_layers as f64 * case.resolution.dp) as f32;
         let grid = CellGrid::covering(
             Vec2::new(-margin, -margin),
@@ -116,7 +116,7 @@ impl TankSimulation {
             fluid_cells: CellList::default(),
             boundary_cells: CellList::default(),
             inner: NeighborLists::new(FLUID_NEIGHBOR_CAPACITY),
-            contact: NeighborLists::new(contact_capacity(case)),
+            contact: NeighborLists::new(contact_capacity(case, &scene)),
             trace: StageTrace::default(),
         };
         let mut sim = Self {
