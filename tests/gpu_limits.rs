@@ -130,7 +130,8 @@ fn a_baffle_past_the_solid_sub_cycles_workgroup_is_refused_whatever_the_batch() 
     let large = BatchShape { baffle_per_tank: 257, ..one.clone() };
     match large.check(&limits) {
         Err(e @ GpuError::BaffleTooLarge { particles: 257, capacity: 256, .. }) => {
-            assert!(e.to_string().contains("workgroup memory"), "{e}")
+            assert!(e.to_string().contains("workgroup memory"), "{e}");
+            assert!(e.to_string().contains("`baffle.dp`"), "the error names the key to change: {e}")
         }
         other => panic!("a baffle of 257 particles: {other:?}"),
     }

@@ -63,8 +63,8 @@ pub enum GpuError {
     #[error(
         "the baffle has {particles} particles per tank, more than the solid sub-cycle holds on \
          this adapter ({capacity}: one thread and 48 bytes of workgroup memory a particle, of \
-         {threads} threads and {workgroup_bytes} bytes per workgroup); use a coarser baffle or \
-         the CPU path"
+         {threads} threads and {workgroup_bytes} bytes per workgroup); use a coarser baffle (a \
+         larger `baffle.dp` in the case file; the count goes as 1/baffle.dp²) or the CPU path"
     )]
     BaffleTooLarge { particles: usize, capacity: u32, threads: u32, workgroup_bytes: u32 },
     /// A device guard tripped (the same error as the CPU path's, with what the device records).
