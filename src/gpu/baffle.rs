@@ -17,6 +17,7 @@ use crate::gpu::layout::GpuSolidNeighbor;
 use crate::gpu::GpuError;
 use crate::math::{Mat2, Vec2};
 use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
+use crate::solid::{Solid, SolidBody, SolidReference};
 use crate::sph::active_strain::ActiveStrainProfile;
 use crate::sph::baffle::{TankBaffle, FSI_NEIGHBOR_CAPACITY};
 use crate::sph::simulation::TankSimulation;
@@ -139,6 +140,90 @@ fn flat(v: &[Vec2]) -> Vec<[f32; 2]> {
     v.iter().map(|p| [p.x, p.y]).collect()
 }
 
+/// The probe block's row table of a baffle (see [`GpuBaffleReference::row`]).
+struct Rows {
+    table: Vec<u32>,
+    heights: Vec<f32>,
+    deformation_probes: usize,
+}
+
+impl GpuBaffleBuffers {
+    /// Zeroed state of `all` particles (every tank's).
+    fn new(device: &wgpu::Device, all: usize) -> Self {
+        let buf = |label: &str, bytes: usize| storage_buffer(device, label, bytes as u64);
+        let (vec2s, mat2s) = (all * 8, all * 16);
+        Self {
+            displacement: buf("baffle_displacement", vec2s),
+            vel: buf("baffle_vel", vec2s),
+            displacement_gradient: buf("baffle_displacement_gradient", mat2s),
+            deformation_rate: buf("baffle_deformation_rate", mat2s),
+            vel_ave: buf("baffle_vel_ave", vec2s),
+            wall_acc: buf("baffle_wall_acc", vec2s),
+            wall_pos: buf("baffle_wall_pos", vec2s),
+            normal: buf("baffle_normal", vec2s),
+            viscous_force: buf("baffle_viscous_force", vec2s),
+            pressure_force: buf("baffle_pressure_force", vec2s),
+            dissipation_force: buf("baffle_dissipation_force", vec2s),
+        }
+    }
+}
+
+impl GpuBaffleReference {
+    /// Buffers for a reference configuration of `n` particles, its rows and its active strain.
+    fn new(
+        device: &wgpu::Device,
+        n: usize,
+        rows: Rows,
+        active: Option<ActiveStrainProfile>,
+    ) -> Self {
+        let buf = |label: &str, bytes: usize| storage_buffer(device, label, bytes as u64);
+        let neighbor_bytes = n * SOLID_NEIGHBOR_CAPACITY * std::mem::size_of::<GpuSolidNeighbor>();
+        Self {
+            pos0: buf("baffle_pos0", n * 8),
+            normal0: buf("baffle_normal0", n * 8),
+            correction0: buf("baffle_correction0", n * 16),
+            constrained: buf("baffle_constrained", n * 4),
+            neighbors: buf("baffle_neighbors", neighbor_bytes),
+            neighbor_count: buf("baffle_neighbor_count", n * 4),
+            active_profile: buf("baffle_active_profile", n * 8),
+            row: buf("baffle_row", rows.table.len() * 4),
+            row_table: rows.table,
+            row_heights: rows.heights,
+            deformation_probes: rows.deformation_probes,
+            active,
+        }
+    }
+}
+
+impl GpuBaffleScratch {
+    fn new(device: &wgpu::Device, n_tanks: usize, cells_per_tank: usize, all: usize) -> Self {
+        let buf = |label: &str, bytes: usize| storage_buffer(device, label, bytes as u64);
+        Self {
+            cell_range: buf("baffle_cell_range", n_tanks * cells_per_tank * 8),
+            sorted: buf("baffle_sorted", all * 4),
+            cell_of: buf("baffle_cell_of", all * 4),
+            fsi_pairs: buf("fsi_pairs", all * FSI_NEIGHBOR_CAPACITY * 4),
+            fsi_count: buf("fsi_count", all * 4),
+        }
+    }
+}
+
+impl GpuActuator {
+    /// The actuator of one tank per drive, with tables for `steps` advection steps of
+    /// `per_step` solid sub-steps each per submission.
+    fn new(device: &wgpu::Device, steps: usize, per_step: usize, drives: Vec<BaffleDrive>) -> Self {
+        let n_tanks = drives.len();
+        let buf = |label: &str, bytes: usize| storage_buffer(device, label, bytes as u64);
+        Self {
+            clock: buf("baffle_clock", n_tanks * 4),
+            base_table: buf("base_table", steps * per_step * n_tanks * 8),
+            active_table: buf("active_table", steps * n_tanks * 16),
+            strain_time: drives.iter().map(|d| d.control_time).collect(),
+            drives,
+        }
+    }
+}
+
 impl GpuBaffle {
     /// Checks that every tank has the same coupled baffle (or none) and allocates the buffers.
     pub fn new(
@@ -180,12 +265,7 @@ impl GpuBaffle {
         }
         let n = first.map_or(0, |b| b.solid.len());
         let n_tanks = sims.len();
-        let all = n * n_tanks;
-        let vec2s = |k: usize| (k * 8) as u64;
-        let mat2s = |k: usize| (k * 16) as u64;
-        let u32s = |k: usize| (k * 4) as u64;
         let per_step = acoustic_steps as usize * first.map_or(0, |b| b.sub_steps as usize);
-        let buf = |label: &str, bytes: u64| storage_buffer(device, label, bytes);
         let (row_heights, row_table) = match first {
             Some(b) => {
                 let (heights, row_of) = b.rows();
@@ -197,70 +277,51 @@ impl GpuBaffle {
             }
             None => (Vec::new(), Vec::new()),
         };
-        let state = GpuBaffleBuffers {
-            displacement: buf("baffle_displacement", vec2s(all)),
-            vel: buf("baffle_vel", vec2s(all)),
-            displacement_gradient: buf("baffle_displacement_gradient", mat2s(all)),
-            deformation_rate: buf("baffle_deformation_rate", mat2s(all)),
-            vel_ave: buf("baffle_vel_ave", vec2s(all)),
-            wall_acc: buf("baffle_wall_acc", vec2s(all)),
-            wall_pos: buf("baffle_wall_pos", vec2s(all)),
-            normal: buf("baffle_normal", vec2s(all)),
-            viscous_force: buf("baffle_viscous_force", vec2s(all)),
-            pressure_force: buf("baffle_pressure_force", vec2s(all)),
-            dissipation_force: buf("baffle_dissipation_force", vec2s(all)),
-        };
-        let reference = GpuBaffleReference {
-            pos0: buf("baffle_pos0", vec2s(n)),
-            normal0: buf("baffle_normal0", vec2s(n)),
-            correction0: buf("baffle_correction0", mat2s(n)),
-            constrained: buf("baffle_constrained", u32s(n)),
-            neighbors: buf(
-                "baffle_neighbors",
-                (n * SOLID_NEIGHBOR_CAPACITY * std::mem::size_of::<GpuSolidNeighbor>()) as u64,
-            ),
-            neighbor_count: buf("baffle_neighbor_count", u32s(n)),
-            active_profile: buf("baffle_active_profile", vec2s(n)),
-            row: buf("baffle_row", u32s(row_table.len())),
-            row_table,
-            row_heights,
+        let rows = Rows {
+            table: row_table,
+            heights: row_heights,
             deformation_probes: if n > 0 { deformation.len() } else { 0 },
-            active: first.and_then(|b| b.actuator.active.clone()),
         };
-        let scratch = GpuBaffleScratch {
-            cell_range: buf("baffle_cell_range", vec2s(n_tanks * cells_per_tank)),
-            sorted: buf("baffle_sorted", u32s(all)),
-            cell_of: buf("baffle_cell_of", u32s(all)),
-            fsi_pairs: buf("fsi_pairs", u32s(all * FSI_NEIGHBOR_CAPACITY)),
-            fsi_count: buf("fsi_count", u32s(all)),
-        };
-        let actuator = GpuActuator {
-            clock: buf("baffle_clock", u32s(n_tanks)),
-            base_table: buf("base_table", vec2s(max_steps * n_tanks * per_step)),
-            active_table: buf("active_table", (max_steps * n_tanks * 16) as u64),
-            strain_time: sims
-                .iter()
-                .map(|s| s.baffle.as_ref().map_or(0.0, |b| b.actuator.drive.control_time))
-                .collect(),
-            drives: sims
-                .iter()
-                .map(|s| {
-                    s.baffle
-                        .as_ref()
-                        .map_or(BaffleDrive::new(BaffleMode::Fixed), |b| b.actuator.drive)
-                })
-                .collect(),
-        };
+        let active = first.and_then(|b| b.actuator.active.clone());
+        let drives = sims
+            .iter()
+            .map(|s| {
+                s.baffle.as_ref().map_or(BaffleDrive::new(BaffleMode::Fixed), |b| b.actuator.drive)
+            })
+            .collect();
         Ok(Self {
             n,
             n_tanks,
-            state,
-            reference,
-            scratch,
-            actuator,
+            state: GpuBaffleBuffers::new(device, n * n_tanks),
+            reference: GpuBaffleReference::new(device, n, rows, active),
+            scratch: GpuBaffleScratch::new(device, n_tanks, cells_per_tank, n * n_tanks),
+            actuator: GpuActuator::new(device, max_steps, per_step, drives),
             sub_steps: first.map_or(0, |b| b.sub_steps),
             sub_dt: first.map_or(0.0, |b| b.sub_dt),
         })
+    }
+
+    /// The buffers of one solid alone (`gpu::dry_solid`): one tank, no cells, no probe rows,
+    /// no active strain, a fixed base, and a base table for `sub_steps` sub-steps of `sub_dt`
+    /// (s) per submission (zeros: the base holds still).
+    pub fn dry(device: &wgpu::Device, solid: &Solid, sub_steps: usize, sub_dt: f32) -> Self {
+        let n = solid.len();
+        let rows = Rows { table: Vec::new(), heights: Vec::new(), deformation_probes: 0 };
+        Self {
+            n,
+            n_tanks: 1,
+            state: GpuBaffleBuffers::new(device, n),
+            reference: GpuBaffleReference::new(device, n, rows, None),
+            scratch: GpuBaffleScratch::new(device, 1, 0, n),
+            actuator: GpuActuator::new(
+                device,
+                1,
+                sub_steps,
+                vec![BaffleDrive::new(BaffleMode::Fixed)],
+            ),
+            sub_steps: 1,
+            sub_dt,
+        }
     }
 
     /// Whether the batch has a coupled baffle.
@@ -318,7 +379,20 @@ impl GpuBaffle {
 
     /// Uploads the reference configuration (the same for every tank).
     pub fn write_reference(&self, queue: &wgpu::Queue, baffle: &TankBaffle) {
-        let r = &baffle.solid.reference;
+        self.write_solid_reference(queue, &baffle.solid.reference);
+        if let Some(a) = &self.reference.active {
+            queue.write_buffer(
+                &self.reference.active_profile,
+                0,
+                bytemuck::cast_slice(&a.device_table()),
+            );
+        }
+        queue.write_buffer(&self.reference.row, 0, bytemuck::cast_slice(&self.reference.row_table));
+    }
+
+    /// Uploads a solid's reference configuration: positions, normals, B0, the constrained
+    /// particles and the reference neighbours.
+    pub fn write_solid_reference(&self, queue: &wgpu::Queue, r: &SolidReference) {
         queue.write_buffer(&self.reference.pos0, 0, bytemuck::cast_slice(&flat(&r.pos0)));
         queue.write_buffer(&self.reference.normal0, 0, bytemuck::cast_slice(&flat(&r.normal0)));
         let b0: Vec<[f32; 4]> = r.correction0.iter().map(mat4).collect();
@@ -334,14 +408,20 @@ impl GpuBaffle {
             0,
             bytemuck::cast_slice(&r.neighbors.count),
         );
-        if let Some(a) = &self.reference.active {
-            queue.write_buffer(
-                &self.reference.active_profile,
-                0,
-                bytemuck::cast_slice(&a.device_table()),
-            );
-        }
-        queue.write_buffer(&self.reference.row, 0, bytemuck::cast_slice(&self.reference.row_table));
+    }
+
+    /// Uploads the integrated state of a solid alone (a batch of one, see [`GpuBaffle::dry`]):
+    /// u, v, H, Ḟ and v̄; the fluid forces stay zero.
+    pub fn write_body(&self, queue: &wgpu::Queue, body: &SolidBody) {
+        assert_eq!(self.n_tanks, 1, "write_body uploads a solid alone");
+        let s = &self.state;
+        queue.write_buffer(&s.displacement, 0, bytemuck::cast_slice(&flat(&body.displacement)));
+        queue.write_buffer(&s.vel, 0, bytemuck::cast_slice(&flat(&body.vel)));
+        queue.write_buffer(&s.vel_ave, 0, bytemuck::cast_slice(&flat(&body.vel_ave)));
+        let h: Vec<[f32; 4]> = body.displacement_gradient.iter().map(mat4).collect();
+        queue.write_buffer(&s.displacement_gradient, 0, bytemuck::cast_slice(&h));
+        let df: Vec<[f32; 4]> = body.deformation_rate.iter().map(mat4).collect();
+        queue.write_buffer(&s.deformation_rate, 0, bytemuck::cast_slice(&df));
     }
 
     /// Tank t's base velocity (m/s): its command, or zero in the active-strain mode.

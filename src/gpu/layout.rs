@@ -7,6 +7,7 @@ use bytemuck::{Pod, Zeroable};
 
 use crate::neighbors::{CellGrid, Neighbor};
 use crate::solid::passes::solid_reference::SOLID_NEIGHBOR_CAPACITY;
+use crate::solid::Solid;
 use crate::sph::baffle::{TankBaffle, FSI_NEIGHBOR_CAPACITY};
 use crate::sph::params::SimParams;
 use crate::sph::scheme::VISCOUS_REGULARISER;
@@ -145,12 +146,17 @@ impl GpuParams {
 
     /// The constants of a coupled baffle, computed in `f32` exactly as the solid's passes do.
     pub fn with_baffle(self, baffle: &TankBaffle) -> Self {
-        let solid = &baffle.solid;
+        self.with_solid(&baffle.solid, baffle.sub_steps, baffle.sub_dt)
+    }
+
+    /// The constants of the solid `solid`, advanced by `sub_steps` sub-steps of `sub_dt` (s)
+    /// per acoustic step: the coupled baffle's, or a solid alone (`gpu::dry_solid`).
+    pub fn with_solid(self, solid: &Solid, sub_steps: u32, sub_dt: f32) -> Self {
         let p = &solid.params;
         Self {
             n_baffle: solid.len() as u32,
-            solid_sub_steps: baffle.sub_steps,
-            solid_dt: baffle.sub_dt,
+            solid_sub_steps: sub_steps,
+            solid_dt: sub_dt,
             baffle_volume: solid.reference.volume0.first().copied().unwrap_or(0.0),
             baffle_mass: solid.reference.mass.first().copied().unwrap_or(0.0),
             solid_lambda: p.material.lambda(),
