@@ -39,6 +39,7 @@ pub mod tank_state;
 mod transfer;
 
 pub use pass::GpuPass;
+pub(crate) use transfer::read_buffer;
 use transfer::{map_read, write_vec2};
 
 /// Threads per workgroup of the per-particle passes (`WORKGROUP_SIZE` in common.wgsl).

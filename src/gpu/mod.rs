@@ -14,6 +14,7 @@ pub mod baffle;
 pub mod batch;
 pub mod bench;
 pub mod device;
+pub mod dry_solid;
 pub mod layout;
 pub mod limits;
 pub mod parity;

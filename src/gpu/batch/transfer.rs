@@ -197,7 +197,8 @@ pub(super) fn write_vec2(queue: &wgpu::Queue, buffer: &wgpu::Buffer, data: &[Vec
     }
 }
 
-fn read_buffer<T: Pod>(
+/// Copies the first `bytes` of `buffer` back to the host.
+pub(crate) fn read_buffer<T: Pod>(
     ctx: &GpuContext,
     buffer: &wgpu::Buffer,
     bytes: u64,
