@@ -3,6 +3,9 @@
 //! agrees with the CPU path's, number for number, within the parity tests' bounds. Coarse
 //! settings here; the validations' own resolutions are `slosh validate`'s.
 //!
+//! The dry validations (oscillating-plate, baffle-bending) run the solid alone on the device
+//! (`slosh::gpu::dry_solid`), the same sub-steps as the CPU's with the same samples.
+//!
 //! The fluid-only validations and the rigid ring-down agree to rounding (on lavapipe they are
 //! bit for bit the same). A coupled elastic baffle's sub-steps are not bitwise on lavapipe
 //! (tests/gpu_baffle_parity.rs), so the baffle tank's trajectories part slowly: after 1 s its
@@ -13,10 +16,17 @@
 
 use serde_json::Value;
 use slosh::batch::Backend;
-use slosh::validate::{run, ValidateError, ValidationReport};
+use slosh::case::Case;
+use slosh::validate::{baffle_bending, oscillating_plate, run, ValidateError, ValidationReport};
 
 mod common;
 use common::runtime;
+
+/// Relative gap allowed between the backends' dry solids: their sub-steps are not bitwise the
+/// same on lavapipe (tests/gpu_baffle_parity.rs), and tens of thousands of them part slowly
+/// (measured: 1.7e-4 for the dry baffle's frequency error, 4.9e-6 for the plate's figures); the
+/// bound of the coupled ring-downs below.
+const DRY_BOUND: f64 = 1e-3;
 
 /// Both backends' reports of validation `name`.
 fn both(
@@ -114,12 +124,42 @@ fn the_baffle_validations_on_the_gpu_report_what_the_cpu_reports() {
     agree(&cpu, &gpu, 0.03, 1e-3, &["spectrum"]);
 }
 
+/// The dry baffle of the default case at `baffle.dp` = 5 mm (2 particles across, as
+/// tests/solid.rs runs it on the CPU), ringing and then loaded, on both backends: the solid
+/// alone on the device is the coupled baffle's sub-cycle, so the frequency and the deflection
+/// agree with the CPU's.
 #[test]
-fn the_solid_alone_validations_refuse_the_gpu_and_say_why() {
+#[ignore = "slow tier (25 s on lavapipe): ./scripts/test runs it, or cargo test -- --ignored"]
+fn the_dry_baffle_on_the_gpu_bends_as_on_the_cpu() {
     let Some(rt) = runtime("GPU validations") else { return };
-    for name in ["oscillating-plate", "baffle-bending"] {
-        let err = run(name, None, None, &Backend::gpu(rt.clone()), &mut |_| {}).unwrap_err();
-        assert!(matches!(err, ValidateError::CpuOnly(n) if n == name), "{err}");
-        assert!(err.to_string().contains("--backend cpu"), "{err}");
-    }
+    let mut case = Case::default_case();
+    case.baffle.as_mut().unwrap().dp = Some(0.005);
+    case.validate().unwrap();
+    let cpu = baffle_bending::measure(&case, &Backend::Cpu, &mut |_| {}).unwrap();
+    let gpu = baffle_bending::measure(&case, &Backend::gpu(rt), &mut |_| {}).unwrap();
+    assert!(gpu.finite && gpu.half_periods == cpu.half_periods, "{}", gpu.metrics);
+    let (gap, at) = largest_gap(&cpu.metrics, &gpu.metrics, "metrics", 1e-9, &[]);
+    eprintln!("baffle-bending: largest relative gap {gap:.2e} at {at}");
+    assert!(gap <= DRY_BOUND, "{at} differs by {gap:.2e}: {} against {}", cpu.metrics, gpu.metrics);
+}
+
+/// The oscillating plate at H/dp = 3 (102 particles, and 384 in its finer run, which fits a
+/// workgroup of lavapipe's): the tip's period, amplitude and energies agree with the CPU's.
+#[test]
+#[ignore = "slow tier (36 s on lavapipe): ./scripts/test runs it, or cargo test -- --ignored"]
+fn the_oscillating_plate_on_the_gpu_rings_as_on_the_cpu() {
+    let Some((cpu, gpu)) = both("oscillating-plate", oscillating_plate::THICKNESS / 3.0, None)
+    else {
+        return;
+    };
+    agree(&cpu, &gpu, DRY_BOUND, 1e-9, &[]);
+}
+
+/// A solid larger than one workgroup is refused with its count and the flag that coarsens it.
+#[test]
+fn a_plate_too_large_for_the_device_is_refused_naming_dp() {
+    let Some(rt) = runtime("GPU validations") else { return };
+    let err = run("oscillating-plate", None, None, &Backend::gpu(rt), &mut |_| {}).unwrap_err();
+    assert!(matches!(err, ValidateError::SolidTooLarge { particles: 2016, .. }), "{err}");
+    assert!(err.to_string().contains("--dp"), "{err}");
 }

@@ -1,6 +1,7 @@
 //! The elastic solid (docs/method.md §3.3): kinematics on a particle block, the clamped base, the
 //! oscillating plate at a coarse resolution, and the default case's baffle bending dry.
 
+use slosh::batch::Backend;
 use slosh::case::Case;
 use slosh::kernel::WendlandC2;
 use slosh::math::{Mat2, Vec2};
@@ -215,7 +216,9 @@ fn constrained_particles_follow_their_prescribed_motion_exactly() {
 #[test]
 fn undamped_plate_conserves_energy() {
     let setup = PlateSetup { damping_factor: 0.0, ..PlateSetup::with_dp(THICKNESS / 6.0) };
-    let run = oscillating_plate::simulate(&setup, 1.5 * analytic_period(), &mut |_| {}).unwrap();
+    let run =
+        oscillating_plate::simulate(&setup, 1.5 * analytic_period(), &Backend::Cpu, &mut |_| {})
+            .unwrap();
     assert!(run.finite);
     let drift = (run.energy_end - run.energy_start).abs() / run.energy_start;
     assert!(drift < 5e-3, "energy {} -> {}", run.energy_start, run.energy_end);
@@ -229,6 +232,7 @@ fn coarse_oscillating_plate_period_within_five_percent() {
     let run = oscillating_plate::simulate(
         &setup,
         oscillating_plate::PERIODS_SIMULATED * analytic_period(),
+        &Backend::Cpu,
         &mut |_| {},
     )
     .unwrap();
@@ -278,7 +282,7 @@ fn beam_theory_of_the_default_baffle() {
 /// periods, and its two measurements agree on one bending stiffness, `(f/f_th)² = δ_th/δ` within
 /// 3 %, whatever each is against beam theory (README "Validation status" gives those errors).
 fn check_one_stiffness(case: &Case) -> baffle_bending::BendingResult {
-    let r = baffle_bending::measure(case, &mut |_| {}).unwrap();
+    let r = baffle_bending::measure(case, &Backend::Cpu, &mut |_| {}).unwrap();
     let m = &r.metrics;
     assert!(r.finite && r.half_periods >= 5, "{m}");
     let from_frequency = (1.0 + r.frequency_error).powi(2);
@@ -325,6 +329,6 @@ fn dry_baffle_at_four_particles_across_gives_one_stiffness_whatever_the_fluid() 
 fn a_case_without_a_baffle_has_nothing_to_bend() {
     let mut case = Case::default_case();
     case.baffle = None;
-    let err = baffle_bending::measure(&case, &mut |_| {}).expect_err("no baffle");
+    let err = baffle_bending::measure(&case, &Backend::Cpu, &mut |_| {}).expect_err("no baffle");
     assert!(matches!(err, ValidateError::NoBaffle), "{err}");
 }

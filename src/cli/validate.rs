@@ -29,9 +29,9 @@ pub struct ValidateCmd {
     /// Print the report as one line of JSON (default: pretty-printed).
     #[arg(long)]
     json: bool,
-    /// The backend the validation's tank runs on (oscillating-plate and
-    /// baffle-bending, the solid alone: cpu only). The measurements
-    /// are the CPU path's code on either, the device's state read back for them.
+    /// The backend the validation's tank runs on (oscillating-plate and baffle-bending: the
+    /// solid alone, the device's baffle sub-cycle with no fluid, within one workgroup). The
+    /// measurements are the CPU path's code on either, the device's state read back for them.
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     backend: Backend,
     /// Use the GPU adapter whose name contains NAME (see `slosh info`).

@@ -20,12 +20,14 @@
 
 use serde_json::json;
 
+use super::dry::DrySolid;
 use super::oscillating_plate::{first_mode, half_period_crossings};
 use super::{ValidateError, ValidationReport};
+use crate::batch::Backend;
 use crate::case::{BaffleMode, Case};
 use crate::math::Vec2;
 use crate::scene::Scene;
-use crate::solid::BaseMotion;
+use crate::solid::Solid;
 use crate::sph::baffle::TankBaffle;
 use crate::sph::params::SimParams;
 
@@ -142,10 +144,9 @@ impl DryBaffle {
         Ok(Self { baffle, theory, across, free, tip_row, tip_height })
     }
 
-    /// Tip deflection (m): the top row's.
-    fn tip(&self) -> f64 {
+    /// Tip deflection (m): the top row's, from the displacement of each of its particles.
+    fn tip(&self, displacement: impl Fn(usize) -> Vec2) -> f64 {
         let b = &self.baffle;
-        let displacement = |i: usize| b.solid.body.displacement[i];
         b.deflection_of(&self.tip_row, displacement, b.actuator.drive.base_displacement) as f64
     }
 
@@ -164,30 +165,45 @@ impl DryBaffle {
         0.5 * (base + free) as f64
     }
 
-    /// Integrates for `duration` (s) with the free particles accelerated by `acc(t)` (m/s²,
-    /// horizontal), sampling the tip [`SAMPLES_PER_PERIOD`] times per theory period.
-    fn run(&mut self, duration: f64, acc: impl Fn(f64) -> f64) -> BendingRun {
+    /// Integrates `solid` (this baffle's, in some initial state) on `backend` for `duration`
+    /// (s) with the free particles accelerated by `acc(t)` (m/s², horizontal), sampling the tip
+    /// [`SAMPLES_PER_PERIOD`] times per theory period, reporting progress in [0, 1].
+    fn run(
+        &self,
+        solid: Solid,
+        duration: f64,
+        acc: impl Fn(f64) -> f64,
+        backend: &Backend,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<BendingRun, ValidateError> {
         let dt = self.baffle.sub_dt;
         let steps = (duration / dt as f64).ceil() as usize;
         let every =
             ((self.theory.period() / SAMPLES_PER_PERIOD / dt as f64).floor() as usize).max(1);
-        let (mut t, mut tip) = (vec![0.0], vec![self.tip()]);
-        let clamp = BaseMotion::default();
-        let mut finite = true;
-        for step in 1..=steps {
-            let mid = (step as f64 - 0.5) * dt as f64;
-            let a = Vec2::new(acc(mid) as f32, 0.0);
-            self.baffle.solid.sub_step(dt, a, clamp, clamp);
-            if step % every == 0 || step == steps {
-                t.push(step as f64 * dt as f64);
-                tip.push(self.tip());
-                if !self.baffle.solid.is_finite() {
-                    finite = false;
-                    break;
-                }
+        let (mut t, mut tip) = (vec![0.0], vec![self.tip(|i| solid.body.displacement[i])]);
+        let mut dry = DrySolid::new(solid, dt, backend)?;
+        // Blocks of whole samples, about 20 of them: the progress and the finite check.
+        let block = every * (steps / every / 20).max(1);
+        let (mut done, mut finite) = (0, true);
+        while done < steps {
+            let n = block.min(steps - done);
+            let loads: Vec<Vec2> = (done..done + n)
+                .map(|k| Vec2::new(acc((k as f64 + 0.5) * dt as f64) as f32, 0.0))
+                .collect();
+            let samples = dry.advance(&loads, &self.tip_row, every)?;
+            let sampled = (1..=n).filter(|&k| k % every == 0 || k == n);
+            for (k, row) in sampled.zip(samples.chunks(self.tip_row.len())) {
+                t.push((done + k) as f64 * dt as f64);
+                tip.push(self.tip(|i| row[self.tip_row.iter().position(|&j| j == i).unwrap_or(0)]));
+            }
+            done += n;
+            progress(done as f64 / steps as f64);
+            if !dry.is_finite()? {
+                finite = false;
+                break;
             }
         }
-        BendingRun { t, tip, finite }
+        Ok(BendingRun { t, tip, finite })
     }
 }
 
@@ -201,25 +217,29 @@ pub struct BendingResult {
     pub finite: bool,
 }
 
-/// Runs both checks on `case`'s baffle, reporting progress in [0, 1].
-pub fn measure(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<BendingResult, ValidateError> {
-    let mut dry = DryBaffle::new(case)?;
-    let mut loading = dry.clone();
+/// Runs both checks on `case`'s baffle on `backend`, reporting progress in [0, 1].
+pub fn measure(
+    case: &Case,
+    backend: &Backend,
+    progress: &mut dyn FnMut(f64),
+) -> Result<BendingResult, ValidateError> {
+    let dry = DryBaffle::new(case)?;
     let theory = dry.theory;
     let period = theory.period();
     let clamp = theory.clamp_height;
 
     // Free vibration from the first mode's velocity profile.
     let speed = AMPLITUDE_OVER_LENGTH * theory.length * theory.omega();
-    let solid = &mut dry.baffle.solid;
-    for i in 0..solid.len() {
-        if !solid.reference.constrained[i] {
-            let s = (solid.reference.pos0[i].y as f64 - clamp).max(0.0);
-            solid.body.vel[i] = Vec2::new((speed * first_mode(s, theory.length, K1L)) as f32, 0.0);
+    let mut released = dry.baffle.solid.clone();
+    for i in 0..released.len() {
+        if !released.reference.constrained[i] {
+            let s = (released.reference.pos0[i].y as f64 - clamp).max(0.0);
+            released.body.vel[i] =
+                Vec2::new((speed * first_mode(s, theory.length, K1L)) as f32, 0.0);
         }
     }
-    let free = dry.run(FREE_PERIODS * period, |_| 0.0);
-    progress(0.4);
+    let free =
+        dry.run(released, FREE_PERIODS * period, |_| 0.0, backend, &mut |f| progress(0.4 * f))?;
     let start = free.t.iter().position(|&t| t >= 0.25 * period).unwrap_or(free.t.len());
     let (measured, half_periods) =
         half_period_crossings(&free.t[start..], &free.tip[start..]).unwrap_or((f64::NAN, 0));
@@ -231,9 +251,11 @@ pub fn measure(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<BendingResu
     let acc = DEFLECTION_OVER_LENGTH * theory.length / theory.tip_deflection(1.0);
     let ramp = RAMP_PERIODS * period;
     let hold = if measured.is_finite() { 2.0 * measured } else { 2.0 * period };
-    let loaded = loading.run(ramp + hold, |t| {
+    let load = |t: f64| {
         acc * if t < ramp { 0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos()) } else { 1.0 }
-    });
+    };
+    let at_rest = dry.baffle.solid.clone();
+    let loaded = dry.run(at_rest, ramp + hold, load, backend, &mut |f| progress(0.4 + 0.6 * f))?;
     progress(1.0);
     let held: Vec<f64> =
         loaded.t.iter().zip(&loaded.tip).filter(|(t, _)| **t >= ramp).map(|(_, d)| *d).collect();
@@ -271,12 +293,16 @@ pub fn measure(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<BendingResu
     Ok(BendingResult { metrics, frequency_error, deflection_error, half_periods, finite })
 }
 
-/// Runs the default case's baffle (`base`) and the paper case's.
-pub fn run(base: &Case, progress: &mut dyn FnMut(f64)) -> Result<ValidationReport, ValidateError> {
+/// Runs the default case's baffle (`base`) and the paper case's on `backend`.
+pub fn run(
+    base: &Case,
+    backend: &Backend,
+    progress: &mut dyn FnMut(f64),
+) -> Result<ValidationReport, ValidateError> {
     let paper = Case::from_toml_str(PAPER_CASE)?;
     // The paper's baffle has about 4× the particles and a sub-step about ¼ as long.
-    let first = measure(base, &mut |f| progress(f / 17.0))?;
-    let second = measure(&paper, &mut |f| progress((1.0 + 16.0 * f) / 17.0))?;
+    let first = measure(base, backend, &mut |f| progress(f / 17.0))?;
+    let second = measure(&paper, backend, &mut |f| progress((1.0 + 16.0 * f) / 17.0))?;
     let ok = |r: &BendingResult| {
         r.finite
             && r.half_periods >= 5

@@ -4,6 +4,7 @@
 pub mod baffle_bending;
 pub mod baffle_tank;
 pub mod dam_break;
+pub mod dry;
 pub mod free_decay;
 pub mod hydrostatic;
 pub mod oscillating_plate;
@@ -68,10 +69,12 @@ pub enum ValidateError {
     )]
     BaffleDpNotTaken(String),
     #[error(
-        "{0} runs the solid alone, with no fluid and no tank, and the GPU path runs the solid \
-         only inside a coupled tank: it takes --backend cpu only"
+        "the solid has {particles} particles, more than the device's solid sub-cycle holds in \
+         one workgroup ({capacity} on this adapter); run it coarser (--dp for \
+         oscillating-plate, whose finer run has 4x the particles; --baffle-dp for \
+         baffle-bending) or with --backend cpu"
     )]
-    CpuOnly(&'static str),
+    SolidTooLarge { particles: usize, capacity: u32 },
     #[error("the case has no baffle to bend")]
     NoBaffle,
 }
@@ -131,14 +134,8 @@ pub fn run_at(
         "hydrostatic" => hydrostatic::run(&case(hydrostatic::CASE, dp)?, backend, progress),
         "dam-break" => dam_break::run(&case(dam_break::CASE, dp)?, backend, progress),
         "standing-wave" => standing_wave::run(&case(standing_wave::CASE, dp)?, backend, progress),
-        "oscillating-plate" => match backend {
-            Backend::Cpu => oscillating_plate::run(dp, progress),
-            Backend::Gpu { .. } => Err(ValidateError::CpuOnly("oscillating-plate")),
-        },
-        "baffle-bending" => match backend {
-            Backend::Cpu => baffle_bending::run(&default_case(spacing)?, progress),
-            Backend::Gpu { .. } => Err(ValidateError::CpuOnly("baffle-bending")),
-        },
+        "oscillating-plate" => oscillating_plate::run(dp, backend, progress),
+        "baffle-bending" => baffle_bending::run(&default_case(spacing)?, backend, progress),
         "free-decay" => free_decay::run(
             &default_case(spacing)?,
             duration.unwrap_or(free_decay::DURATION),

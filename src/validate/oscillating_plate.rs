@@ -13,10 +13,12 @@
 
 use serde_json::json;
 
+use super::dry::DrySolid;
 use super::{interpolate, read_table, ValidateError, ValidationReport};
+use crate::batch::Backend;
 use crate::kernel::WendlandC2;
 use crate::math::Vec2;
-use crate::solid::{BaseMotion, Solid, SolidMaterial, SolidParams};
+use crate::solid::{Solid, SolidMaterial, SolidParams};
 
 /// Analytical tip deflection (Euler–Bernoulli), time (s) against deflection (m).
 pub const REFERENCE: &str =
@@ -183,40 +185,46 @@ impl PlateRun {
     }
 }
 
-/// Runs the plate for `duration` (s), sampling the tip every sub-step.
+/// Sub-steps between two progress reports and finite checks.
+const BLOCK: usize = 1000;
+
+/// Runs the plate on `backend` for `duration` (s), sampling the tip every sub-step.
 pub fn simulate(
     setup: &PlateSetup,
     duration: f64,
+    backend: &Backend,
     progress: &mut dyn FnMut(f64),
 ) -> Result<PlateRun, ValidateError> {
-    let (mut solid, tip) = build_plate(setup)?;
+    let (solid, tip) = build_plate(setup)?;
     // The fixed sub-step for the fastest initial speed, the tip's V_f c0.
     let dt = solid.params.time_step((VELOCITY_FACTOR * c0()) as f32);
     let steps = (duration / dt as f64).ceil() as usize;
-    let y0 = solid.reference.pos0[tip].y as f64;
     let mut t = Vec::with_capacity(steps + 1);
     let mut disp = Vec::with_capacity(steps + 1);
     t.push(0.0);
     disp.push(0.0);
     let energy_start = solid.kinetic_energy() + solid.strain_energy();
-    let clamp = BaseMotion::default();
-    let mut finite = true;
-    for step in 1..=steps {
-        solid.sub_step(dt, Vec2::ZERO, clamp, clamp);
-        t.push(step as f64 * dt as f64);
-        disp.push(solid.body.pos[tip].y as f64 - y0);
-        if step % 1000 == 0 {
-            progress(step as f64 / steps as f64);
-            if !solid.is_finite() {
-                finite = false;
-                break;
-            }
+    let particles = solid.len();
+    let mut dry = DrySolid::new(solid, dt, backend)?;
+    let (mut done, mut finite) = (0, true);
+    while done < steps {
+        let n = BLOCK.min(steps - done);
+        let samples = dry.advance(&vec![Vec2::ZERO; n], &[tip], 1)?;
+        for (k, u) in samples.iter().enumerate() {
+            t.push((done + k + 1) as f64 * dt as f64);
+            disp.push(u.y as f64);
+        }
+        done += n;
+        progress(done as f64 / steps as f64);
+        if !dry.is_finite()? {
+            finite = false;
+            break;
         }
     }
-    finite &= solid.is_finite();
+    let solid = dry.solid()?;
     Ok(PlateRun {
         dp: setup.dp,
-        particles: solid.len(),
+        particles,
         sub_steps: steps,
         dt_s: dt as f64,
         t,
@@ -262,17 +270,18 @@ fn summary(run: &PlateRun, exact: f64) -> (serde_json::Value, f64, usize) {
     (value, err, periods)
 }
 
-/// Runs the plate at `dp` (default [`DEFAULT_DP`]) and at `dp/2`.
+/// Runs the plate at `dp` (default [`DEFAULT_DP`]) and at `dp/2` on `backend`.
 pub fn run(
     dp: Option<f64>,
+    backend: &Backend,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ValidationReport, ValidateError> {
     let dp = dp.unwrap_or(DEFAULT_DP);
     let exact = analytic_period();
     let duration = PERIODS_SIMULATED * exact;
     // The finer run costs about 8× the default (4× particles, ½ the sub-step).
-    let coarse = simulate(&PlateSetup::with_dp(dp), duration, &mut |f| progress(f / 9.0))?;
-    let fine = simulate(&PlateSetup::with_dp(0.5 * dp), duration, &mut |f| {
+    let coarse = simulate(&PlateSetup::with_dp(dp), duration, backend, &mut |f| progress(f / 9.0))?;
+    let fine = simulate(&PlateSetup::with_dp(0.5 * dp), duration, backend, &mut |f| {
         progress((1.0 + 8.0 * f) / 9.0)
     })?;
     progress(1.0);
