@@ -32,6 +32,7 @@ use crate::sph::state::{BoundaryParticles, FluidParticles};
 
 mod bindings;
 pub mod encode;
+pub(crate) use bindings::entry_bind_group;
 use bindings::{bind_groups, bound_buffers, pair_buffers};
 mod pass;
 mod step;

@@ -12,7 +12,9 @@
 use std::sync::Arc;
 
 use crate::gpu::baffle::GpuBaffle;
-use crate::gpu::batch::{read_buffer, storage_buffer, tank_slot_stride, GpuRuntime};
+use crate::gpu::batch::{
+    entry_bind_group, read_buffer, storage_buffer, tank_slot_stride, GpuRuntime,
+};
 use crate::gpu::layout::{GpuParams, GpuTankParams};
 use crate::gpu::limits::baffle_too_large;
 use crate::gpu::pipelines::{WgEntry, TANK_PARAMS_BINDING};
@@ -24,6 +26,13 @@ use crate::solid::Solid;
 
 /// Sub-steps (dispatches) per submission at most.
 pub const SUB_STEPS_PER_SUBMISSION: usize = 512;
+
+/// After how many of `n` sub-steps a solid alone is sampled: every `every`-th and the last
+/// (ascending, counted from 1). Both backends' loops and their callers use this one rule.
+pub fn sample_points(n: usize, every: usize) -> impl Iterator<Item = usize> {
+    let every = every.max(1);
+    (1..=n).filter(move |&k| k % every == 0 || k == n)
+}
 
 /// A solid alone on the device.
 #[derive(Debug)]
@@ -83,27 +92,10 @@ impl GpuDrySolid {
             size: wgpu::BufferSize::new(std::mem::size_of::<GpuTankParams>() as u64),
         };
         let buffers = baffle.bindings();
-        let entries: Vec<wgpu::BindGroupEntry> = entry
-            .bindings
-            .iter()
-            .map(|&k| wgpu::BindGroupEntry {
-                binding: k,
-                resource: match k {
-                    0 => uniform.as_entire_binding(),
-                    TANK_PARAMS_BINDING => wgpu::BindingResource::Buffer(slot.clone()),
-                    _ => buffers
-                        .iter()
-                        .find(|(b, _)| *b == k)
-                        .unwrap_or_else(|| panic!("solid_sub_cycle: no buffer for binding {k}"))
-                        .1
-                        .as_entire_binding(),
-                },
-            })
-            .collect();
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("dry_solid_sub_cycle"),
-            layout: &entry.bind_group_layout,
-            entries: &entries,
+        let bind_group = entry_bind_group(device, "dry_solid_sub_cycle", &entry, |k| match k {
+            0 => Some(uniform.as_entire_binding()),
+            TANK_PARAMS_BINDING => Some(wgpu::BindingResource::Buffer(slot.clone())),
+            _ => buffers.iter().find(|(b, _)| *b == k).map(|(_, b)| b.as_entire_binding()),
         });
         let queue = &runtime.ctx.queue;
         queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
@@ -126,7 +118,6 @@ impl GpuDrySolid {
         watch: &[usize],
         every: usize,
     ) -> Result<Vec<Vec2>, GpuError> {
-        let every = every.max(1);
         // Submissions of dispatches of `group` sub-steps each: (group, [(acc, sample after)]).
         let mut plan: Vec<(usize, Vec<(Vec2, bool)>)> = Vec::new();
         let mut push = |group: usize, dispatch: (Vec2, bool)| match plan.last_mut() {
@@ -138,8 +129,7 @@ impl GpuDrySolid {
             _ => plan.push((group, vec![dispatch])),
         };
         let mut start = 0;
-        while start < acc.len() {
-            let end = ((start / every + 1) * every).min(acc.len());
+        for end in sample_points(acc.len(), every) {
             let segment = &acc[start..end];
             if segment.len() <= SUB_STEPS_PER_SUBMISSION && segment.iter().all(|a| *a == segment[0])
             {

@@ -25,6 +25,7 @@ use super::oscillating_plate::{first_mode, half_period_crossings};
 use super::{ValidateError, ValidationReport};
 use crate::batch::Backend;
 use crate::case::{BaffleMode, Case};
+use crate::gpu::dry_solid::sample_points;
 use crate::math::Vec2;
 use crate::scene::Scene;
 use crate::solid::Solid;
@@ -191,10 +192,13 @@ impl DryBaffle {
                 .map(|k| Vec2::new(acc((k as f64 + 0.5) * dt as f64) as f32, 0.0))
                 .collect();
             let samples = dry.advance(&loads, &self.tip_row, every)?;
-            let sampled = (1..=n).filter(|&k| k % every == 0 || k == n);
-            for (k, row) in sampled.zip(samples.chunks(self.tip_row.len())) {
+            for (k, row) in sample_points(n, every).zip(samples.chunks(self.tip_row.len())) {
                 t.push((done + k) as f64 * dt as f64);
-                tip.push(self.tip(|i| row[self.tip_row.iter().position(|&j| j == i).unwrap_or(0)]));
+                // The row's displacements, in the order of `tip_row`.
+                let b = &self.baffle;
+                let slots: Vec<usize> = (0..row.len()).collect();
+                let base = b.actuator.drive.base_displacement;
+                tip.push(b.deflection_of(&slots, |k| row[k], base) as f64);
             }
             done += n;
             progress(done as f64 / steps as f64);

@@ -6,7 +6,7 @@
 
 use super::ValidateError;
 use crate::batch::{Backend, BatchError};
-use crate::gpu::dry_solid::GpuDrySolid;
+use crate::gpu::dry_solid::{sample_points, GpuDrySolid};
 use crate::gpu::GpuError;
 use crate::math::Vec2;
 use crate::solid::{BaseMotion, Solid};
@@ -53,14 +53,15 @@ impl DrySolid {
         if let Some(device) = self.device.as_mut() {
             return device.advance(acc, watch, every).map_err(device_error);
         }
-        let every = every.max(1);
         let clamp = BaseMotion::default();
         let mut out = Vec::new();
-        for (k, &a) in acc.iter().enumerate() {
-            self.solid.sub_step(self.dt, a, clamp, clamp);
-            if (k + 1) % every == 0 || k + 1 == acc.len() {
-                out.extend(watch.iter().map(|&i| self.solid.body.displacement[i]));
+        let mut done = 0;
+        for end in sample_points(acc.len(), every) {
+            for &a in &acc[done..end] {
+                self.solid.sub_step(self.dt, a, clamp, clamp);
             }
+            out.extend(watch.iter().map(|&i| self.solid.body.displacement[i]));
+            done = end;
         }
         Ok(out)
     }

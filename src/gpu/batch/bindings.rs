@@ -113,28 +113,39 @@ pub(super) fn bind_groups(
                 ("solid_sub_cycle", Some(batch_own)) => batch_own,
                 _ => entry,
             };
-            let entries: Vec<wgpu::BindGroupEntry> = entry
-                .bindings
-                .iter()
-                .map(|&k| wgpu::BindGroupEntry {
-                    binding: k,
-                    resource: if k == TANK_PARAMS_BINDING {
-                        wgpu::BindingResource::Buffer(slot.clone())
-                    } else {
-                        table[k as usize]
-                            .unwrap_or_else(|| panic!("{name}: no buffer for binding {k}"))
-                            .as_entire_binding()
-                    },
-                })
-                .collect();
-            let group = runtime.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(name),
-                layout: &entry.bind_group_layout,
-                entries: &entries,
+            let group = entry_bind_group(&runtime.ctx.device, name, entry, |k| {
+                if k == TANK_PARAMS_BINDING {
+                    Some(wgpu::BindingResource::Buffer(slot.clone()))
+                } else {
+                    table[k as usize].map(|b| b.as_entire_binding())
+                }
             });
             (name, group)
         })
         .collect()
+}
+
+/// The bind group of `entry` (labelled `name`), each of its bindings bound to what `resource`
+/// gives for it; panics on a binding it has nothing for.
+pub(crate) fn entry_bind_group<'a>(
+    device: &wgpu::Device,
+    name: &str,
+    entry: &WgEntry,
+    resource: impl Fn(u32) -> Option<wgpu::BindingResource<'a>>,
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = entry
+        .bindings
+        .iter()
+        .map(|&k| wgpu::BindGroupEntry {
+            binding: k,
+            resource: resource(k).unwrap_or_else(|| panic!("{name}: no buffer for binding {k}")),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(name),
+        layout: &entry.bind_group_layout,
+        entries: &entries,
+    })
 }
 
 impl GpuBatch {
