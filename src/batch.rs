@@ -10,6 +10,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use crate::case::Case;
+use crate::drive::BaffleDrive;
 use crate::gpu::batch::encode::CommandCount;
 use crate::gpu::{GpuError, GpuRuntime};
 use crate::probes::{BaffleSample, ProbeLayout, ProbeSample};
@@ -102,13 +103,17 @@ impl From<GpuError> for BatchError {
 /// to keep the one it holds.
 pub type Commands<'a> = &'a mut dyn FnMut(usize, f64) -> Option<f64>;
 
+/// What [`TankBatch::advance_each`] ends with in one tank: its measurements, or its first
+/// guard trip.
+pub type TankOutcome = Result<TankProbe, GuardError>;
+
 /// Keeps every tank's command ([`Commands`] that never changes one).
 pub fn hold(_tank: usize, _time: f64) -> Option<f64> {
     None
 }
 
 /// N tanks of one case, advanced in lockstep (the same advection steps for all).
-pub trait TankBatch {
+pub trait TankBatch: Send {
     /// Tanks in the batch.
     fn tanks(&self) -> usize;
     /// The parameters the tanks share (tank 0's: time steps, U_ref, particle mass, ...).
@@ -134,6 +139,37 @@ pub trait TankBatch {
     fn probe(&mut self) -> Result<Vec<TankProbe>, BatchError> {
         self.advance_and_probe(0, &mut hold)
     }
+    /// Advection steps tank t has taken: its own clock, which [`TankBatch::write_state`] sets
+    /// (the batch's [`TankBatch::steps`] is tank 0's).
+    fn tank_steps(&self, t: usize) -> u64;
+    /// Tank t's parameters: on the CPU a tank may differ from tank 0 in more than its
+    /// excitation (another depth, other time steps); on the device only in its excitation.
+    fn tank_params(&self, t: usize) -> &SimParams;
+    /// Tank t's actuator as it stands (the base, the control clock and the command held), `None`
+    /// without a driven or elastic baffle.
+    fn drive(&self, t: usize) -> Option<BaffleDrive>;
+    /// The advection steps each tank takes in [`TankBatch::advance_each`] when tank t wants
+    /// `wanted[t]`: on the CPU its own count; on the device, which advances every tank in one
+    /// submission, the count most tanks want (the first of the most frequent), at most a
+    /// submission's.
+    fn step_counts(&self, wanted: &[u64]) -> Vec<u64>;
+    /// Advances tank t by `steps[t]` advection steps (counts of [`TankBatch::step_counts`]) with
+    /// the commands `command` gives, then measures every tank. A trip in one tank is that
+    /// tank's outcome, the others' stand (no pass reads another tank's particles); a tripped
+    /// tank's state is undefined, and its outcome stays the trip, until it is written again.
+    fn advance_each(
+        &mut self,
+        steps: &[u64],
+        command: Commands,
+    ) -> Result<Vec<TankOutcome>, BatchError>;
+    /// As [`TankBatch::write_state`], tank t measured at `layout`'s points from then on (the
+    /// device measures every tank at its batch's points, and refuses others).
+    fn reset_tank(
+        &mut self,
+        t: usize,
+        state: &TankSimulation,
+        layout: &ProbeLayout,
+    ) -> Result<(), BatchError>;
     /// Every tank's state as CPU tanks (the device's read back into host copies).
     fn read_state(&mut self) -> Result<&[TankSimulation], BatchError>;
     /// Replaces tank t's state (fluid, baffle, its clocks) by `state`'s, which must be a tank
@@ -170,18 +206,40 @@ impl Backend {
         Backend::Gpu { runtime, steps_per_submission: GPU_STEPS_PER_SUBMISSION }
     }
 
-    /// `tanks` copies of `case` at t = 0 on this backend.
+    /// `tanks` copies of `case` at t = 0 on this backend, measured at the case's probes (the
+    /// device refuses a batch it cannot hold before building the tanks).
     pub fn batch(&self, case: &Case, tanks: usize) -> Result<Box<dyn TankBatch>, BatchError> {
         if tanks == 0 {
             return Err(BatchError::Refused("a batch needs at least 1 tank".into()));
         }
-        Ok(match self {
-            Backend::Cpu => Box::new(CpuBatch::new(case, tanks)),
+        let layout = ProbeLayout::from_case(case);
+        let states = match self {
+            Backend::Cpu => vec![TankSimulation::new(case); tanks],
             Backend::Gpu { runtime, steps_per_submission } => {
-                Box::new(crate::gpu::tanks::GpuTanks::new(
+                let sps = *steps_per_submission;
+                crate::gpu::limits::build_batch_tanks(runtime, case, tanks, &layout, sps)?
+            }
+        };
+        self.batch_of(states, &layout)
+    }
+
+    /// A batch of `states` (tanks of one case, whose excitation may differ), measured at
+    /// `layout`'s points, the tanks numbered in their order.
+    pub fn batch_of(
+        &self,
+        states: Vec<TankSimulation>,
+        layout: &ProbeLayout,
+    ) -> Result<Box<dyn TankBatch>, BatchError> {
+        if states.is_empty() {
+            return Err(BatchError::Refused("a batch needs at least 1 tank".into()));
+        }
+        Ok(match self {
+            Backend::Cpu => Box::new(CpuBatch::of_states(states, layout)),
+            Backend::Gpu { runtime, steps_per_submission } => {
+                Box::new(crate::gpu::tanks::GpuTanks::of_states(
                     runtime.clone(),
-                    case,
-                    tanks,
+                    states,
+                    layout,
                     *steps_per_submission,
                 )?)
             }
@@ -197,7 +255,10 @@ pub const GPU_STEPS_PER_SUBMISSION: usize = 1024;
 #[derive(Debug, Clone)]
 pub struct CpuBatch {
     tanks: Vec<TankSimulation>,
-    layout: ProbeLayout,
+    /// Where each tank is measured.
+    layouts: Vec<ProbeLayout>,
+    /// Each tank's guard trip, kept until the tank is written again.
+    trips: Vec<Option<GuardError>>,
     /// Each tank's pass timings, once [`TankBatch::time_passes`] asked for them.
     timings: Option<Vec<PassTimings>>,
 }
@@ -206,14 +267,47 @@ impl CpuBatch {
     /// `tanks` copies of `case` at t = 0, numbered in their guards' messages.
     pub fn new(case: &Case, tanks: usize) -> Self {
         let first = TankSimulation::new(case);
-        let tanks = (0..tanks)
-            .map(|k| {
-                let mut sim = first.clone();
-                sim.tank = k;
-                sim
-            })
-            .collect();
-        Self { tanks, layout: ProbeLayout::from_case(case), timings: None }
+        Self::of_states(vec![first; tanks], &ProbeLayout::from_case(case))
+    }
+
+    /// The tanks `states`, numbered in their order, each measured at `layout`'s points.
+    pub fn of_states(mut states: Vec<TankSimulation>, layout: &ProbeLayout) -> Self {
+        for (k, sim) in states.iter_mut().enumerate() {
+            sim.tank = k;
+        }
+        let n = states.len();
+        Self {
+            tanks: states,
+            layouts: vec![layout.clone(); n],
+            trips: vec![None; n],
+            timings: None,
+        }
+    }
+
+    /// One advection step of the tanks `live[t]` says, in parallel; each one's trip.
+    fn step_tanks(&mut self, live: &[bool]) -> Vec<Option<GuardError>> {
+        let step = |sim: &mut TankSimulation, go: bool, timings: Option<&mut PassTimings>| {
+            if go {
+                sim.step(timings).err()
+            } else {
+                None
+            }
+        };
+        match self.timings.as_mut() {
+            Some(timings) => self
+                .tanks
+                .par_iter_mut()
+                .zip(timings.par_iter_mut())
+                .zip(live.par_iter())
+                .map(|((sim, timings), &go)| step(sim, go, Some(timings)))
+                .collect(),
+            None => self
+                .tanks
+                .par_iter_mut()
+                .zip(live.par_iter())
+                .map(|(sim, &go)| step(sim, go, None))
+                .collect(),
+        }
     }
 
     /// The tanks (their states are always at hand on the CPU).
@@ -250,22 +344,16 @@ impl TankBatch for CpuBatch {
     }
 
     fn advance(&mut self, steps: u64, command: Commands) -> Result<(), BatchError> {
+        let all = vec![true; self.tanks.len()];
         for _ in 0..steps {
             for (t, sim) in self.tanks.iter_mut().enumerate() {
                 if let Some(c) = command(t, sim.time()) {
                     sim.set_command(c);
                 }
             }
-            let trips: Vec<Result<(), GuardError>> = match self.timings.as_mut() {
-                Some(timings) => self
-                    .tanks
-                    .par_iter_mut()
-                    .zip(timings.par_iter_mut())
-                    .map(|(sim, timings)| sim.step(Some(timings)))
-                    .collect(),
-                None => self.tanks.par_iter_mut().map(|sim| sim.step(None)).collect(),
-            };
-            trips.into_iter().collect::<Result<(), GuardError>>()?;
+            if let Some(trip) = self.step_tanks(&all).into_iter().flatten().next() {
+                return Err(trip.into());
+            }
         }
         Ok(())
     }
@@ -276,7 +364,70 @@ impl TankBatch for CpuBatch {
         command: Commands,
     ) -> Result<Vec<TankProbe>, BatchError> {
         self.advance(steps, command)?;
-        Ok(self.tanks.par_iter().map(|sim| probe_of(&self.layout, sim)).collect())
+        let layouts = &self.layouts;
+        Ok(self.tanks.par_iter().zip(layouts).map(|(sim, layout)| probe_of(layout, sim)).collect())
+    }
+
+    fn tank_steps(&self, t: usize) -> u64 {
+        self.tanks[t].steps()
+    }
+
+    fn tank_params(&self, t: usize) -> &SimParams {
+        &self.tanks[t].params
+    }
+
+    fn drive(&self, t: usize) -> Option<BaffleDrive> {
+        self.tanks[t].baffle.as_ref().map(|b| b.actuator.drive)
+    }
+
+    fn step_counts(&self, wanted: &[u64]) -> Vec<u64> {
+        wanted.to_vec()
+    }
+
+    fn advance_each(
+        &mut self,
+        steps: &[u64],
+        command: Commands,
+    ) -> Result<Vec<TankOutcome>, BatchError> {
+        let n = self.tanks.len();
+        if steps.len() != n {
+            return Err(BatchError::Refused(format!("{} step counts for {n} tanks", steps.len())));
+        }
+        for s in 0..steps.iter().copied().max().unwrap_or(0) {
+            let live: Vec<bool> = (0..n).map(|t| s < steps[t] && self.trips[t].is_none()).collect();
+            for (t, sim) in self.tanks.iter_mut().enumerate() {
+                if live[t] {
+                    if let Some(c) = command(t, sim.time()) {
+                        sim.set_command(c);
+                    }
+                }
+            }
+            for (t, trip) in self.step_tanks(&live).into_iter().enumerate() {
+                if trip.is_some() {
+                    self.trips[t] = trip;
+                }
+            }
+        }
+        let (layouts, trips) = (&self.layouts, &self.trips);
+        Ok(self
+            .tanks
+            .par_iter()
+            .zip(layouts.par_iter().zip(trips))
+            .map(|(sim, (layout, trip))| {
+                trip.clone().map_or_else(|| Ok(probe_of(layout, sim)), Err)
+            })
+            .collect())
+    }
+
+    fn reset_tank(
+        &mut self,
+        t: usize,
+        state: &TankSimulation,
+        layout: &ProbeLayout,
+    ) -> Result<(), BatchError> {
+        self.write_state(t, state)?;
+        self.layouts[t] = layout.clone();
+        Ok(())
     }
 
     fn read_state(&mut self) -> Result<&[TankSimulation], BatchError> {
@@ -291,6 +442,7 @@ impl TankBatch for CpuBatch {
             .ok_or_else(|| BatchError::Refused(format!("no tank {t} in a batch of {n}")))?;
         *tank = state.clone();
         tank.tank = t;
+        self.trips[t] = None;
         Ok(())
     }
 
@@ -400,5 +552,40 @@ mod tests {
         assert_ne!(probes[0], probes[1], "tank 0 moved its base the other way");
         assert_eq!(batch.steps(), 3);
         assert_eq!(batch.time(), alone.time());
+    }
+
+    /// The environment's advance: each CPU tank takes its own count, a trip is that tank's
+    /// outcome alone and stays so (the tank no longer steps) until the tank is written again.
+    #[test]
+    fn a_cpu_batch_advances_each_tank_by_its_own_count_and_keeps_a_trip() {
+        let case = Case::default_case().with_dp(0.02);
+        let layout = ProbeLayout::from_case(&case);
+        let start = TankSimulation::new(&case);
+        let mut batch = CpuBatch::of_states(vec![start.clone(); 3], &layout);
+        assert_eq!(batch.step_counts(&[2, 3, 1]), [2, 3, 1]);
+        let mut fast = start.clone();
+        fast.fluid.vel[0].x = 100.0;
+        batch.write_state(2, &fast).unwrap();
+        let out = batch.advance_each(&[2, 3, 1], &mut hold).unwrap();
+        let mut alone = start.clone();
+        for n in [2, 3] {
+            while alone.steps() < n {
+                alone.step(None).unwrap();
+            }
+            let t = n as usize - 2;
+            assert_eq!(out[t].as_ref().unwrap(), &probe_of(&layout, &alone), "tank {t}");
+            assert_eq!(batch.tank_steps(t), n);
+        }
+        let trip = out[2].as_ref().expect_err("tank 2's fast particle trips the speed guard");
+        assert_eq!(trip.tank, 2);
+        let tripped_at = batch.tank_steps(2);
+        let again = batch.advance_each(&[1, 1, 1], &mut hold).unwrap();
+        assert_eq!(again[2].as_ref().unwrap_err(), trip, "the trip stays the outcome");
+        assert_eq!(batch.tank_steps(2), tripped_at, "a tripped tank is not stepped");
+        assert_eq!(batch.tank_steps(0), 3);
+        batch.reset_tank(2, &start, &layout).unwrap();
+        assert!(batch.advance_each(&[0, 0, 1], &mut hold).unwrap()[2].is_ok());
+        let refused = batch.advance_each(&[1, 1], &mut hold).unwrap_err().to_string();
+        assert_eq!(refused, "2 step counts for 3 tanks");
     }
 }

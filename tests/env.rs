@@ -14,7 +14,7 @@ use slosh::case::{BaffleMode, Case};
 use slosh::env::eval::{eval, EvalOptions};
 use slosh::env::policy::from_arg;
 use slosh::env::tank::{reward, ObservationLayout, BASE_BOUND, OBS_LEN_ELASTIC, OBS_LEN_RIGID};
-use slosh::env::{EnvOptions, TankVecEnv, Variation, VecEnv};
+use slosh::env::{EnvOptions, TankVecEnv, TracedVecEnv, Variation, VecEnv};
 use slosh::sph::measure::{free_surface_height, velocity_probe};
 
 fn tiny() -> Case {
@@ -62,8 +62,7 @@ fn observation_has_the_documented_length_order_and_finite_values() {
         assert!(s.obs.iter().all(|v| v.is_finite()), "{:?}", s.obs);
         // Recompute every value independently from the tank's particles, in the order of
         // docs/method.md §5.
-        let tank = &e.tanks()[0];
-        let sim = &tank.sim;
+        let sim = &e.batch_mut().read_state().unwrap()[0];
         let (h, dp, kernel) = (sim.params.h, sim.params.dp, sim.params.kernel());
         let d = case.fluid.depth as f32;
         let mut k = 0;
@@ -122,15 +121,15 @@ fn actions_are_clipped_and_the_command_ramps_linearly() {
     case.output.interval = 1e-5;
     let mut e = env(&case, EnvOptions { record_trace: true, ..Default::default() });
     e.reset(0).unwrap();
-    let dt = e.tanks()[0].sim.params.advection_dt as f64;
-    let x0 = e.tanks()[0].base_displacement();
+    let dt = e.batch().tank_params(0).advection_dt as f64;
+    let x0 = e.batch().drive(0).expect("a moving baffle").base_displacement;
     assert_eq!(x0, 0.0);
 
     // First command 0.15 m/s; a = 0.5 steps it to 0.2 m/s, no clipping.
     let s = e.step(&[vec![0.5]]).unwrap().remove(0);
     assert!(!s.info.action_clipped && !s.info.command_clipped && !s.info.base_clipped);
     assert!((s.info.command - 0.2).abs() < 1e-12);
-    let trace = e.tanks()[0].trace.as_ref().unwrap();
+    let trace = &e.take_traces()[0];
     let n = trace.len() - 1;
     assert_eq!(n, (0.05 / dt).round() as usize, "one sample per advection step");
     for (j, sample) in trace[1..].iter().enumerate() {
@@ -210,7 +209,7 @@ fn episodes_are_truncated_after_their_last_action_and_reset_automatically() {
         assert!(s.info.blow_up.is_none());
         if k % ACTIONS != 0 {
             assert!(!s.truncated && s.final_obs.is_none(), "action {k}");
-            assert_eq!(e.tanks()[0].actions, k % ACTIONS);
+            assert_eq!(e.tank_actions(0), k % ACTIONS);
         } else {
             assert!(s.truncated, "the episode's last action truncates");
             let last = s.final_obs.expect("the episode's last observation");
@@ -218,8 +217,8 @@ fn episodes_are_truncated_after_their_last_action_and_reset_automatically() {
             assert_ne!(last, first);
             // The new episode starts from the warm start again.
             assert_eq!(s.obs, first);
-            assert_eq!(e.tanks()[0].actions, 0);
-            assert_eq!(e.tanks()[0].control_time(), 0.0);
+            assert_eq!(e.tank_actions(0), 0);
+            assert_eq!(e.context(0).control_time, 0.0);
         }
     }
 }
@@ -233,7 +232,7 @@ fn the_same_seed_gives_the_same_trajectories() {
     let run = |seed: u64| {
         let mut e = env(&case, opts());
         let mut out = vec![e.reset(seed).unwrap()];
-        let names: Vec<String> = e.tanks().iter().map(|t| t.case().name.clone()).collect();
+        let names: Vec<String> = (0..2).map(|k| e.tank_case(k).name.clone()).collect();
         for k in 0..4 {
             let a = 0.5 * (k as f32).sin();
             let steps = e.step(&[vec![a], vec![-a]]).unwrap();
@@ -250,8 +249,8 @@ fn the_same_seed_gives_the_same_trajectories() {
     for seed in 0..8 {
         let mut e = env(&case, opts());
         e.reset(seed).unwrap();
-        for t in e.tanks() {
-            seen.insert(t.case().excitation.frequency.to_bits());
+        for k in 0..2 {
+            seen.insert(e.tank_case(k).excitation.frequency.to_bits());
         }
     }
     assert_eq!(seen.len(), 2);
@@ -264,7 +263,9 @@ fn a_blow_up_resets_the_tank_and_is_reported() {
     let first = e.reset(0).unwrap();
     e.step(&[vec![0.0], vec![0.0]]).unwrap();
     // Plant a blow-up in tank 1: a speed guard far below the sloshing's speeds.
-    e.tanks_mut()[1].sim.params.u_ref = 1e-3;
+    let mut sim = e.batch_mut().read_state().unwrap()[1].clone();
+    sim.params.u_ref = 1e-3;
+    e.batch_mut().write_state(1, &sim).unwrap();
     let steps = e.step(&[vec![0.0], vec![0.0]]).unwrap();
     assert!(steps[0].info.blow_up.is_none());
     let message = steps[1].info.blow_up.as_ref().expect("tank 1 tripped");
@@ -320,7 +321,7 @@ fn the_environments_expert_follows_the_cosine_and_a_fixed_baffle_has_none() {
     let omega = 2.0 * std::f64::consts::PI * case.excitation.frequency;
     for k in 0..6 {
         let actions = e.expert_actions().expect("a moving baffle has an expert");
-        let t_end = e.tanks()[0].context().time + slosh::env::tank::ACTION_INTERVAL;
+        let t_end = e.context(0).time + slosh::env::tank::ACTION_INTERVAL;
         let step = e.step(&actions).unwrap().remove(0);
         let want = amplitude * (omega * t_end).cos();
         assert!(!step.info.action_clipped, "action {k}: {actions:?}");

@@ -1,5 +1,5 @@
-//! The GPU vector environment (`GpuVecEnv`) against the CPU one (`TankVecEnv`), tank for tank:
-//! observations, rewards and infos on the same seed and actions, truncation and automatic
+//! The vector environment (`TankVecEnv`) on the GPU backend against the CPU backend, tank for
+//! tank: observations, rewards and infos on the same seed and actions, truncation and automatic
 //! reset, and a tank's independence from the others in its batch.
 //!
 //! Tolerance: the device evaluates the CPU path's f32 expressions in the same order, so the two
@@ -21,9 +21,10 @@ mod common;
 use std::path::Path;
 use std::sync::{Arc, Mutex, OnceLock};
 
+use slosh::batch::Backend;
 use slosh::case::{BaffleMode, Case};
 use slosh::env::tank::{OBS_LEN_ELASTIC, OBS_LEN_RIGID};
-use slosh::env::{EnvOptions, GpuVecEnv, Step, TankVecEnv, VecEnv};
+use slosh::env::{EnvOptions, Step, TankVecEnv, VecEnv};
 use slosh::gpu::GpuRuntime;
 
 /// Relative tolerance of GPU vs CPU values (see the module doc).
@@ -94,10 +95,10 @@ fn cpu_env(case: &Case, o: EnvOptions) -> TankVecEnv {
     TankVecEnv::new(case, o).unwrap()
 }
 
-fn gpu_env(runtime: &Arc<GpuRuntime>, case: &Case, o: EnvOptions) -> GpuVecEnv {
+fn gpu_env(runtime: &Arc<GpuRuntime>, case: &Case, o: EnvOptions) -> TankVecEnv {
     // The CPU env of the same case computes the warm start first (under its lock).
     drop(cpu_env(case, EnvOptions { num_envs: 1, ..o.clone() }));
-    GpuVecEnv::new(runtime.clone(), case, o).unwrap()
+    TankVecEnv::on(&Backend::gpu(runtime.clone()), case, o).unwrap()
 }
 
 /// Per-tank actions of step `s`: different per tank, both signs, one outside [-1, 1].
@@ -168,7 +169,7 @@ fn step_difference(cpu: &Step, gpu: &Step, depth: f32) -> f32 {
 }
 
 /// Runs both envs `steps` steps from `reset(seed)`: the largest relative difference per part.
-fn compare(cpu: &mut TankVecEnv, gpu: &mut GpuVecEnv, steps: usize, depth: f32) -> [f32; 5] {
+fn compare(cpu: &mut TankVecEnv, gpu: &mut TankVecEnv, steps: usize, depth: f32) -> [f32; 5] {
     let n = cpu.num_envs();
     assert_eq!(gpu.num_envs(), n);
     assert_eq!(gpu.observation_len(), cpu.observation_len());
@@ -314,7 +315,7 @@ fn a_blow_up_resets_only_that_tank_and_is_reported() {
     // Plant a blow-up in tank 1: one particle far faster than U_ref.
     let mut sim = gpu.prototypes()[0].sim.clone();
     sim.fluid.vel[0].x = 100.0;
-    gpu.batch_mut().write_tank(1, &sim).unwrap();
+    gpu.batch_mut().write_state(1, &sim).unwrap();
     let steps = gpu.step(&zero).unwrap();
     let message = steps[1].info.blow_up.as_ref().expect("tank 1 tripped");
     assert!(message.contains("tank 1") && message.contains("reference speed"), "{message}");

@@ -326,7 +326,10 @@ impl VecEnv for PlantedBlowUp {
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<slosh::env::Step>> {
         self.steps += 1;
         if self.steps == self.at {
-            self.inner.tanks_mut()[1].sim.params.u_ref = 1e-3;
+            let batch = self.inner.batch_mut();
+            let mut sim = batch.read_state().unwrap()[1].clone();
+            sim.params.u_ref = 1e-3;
+            batch.write_state(1, &sim).unwrap();
         }
         self.inner.step(actions)
     }

@@ -18,11 +18,12 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
+use slosh::batch::Backend;
 use slosh::case::{Case, BUILTIN_CASES};
 use slosh::env::eval::{comparison_table, eval_many_on, EvalOptions};
 use slosh::env::policy::{Policy, PolicyContext};
 use slosh::env::vec_env::check_actions;
-use slosh::env::{EnvOptions, GpuVecEnv, Step, TankVecEnv, VecEnv};
+use slosh::env::{EnvOptions, Step, TankVecEnv, VecEnv};
 use slosh::gpu::GpuRuntime;
 
 pyo3::create_exception!(
@@ -106,26 +107,11 @@ fn actions_from(actions: &PyReadonlyArrayDyn<'_, f32>, n: usize) -> PyResult<Vec
     Ok(out)
 }
 
-/// The engine's vector env of either backend.
-enum Tanks {
-    Cpu(TankVecEnv),
-    Gpu(Box<GpuVecEnv>),
-}
-
-impl Tanks {
-    fn env(&mut self) -> &mut (dyn VecEnv + Send) {
-        match self {
-            Tanks::Cpu(e) => e,
-            Tanks::Gpu(e) => e.as_mut(),
-        }
-    }
-}
-
 /// N tanks of one case on either backend: the engine's `VecEnv` (automatic reset in the same
 /// step, blow-ups reset their tank), as numpy arrays.
 #[pyclass(module = "slosh._slosh")]
 struct RawVecEnv {
-    env: Mutex<Tanks>,
+    env: Mutex<TankVecEnv>,
     #[pyo3(get)]
     num_envs: usize,
     #[pyo3(get)]
@@ -189,23 +175,15 @@ impl RawVecEnv {
         // The warm start may be computed here (minutes on the coarse case).
         let (env, particles) = py.detach(|| {
             guarded(|| {
-                let opened = match gpu {
-                    None => TankVecEnv::new(&case, options).map(|e| {
-                        let n = e.tanks()[0].sim.fluid.len();
-                        (Tanks::Cpu(e), n)
-                    }),
-                    Some(runtime) => GpuVecEnv::new(runtime, &case, options).map(|e| {
-                        let n = e.batch().fluid_count(0);
-                        (Tanks::Gpu(Box::new(e)), n)
-                    }),
-                };
-                opened.map_err(engine_error)
+                let backend = gpu.map_or(Backend::Cpu, Backend::gpu);
+                let env = TankVecEnv::on(&backend, &case, options).map_err(engine_error)?;
+                let n = env.batch().describe().fluid_particles / num_envs;
+                Ok((env, n))
             })
         })?;
-        let mut env = env;
         Ok(Self {
-            num_envs: env.env().num_envs(),
-            observation_len: env.env().observation_len(),
+            num_envs: env.num_envs(),
+            observation_len: env.observation_len(),
             env: Mutex::new(env),
             backend: backend.to_string(),
             adapter,
@@ -220,8 +198,8 @@ impl RawVecEnv {
 
     /// Restarts every tank from its warm start; the first observations, shape `(n, obs_len)`.
     fn reset<'py>(&self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
-        let mut tanks = self.env.lock().map_err(|_| poisoned())?;
-        let env = tanks.env();
+        let mut guard = self.env.lock().map_err(|_| poisoned())?;
+        let env: &mut TankVecEnv = &mut guard;
         let obs = py.detach(|| guarded(|| env.reset(seed).map_err(engine_error)))?;
         shaped(py, obs.concat(), &[self.num_envs, self.observation_len])
     }
@@ -236,8 +214,8 @@ impl RawVecEnv {
         actions: PyReadonlyArrayDyn<'py, f32>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let actions = actions_from(&actions, self.num_envs)?;
-        let mut tanks = self.env.lock().map_err(|_| poisoned())?;
-        let env = tanks.env();
+        let mut guard = self.env.lock().map_err(|_| poisoned())?;
+        let env: &mut TankVecEnv = &mut guard;
         let steps = py.detach(|| guarded(|| env.step(&actions).map_err(engine_error)))?;
         step_tuple(py, &steps, self.observation_len)
     }
@@ -248,23 +226,25 @@ impl RawVecEnv {
         &self,
         py: Python<'py>,
     ) -> PyResult<Option<Bound<'py, PyArrayDyn<f32>>>> {
-        let mut tanks = self.env.lock().map_err(|_| poisoned())?;
+        let env = self.env.lock().map_err(|_| poisoned())?;
         let n = self.num_envs;
-        tanks.env().expert_actions().map(|a| shaped(py, a.concat(), &[n, 1])).transpose()
+        env.expert_actions().map(|a| shaped(py, a.concat(), &[n, 1])).transpose()
     }
 
     /// For tests: plants a blow-up in CPU tank `k` (its speed guard far below the sloshing's
     /// speeds, as the engine's own test does), so that its next step trips the guard.
     fn _plant_blow_up(&self, k: usize) -> PyResult<()> {
-        let mut tanks = self.env.lock().map_err(|_| poisoned())?;
-        match &mut *tanks {
-            Tanks::Cpu(e) if k < e.tanks().len() => {
-                e.tanks_mut()[k].sim.params.u_ref = 1e-3;
-                Ok(())
-            }
-            Tanks::Cpu(_) => Err(PyValueError::new_err(format!("no tank {k}"))),
-            Tanks::Gpu(_) => Err(PyValueError::new_err("plants blow-ups on the CPU backend only")),
+        let mut env = self.env.lock().map_err(|_| poisoned())?;
+        if self.backend != "cpu" {
+            return Err(PyValueError::new_err("plants blow-ups on the CPU backend only"));
         }
+        if k >= self.num_envs {
+            return Err(PyValueError::new_err(format!("no tank {k}")));
+        }
+        let batch = env.batch_mut();
+        let mut sim = batch.read_state().map_err(|e| engine_error(e.into()))?[k].clone();
+        sim.params.u_ref = 1e-3;
+        batch.write_state(k, &sim).map_err(|e| engine_error(e.into()))
     }
 }
 

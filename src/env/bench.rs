@@ -8,7 +8,8 @@ use std::sync::Arc;
 use crate::case::Case;
 use crate::gpu::GpuRuntime;
 
-use super::{EnvOptions, GpuVecEnv, TankVecEnv, VecEnv};
+use super::{EnvOptions, TankVecEnv, VecEnv};
+use crate::batch::Backend;
 
 /// One measured batch size.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -82,17 +83,11 @@ pub(super) fn open(
     options: EnvOptions,
     gpu: Option<Arc<GpuRuntime>>,
 ) -> anyhow::Result<Opened> {
-    Ok(match gpu {
-        None => {
-            let env = TankVecEnv::new(case, options)?;
-            let particles = env.tanks()[0].sim.fluid.len();
-            Opened { env: Box::new(env), particles, backend: "cpu".into(), adapter: None }
-        }
-        Some(runtime) => {
-            let name = format!("{} ({})", runtime.ctx.adapter.name, runtime.ctx.adapter.backend);
-            let env = GpuVecEnv::new(runtime, case, options)?;
-            let particles = env.batch().fluid_count(0);
-            Opened { env: Box::new(env), particles, backend: "gpu".into(), adapter: Some(name) }
-        }
-    })
+    let adapter =
+        gpu.as_ref().map(|r| format!("{} ({})", r.ctx.adapter.name, r.ctx.adapter.backend));
+    let backend = gpu.map_or(Backend::Cpu, Backend::gpu);
+    let env = TankVecEnv::on(&backend, case, options)?;
+    let info = env.batch().describe();
+    let particles = info.fluid_particles / env.num_envs();
+    Ok(Opened { env: Box::new(env), particles, backend: info.backend.into(), adapter })
 }

@@ -23,7 +23,8 @@ pub use sweep::{sweep_table, sweep_variants, SweepRow};
 use super::policy::{NoPolicy, Policy};
 use super::tank::{TraceSample, ACTION_INTERVAL, EVAL_ACTIONS};
 use super::vec_env::prototype;
-use super::{EnvOptions, GpuVecEnv, TankVecEnv, TracedVecEnv};
+use super::{EnvOptions, TankVecEnv, TracedVecEnv, VecEnv};
+use crate::batch::Backend;
 use crate::gpu::GpuRuntime;
 
 /// How an evaluation runs.
@@ -121,10 +122,8 @@ fn runs(
         record_trace: true,
         ..EnvOptions::default()
     };
-    let mut env: Box<dyn TracedVecEnv> = match gpu {
-        Some(runtime) => Box::new(GpuVecEnv::new(runtime.clone(), case, env_options)?),
-        None => Box::new(TankVecEnv::new(case, env_options)?),
-    };
+    let backend = gpu.map_or(Backend::Cpu, |runtime| Backend::gpu(runtime.clone()));
+    let mut env = TankVecEnv::on(&backend, case, env_options)?;
     for (k, policy) in policies.iter().enumerate() {
         if let Some(c) = policy.first_command(&env.context(k)) {
             env.set_first_command(k, c);

@@ -85,7 +85,7 @@ pub trait TracedVecEnv: VecEnv {
     /// What a policy of tank k knows besides the observation, at the start of its next interval.
     fn context(&self, k: usize) -> PolicyContext;
     /// Sets tank k's command at the start of control for its next episodes (a policy's own
-    /// first command, as `TankEnv::first_command`).
+    /// first command).
     fn set_first_command(&mut self, k: usize, command: f64);
     /// Each tank's trace of its current episode (with `record_trace`), emptied.
     fn take_traces(&mut self) -> Vec<Vec<TraceSample>>;
@@ -115,7 +115,6 @@ impl<E: VecEnv + ?Sized> VecEnv for Box<E> {
 
 pub mod bench;
 pub mod eval;
-pub mod gpu_vec_env;
 pub mod policy;
 pub mod soak;
 pub mod tank;
@@ -125,6 +124,4 @@ pub mod warmup;
 use policy::PolicyContext;
 use tank::TraceSample;
 
-pub use gpu_vec_env::GpuVecEnv;
-pub use tank::TankEnv;
 pub use vec_env::{EnvOptions, TankVecEnv, Variation};

@@ -1,5 +1,6 @@
-//! One tank as one environment (docs/method.md §5): actions, the ramp inside each interval, the
-//! base bound, the observation, the reward and the episode length.
+//! One tank's environment (docs/method.md §5): the actions and the ramp inside each interval, the
+//! base bound, the observation, the reward and the episode length, which the vector environment
+//! ([`TankVecEnv`](super::TankVecEnv)) applies to the tanks of a batch.
 //!
 //! # Observation (fixed order)
 //! | index  | values | what |
@@ -25,13 +26,12 @@
 //! base at the bound whose new command still points outward has its command set to zero (it stays
 //! stopped until commanded back), and the step reports `base_clipped`.
 
-use std::sync::Arc;
-
+use crate::batch::TankProbe;
 use crate::case::{BaffleMode, Case};
 use crate::control::NEUTRAL_CHI;
 use crate::math::Vec2;
-use crate::sph::measure::{free_surface_height, velocity_probe};
-use crate::sph::simulation::{GuardError, TankSimulation};
+use crate::probes::ProbeLayout;
+use crate::sph::simulation::TankSimulation;
 
 use super::warmup::WarmStart;
 use super::StepInfo;
@@ -200,6 +200,27 @@ impl ObservationLayout {
         obs
     }
 
+    /// The probe layout that measures this observation's points (a batch's measurements).
+    pub fn probe_layout(&self) -> ProbeLayout {
+        ProbeLayout {
+            gauges: self.gauges.clone(),
+            velocity: self.velocity.clone(),
+            deformation: self.deflection.clone(),
+        }
+    }
+
+    /// The observation of a tank measured as `probe` at this layout's points
+    /// ([`ObservationLayout::probe_layout`]), its command now `command`. Without a baffle the
+    /// base displacement and the deflections read 0.
+    pub fn observe(&self, actuator: &Actuator, command: f64, probe: &TankProbe) -> Vec<f32> {
+        let (base, deflection) = match probe.baffle.as_ref() {
+            Some(b) => (b.base_displacement, b.deflection.clone()),
+            None => (0.0, vec![0.0; self.deflection.len()]),
+        };
+        let s = &probe.sample;
+        self.assemble(&s.velocity, &s.eta, actuator, command, base, &deflection)
+    }
+
     /// Names of the observation's values, in order (for CSV headers and documentation).
     pub fn names(&self) -> Vec<String> {
         let mut n = Vec::with_capacity(self.len());
@@ -285,194 +306,21 @@ pub struct TraceSample {
     pub baffle_elastic: f64,
 }
 
-/// What one tank step produced (the vector env adds auto-reset and `final_obs`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct TankStep {
-    pub obs: Vec<f32>,
-    pub reward: f32,
-    pub truncated: bool,
-    pub info: StepInfo,
-}
-
-/// One tank environment.
-#[derive(Debug, Clone)]
-pub struct TankEnv {
-    prototype: Arc<TankPrototype>,
-    pub sim: TankSimulation,
-    pub layout: ObservationLayout,
-    pub actuator: Actuator,
-    /// Command at the end of the last interval (m/s or χ).
-    pub command: f64,
-    /// Command at the start of control (default: the actuator's first command).
-    pub first_command: f64,
-    /// Actions taken in this episode.
-    pub actions: usize,
-    /// Actions per episode (default: 200).
-    pub episode_actions: usize,
-    /// Samples every `output.interval` when `Some` (cleared at reset).
-    pub trace: Option<Vec<TraceSample>>,
-}
-
-impl TankEnv {
-    pub fn new(prototype: Arc<TankPrototype>) -> Self {
-        let actuator = Actuator::for_case(&prototype.case);
-        Self {
-            sim: prototype.sim.clone(),
-            layout: ObservationLayout::for_case(&prototype.case),
-            actuator,
-            command: actuator.first,
-            first_command: actuator.first,
-            actions: 0,
-            episode_actions: EPISODE_ACTIONS,
-            trace: None,
-            prototype,
-        }
-    }
-
-    pub fn prototype(&self) -> &Arc<TankPrototype> {
-        &self.prototype
-    }
-
-    pub fn case(&self) -> &Case {
-        &self.prototype.case
-    }
-
-    /// Back to the warm start (optionally of another prototype); returns the first observation.
-    pub fn reset(&mut self, prototype: Option<Arc<TankPrototype>>) -> Vec<f32> {
-        if let Some(p) = prototype {
-            self.layout = ObservationLayout::for_case(&p.case);
-            self.actuator = Actuator::for_case(&p.case);
-            self.prototype = p;
-        }
-        self.sim.clone_from(&self.prototype.sim);
-        self.command = self.first_command;
-        self.sim.set_command(self.command);
-        self.actions = 0;
-        if self.trace.is_some() {
-            let first = self.trace_sample(self.command);
-            if let Some(trace) = self.trace.as_mut() {
-                trace.clear();
-                trace.push(first);
-            }
-        }
-        self.observe()
-    }
-
-    /// What a policy knows besides the observation, at the start of the coming interval.
-    pub fn context(&self) -> super::policy::PolicyContext {
-        super::policy::PolicyContext {
-            time: self.sim.time(),
-            control_time: self.control_time(),
-            command: self.command,
-            actuator: self.actuator,
-        }
-    }
-
-    /// Time since control started (s).
-    pub fn control_time(&self) -> f64 {
-        self.sim.time() - self.prototype.control_start
-    }
-
-    /// One action interval. A tripped guard is returned as the error; the tank is then left as
-    /// it was when it tripped (the caller resets it).
-    pub fn step(&mut self, action: f32) -> Result<TankStep, GuardError> {
-        let mut info = StepInfo::default();
-        let act = self.actuator;
-        let previous = self.command;
-        let target = act.target(previous, action, &mut info);
-
-        let dt = self.sim.params.advection_dt as f64;
-        let start = self.prototype.sim.steps();
-        let (first, last) = interval_steps(start, self.actions, dt);
-        let sample_every = output_steps(self.case(), dt);
-        for step in first..last {
-            let x = self.sim.baffle.as_ref().map(|b| b.actuator.drive.base_displacement);
-            let ramp = (step - first, last - first);
-            let applied = act.applied((previous, target), ramp, x, dt, &mut info);
-            self.sim.set_command(applied);
-            self.sim.step(None)?;
-            if self.trace.is_some() && (step + 1 - start).is_multiple_of(sample_every) {
-                let sample = self.trace_sample(applied);
-                if let Some(trace) = self.trace.as_mut() {
-                    trace.push(sample);
-                }
-            }
-        }
-        let target = act.end_of_interval(target, self.base_displacement(), &mut info);
-        self.command = target;
-        self.actions += 1;
-
-        let obs = self.observe();
-        let (eta_l, eta_r) = self.gauges();
-        let d = self.case().fluid.depth;
-        let reward = reward(self.prototype.eta_b, d, eta_l, eta_r);
-        info.eta_l = eta_l;
-        info.eta_r = eta_r;
-        info.command = self.command;
-        info.base_displacement = self.base_displacement();
-        Ok(TankStep {
-            obs,
-            reward: reward as f32,
-            truncated: self.actions >= self.episode_actions,
-            info,
-        })
-    }
-
-    /// Base displacement X_b (m); 0 without a driven baffle.
-    pub fn base_displacement(&self) -> f64 {
-        self.sim.baffle.as_ref().map_or(0.0, |b| b.actuator.drive.base_displacement)
-    }
-
-    /// η at the left and right gauges (m).
-    pub fn gauges(&self) -> (f64, f64) {
-        let (h, dp) = (self.sim.params.h, self.sim.params.dp);
-        let g = &self.layout.gauges;
-        let eta = |x: f32| free_surface_height(&self.sim.fluid, x, h, dp) as f64;
-        (eta(g[0]), eta(g[g.len() - 1]))
-    }
-
-    /// The observation in the documented order.
-    pub fn observe(&self) -> Vec<f32> {
-        let sim = &self.sim;
-        let (h, dp) = (sim.params.h, sim.params.dp);
-        let kernel = sim.params.kernel();
-        let velocity: Vec<Vec2> =
-            self.layout.velocity.iter().map(|&p| velocity_probe(&sim.fluid, &kernel, p)).collect();
-        let eta: Vec<f32> =
-            self.layout.gauges.iter().map(|&x| free_surface_height(&sim.fluid, x, h, dp)).collect();
-        let deflection: Vec<f32> = self
-            .layout
-            .deflection
-            .iter()
-            .map(|&y| sim.baffle.as_ref().map_or(0.0, |b| b.deflection_at(y)))
-            .collect();
-        self.layout.assemble(
-            &velocity,
-            &eta,
-            &self.actuator,
-            self.command,
-            self.base_displacement(),
-            &deflection,
-        )
-    }
-
-    fn trace_sample(&self, applied: f64) -> TraceSample {
-        let (eta_l, eta_r) = self.gauges();
-        let (bk, be) = self
-            .sim
-            .baffle
-            .as_ref()
-            .map_or((0.0, 0.0), |b| (b.solid.kinetic_energy(), b.solid.strain_energy()));
+impl TraceSample {
+    /// The sample at time `t` (s) of a tank measured as `probe`, `applied` held over its last
+    /// advection step.
+    pub fn of(t: f64, applied: f64, probe: &TankProbe) -> Self {
+        let baffle = probe.baffle.as_ref();
         TraceSample {
-            t: self.sim.time(),
-            eta_l,
-            eta_r,
+            t,
+            eta_l: probe.sample.eta_left() as f64,
+            eta_r: probe.sample.eta_right() as f64,
             applied,
-            base_displacement: self.base_displacement(),
-            fluid_kinetic: self.sim.kinetic_energy(),
-            fluid_potential: self.sim.potential_energy(),
-            baffle_kinetic: bk,
-            baffle_elastic: be,
+            base_displacement: baffle.map_or(0.0, |b| b.base_displacement),
+            fluid_kinetic: probe.kinetic_energy,
+            fluid_potential: probe.potential_energy,
+            baffle_kinetic: baffle.map_or(0.0, |b| b.kinetic_energy),
+            baffle_elastic: baffle.map_or(0.0, |b| b.elastic_energy),
         }
     }
 }

@@ -1,6 +1,9 @@
-//! N tank environments stepped together on the CPU (one rayon task per tank), behind
-//! [`VecEnv`]: automatic reset, seeding, optional per-tank variation of excitation frequency and
-//! depth, and blow-up recovery.
+//! N tank environments over one [`TankBatch`] of either backend (the CPU's tanks in parallel
+//! with rayon, or the device's), behind [`VecEnv`]: the actions, the ramp inside each interval,
+//! the base bound, the observation, the reward and the episode length (docs/method.md §5),
+//! automatic reset, seeding, optional per-tank variation of excitation frequency and depth, and
+//! blow-up recovery. Everything but the physics is this module's code on both backends; the
+//! batch advances the tanks and measures them (the probe block, docs/method.md §7).
 //!
 //! - **Episodes** end after `episode_actions` (200) actions as *truncated* (never terminated):
 //!   the step's `final_obs` is the episode's last observation, `obs` the first of the next one,
@@ -12,6 +15,14 @@
 //!   that tank from its warm start; the step reports `info.blow_up` (what, where, when, which
 //!   tank), `truncated = true`, `final_obs = None` (no valid last state: do not store the
 //!   transition) and reward 0. `blow_ups` counts them.
+//! - **Clocks**: every tank keeps its own clock (its excitation phase). On the CPU each tank
+//!   takes exactly its interval's advection steps. The device advances its tanks by one count
+//!   per interval, the count most tanks want: while their episodes are in step (always, unless a
+//!   blow-up restarted one mid-episode) that is exactly each tank's; a tank out of step may take
+//!   one advection step more or fewer than on the CPU (it keeps its own clock and ramp).
+//! - **Traces** (`record_trace`, for evaluation): the interval is then cut at every output
+//!   interval of each tank's clock and measured there (on the device, one read-back per cut),
+//!   so every tank gets its [`TraceSample`]s.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -22,10 +33,17 @@ use rayon::prelude::*;
 
 use crate::case::Case;
 
+use crate::batch::{probe_of, Backend, TankBatch};
+use crate::drive::BaffleDrive;
+use crate::sph::simulation::GuardError;
+
 use super::policy::PolicyContext;
-use super::tank::{TankEnv, TankPrototype, TraceSample, EPISODE_ACTIONS};
+use super::tank::{
+    interval_steps, output_steps, reward, Actuator, ObservationLayout, TankPrototype, TraceSample,
+    ACTION_INTERVAL, EPISODE_ACTIONS,
+};
 use super::warmup;
-use super::{Step, TracedVecEnv, VecEnv};
+use super::{Step, StepInfo, TracedVecEnv, VecEnv};
 
 /// Per-episode variation of the tanks (docs/method.md §1 variants). Each episode of each tank draws
 /// one combination `(frequency, depth)` uniformly with the tank's seeded generator; an empty list
@@ -239,54 +257,161 @@ impl SplitMix64 {
     }
 }
 
-/// N tanks on the CPU backend.
-#[derive(Debug)]
+/// What the environment keeps of one tank (its physics is the batch's).
+#[derive(Debug, Clone)]
+struct Tank {
+    /// The warm start its current episode started from.
+    prototype: Arc<TankPrototype>,
+    /// Command at the end of the last interval (m/s or χ).
+    command: f64,
+    /// Command at the start of control (default: the actuator's first command).
+    first_command: f64,
+    /// Actions taken in this episode.
+    actions: usize,
+    rng: SplitMix64,
+}
+
+/// N tank environments over one [`TankBatch`] of either backend.
 pub struct TankVecEnv {
+    batch: Box<dyn TankBatch>,
     prototypes: Vec<Arc<TankPrototype>>,
-    tanks: Vec<TankEnv>,
-    rngs: Vec<SplitMix64>,
+    tanks: Vec<Tank>,
+    actuator: Actuator,
+    episode_actions: usize,
+    /// Each tank's trace of its current episode (with `record_trace`).
+    traces: Option<Vec<Vec<TraceSample>>>,
     /// Guard trips so far (each reset its tank).
     pub blow_ups: u64,
 }
 
+impl std::fmt::Debug for TankVecEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TankVecEnv")
+            .field("backend", &self.batch.describe().backend)
+            .field("tanks", &self.tanks)
+            .field("blow_ups", &self.blow_ups)
+            .finish_non_exhaustive()
+    }
+}
+
 impl TankVecEnv {
-    /// Builds `options.num_envs` tanks of `case` (and its variants) at their warm starts,
-    /// computing missing ones into `options.cache_dir` first.
+    /// Builds `options.num_envs` tanks of `case` (and its variants) at their warm starts on the
+    /// CPU, computing missing ones into `options.cache_dir` first.
     pub fn new(case: &Case, options: EnvOptions) -> anyhow::Result<Self> {
+        Self::on(&Backend::Cpu, case, options)
+    }
+
+    /// As [`TankVecEnv::new`], on `backend`. The warm starts are computed or loaded on the CPU
+    /// and written into a tank when it (re)starts. On the device an action interval is one
+    /// submission, and the tanks of a batch share their time steps, so depth variants are
+    /// refused there.
+    pub fn on(backend: &Backend, case: &Case, options: EnvOptions) -> anyhow::Result<Self> {
         anyhow::ensure!(options.num_envs >= 1, "the number of tanks (--envs) must be at least 1");
         anyhow::ensure!(options.episode_actions >= 1, "episodes must have at least 1 action");
         let prototypes = prototypes(case, &options)?;
+        let p0 = prototypes[0].clone();
+        let dt = p0.sim.params.advection_dt as f64;
+        let backend = match backend {
+            Backend::Cpu => Backend::Cpu,
+            Backend::Gpu { runtime, .. } => {
+                anyhow::ensure!(
+                    options.variation.depths.len() <= 1,
+                    "depth variants change the time steps, and the tanks of a GPU batch share \
+                     theirs (use --backend cpu, or vary the frequency only)"
+                );
+                let steps_per_submission = (ACTION_INTERVAL / dt).ceil() as usize + 1;
+                Backend::Gpu { runtime: runtime.clone(), steps_per_submission }
+            }
+        };
+        let layout = ObservationLayout::for_case(&p0.case).probe_layout();
+        let batch = backend.batch_of(vec![p0.sim.clone(); options.num_envs], &layout)?;
+        let actuator = Actuator::for_case(&p0.case);
+        let first_command = options.first_command.unwrap_or(actuator.first);
         let tanks = (0..options.num_envs)
-            .map(|k| {
-                let mut t = TankEnv::new(prototypes[0].clone());
-                t.episode_actions = options.episode_actions;
-                if let Some(c) = options.first_command {
-                    t.first_command = c;
-                }
-                if options.record_trace {
-                    t.trace = Some(Vec::new());
-                }
-                t.reset(None);
-                t.sim.tank = k;
-                t
+            .map(|k| Tank {
+                prototype: p0.clone(),
+                command: first_command,
+                first_command,
+                actions: 0,
+                rng: SplitMix64(k as u64),
             })
             .collect();
-        let rngs = (0..options.num_envs).map(|k| SplitMix64(k as u64)).collect();
-        Ok(Self { prototypes, tanks, rngs, blow_ups: 0 })
+        let traces = options.record_trace.then(|| vec![Vec::new(); options.num_envs]);
+        let mut env = Self {
+            batch,
+            prototypes,
+            tanks,
+            actuator,
+            episode_actions: options.episode_actions,
+            traces,
+            blow_ups: 0,
+        };
+        for k in 0..options.num_envs {
+            env.start_episode(k, p0.clone())?;
+        }
+        Ok(env)
     }
 
-    /// The tanks (for traces, the current cases, and tests).
-    pub fn tanks(&self) -> &[TankEnv] {
-        &self.tanks
+    /// The batch that holds the tanks' physics.
+    pub fn batch(&self) -> &dyn TankBatch {
+        self.batch.as_ref()
     }
 
-    pub fn tanks_mut(&mut self) -> &mut [TankEnv] {
-        &mut self.tanks
+    /// The batch, to read a tank's state or plant one in tests.
+    pub fn batch_mut(&mut self) -> &mut dyn TankBatch {
+        self.batch.as_mut()
     }
 
     /// The warm-start prototypes, one per variant.
     pub fn prototypes(&self) -> &[Arc<TankPrototype>] {
         &self.prototypes
+    }
+
+    /// The prototype tank k's current episode started from.
+    pub fn tank_prototype(&self, k: usize) -> &Arc<TankPrototype> {
+        &self.tanks[k].prototype
+    }
+
+    /// The case of tank k's current episode (its variant).
+    pub fn tank_case(&self, k: usize) -> &Case {
+        &self.tanks[k].prototype.case
+    }
+
+    /// Actions tank k has taken in its current episode.
+    pub fn tank_actions(&self, k: usize) -> usize {
+        self.tanks[k].actions
+    }
+
+    /// Starts tank k's episode from the warm start `p`: its state written into the batch with
+    /// the first command, and its first observation (and trace sample) measured on the host
+    /// from the warm start, by the CPU path's code on both backends.
+    fn start_episode(&mut self, k: usize, p: Arc<TankPrototype>) -> anyhow::Result<Vec<f32>> {
+        let tank = &mut self.tanks[k];
+        let layout = ObservationLayout::for_case(&p.case);
+        let probes = layout.probe_layout();
+        let mut sim = p.sim.clone();
+        sim.tank = k;
+        sim.set_command(tank.first_command);
+        self.batch.reset_tank(k, &sim, &probes)?;
+        let probe = probe_of(&probes, &sim);
+        tank.prototype = p;
+        tank.command = tank.first_command;
+        tank.actions = 0;
+        if let Some(traces) = self.traces.as_mut() {
+            traces[k] = vec![TraceSample::of(sim.time(), tank.command, &probe)];
+        }
+        Ok(layout.observe(&self.actuator, tank.command, &probe))
+    }
+
+    /// Restarts tank k from a warm start drawn with its generator; its first observation.
+    fn reset_tank(&mut self, k: usize) -> anyhow::Result<Vec<f32>> {
+        let p = draw_prototype(&mut self.tanks[k].rng, &self.prototypes);
+        self.start_episode(k, p)
+    }
+
+    /// Tank k's advection step (s).
+    fn dt(&self, k: usize) -> f64 {
+        self.batch.tank_params(k).advection_dt as f64
     }
 }
 
@@ -299,25 +424,13 @@ pub fn check_actions(actions: &[Vec<f32>], tanks: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Resets tank `k` to a variant drawn with its generator.
-fn reset_tank(
-    k: usize,
-    tank: &mut TankEnv,
-    rng: &mut SplitMix64,
-    prototypes: &[Arc<TankPrototype>],
-) -> Vec<f32> {
-    let obs = tank.reset(Some(draw_prototype(rng, prototypes)));
-    tank.sim.tank = k;
-    obs
-}
-
 impl VecEnv for TankVecEnv {
     fn num_envs(&self) -> usize {
         self.tanks.len()
     }
 
     fn observation_len(&self) -> usize {
-        self.tanks[0].layout.len()
+        ObservationLayout::for_case(&self.tanks[0].prototype.case).len()
     }
 
     fn action_len(&self) -> usize {
@@ -325,58 +438,162 @@ impl VecEnv for TankVecEnv {
     }
 
     fn reset(&mut self, seed: u64) -> anyhow::Result<Vec<Vec<f32>>> {
-        let protos = &self.prototypes;
-        let out = self
-            .tanks
-            .par_iter_mut()
-            .zip(self.rngs.par_iter_mut())
-            .enumerate()
-            .map(|(k, (tank, rng))| {
-                *rng = tank_rng(seed, k);
-                reset_tank(k, tank, rng, protos)
+        (0..self.tanks.len())
+            .map(|k| {
+                self.tanks[k].rng = tank_rng(seed, k);
+                self.reset_tank(k)
             })
-            .collect();
-        Ok(out)
-    }
-
-    fn expert_actions(&self) -> Option<Vec<Vec<f32>>> {
-        self.tanks
-            .iter()
-            .map(|t| super::policy::expert_action(t.case(), &t.context()).map(|a| vec![a]))
             .collect()
     }
 
-    fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
-        check_actions(actions, self.tanks.len())?;
-        let protos = &self.prototypes;
-        let steps: Vec<Step> = self
-            .tanks
-            .par_iter_mut()
-            .zip(self.rngs.par_iter_mut())
-            .zip(actions.par_iter())
-            .enumerate()
-            .map(|(k, ((tank, rng), action))| match tank.step(action[0]) {
-                Ok(s) if s.truncated => {
-                    let obs = reset_tank(k, tank, rng, protos);
-                    Step::of_episode(obs, s.reward, Some(s.obs), s.info)
-                }
-                Ok(s) => Step::of_episode(s.obs, s.reward, None, s.info),
-                Err(e) => {
-                    let message =
-                        format!("{e} (case {}, action {})", tank.case().name, tank.actions);
-                    tracing::warn!("blow-up, tank reset from its warm start: {message}");
-                    Step::blow_up(reset_tank(k, tank, rng, protos), message)
-                }
+    fn expert_actions(&self) -> Option<Vec<Vec<f32>>> {
+        (0..self.tanks.len())
+            .map(|k| {
+                let case = &self.tanks[k].prototype.case;
+                super::policy::expert_action(case, &self.context(k)).map(|a| vec![a])
             })
-            .collect();
-        self.blow_ups += steps.iter().filter(|s| s.info.blow_up.is_some()).count() as u64;
+            .collect()
+    }
+
+    /// One action interval of every tank: the whole advection steps that cover it
+    /// ([`interval_steps`], each tank's own on the CPU, the count most tanks want on the
+    /// device), the command ramping over them with the base bound ([`Actuator::applied`]), cut
+    /// at every output interval of a tank's clock while traces are recorded.
+    fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
+        let n_tanks = self.tanks.len();
+        check_actions(actions, n_tanks)?;
+        let act = self.actuator;
+        let dt: Vec<f64> = (0..n_tanks).map(|k| self.dt(k)).collect();
+        let mut infos = vec![StepInfo::default(); n_tanks];
+        let mut ramps = Vec::with_capacity(n_tanks);
+        let mut wanted = Vec::with_capacity(n_tanks);
+        for (k, tank) in self.tanks.iter().enumerate() {
+            ramps.push((tank.command, act.target(tank.command, actions[k][0], &mut infos[k])));
+            let (_, last) = interval_steps(tank.prototype.sim.steps(), tank.actions, dt[k]);
+            wanted.push(last.saturating_sub(self.batch.tank_steps(k)));
+        }
+        let totals = self.batch.step_counts(&wanted);
+        // The base bound needs the base before each step: a copy of each tank's actuator,
+        // advanced as the batch advances it.
+        let mut drives: Vec<Option<BaffleDrive>> =
+            (0..n_tanks).map(|k| self.batch.drive(k)).collect();
+        let mut ramp_step = vec![0u64; n_tanks];
+        let mut applied: Vec<f64> = ramps.iter().map(|r| r.0).collect();
+        let mut done = vec![0u64; n_tanks];
+        let mut trips: Vec<Option<GuardError>> = vec![None; n_tanks];
+        let last = loop {
+            // This round: to each tank's next trace sample, or to its interval's end.
+            let chunk: Vec<u64> = (0..n_tanks)
+                .map(|k| {
+                    let left = totals[k].saturating_sub(done[k]);
+                    match self.traces {
+                        Some(_) => {
+                            let p = &self.tanks[k].prototype;
+                            let every = output_steps(&p.case, dt[k]);
+                            let since = self.batch.tank_steps(k) - p.sim.steps();
+                            left.min(every - since % every)
+                        }
+                        None => left,
+                    }
+                })
+                .collect();
+            let counts = self.batch.step_counts(&chunk);
+            let outcomes = {
+                let infos = &mut infos;
+                let mut command = |t: usize, _time: f64| -> Option<f64> {
+                    let base = drives[t].map(|d| d.base_displacement);
+                    let a = act.applied(
+                        ramps[t],
+                        (ramp_step[t], totals[t]),
+                        base,
+                        dt[t],
+                        &mut infos[t],
+                    );
+                    ramp_step[t] += 1;
+                    if let Some(d) = drives[t].as_mut() {
+                        d.command = a;
+                        d.advance(dt[t]);
+                    }
+                    applied[t] = a;
+                    Some(a)
+                };
+                self.batch.advance_each(&counts, &mut command)?
+            };
+            for (k, outcome) in outcomes.iter().enumerate() {
+                done[k] += counts[k];
+                match outcome {
+                    Err(trip) if trips[k].is_none() => trips[k] = Some(trip.clone()),
+                    Ok(probe) if trips[k].is_none() && counts[k] > 0 => {
+                        let p = &self.tanks[k].prototype;
+                        let since = self.batch.tank_steps(k) - p.sim.steps();
+                        if let Some(traces) = self.traces.as_mut() {
+                            if since.is_multiple_of(output_steps(&p.case, dt[k])) {
+                                let t = self.batch.tank_steps(k) as f64 * dt[k];
+                                traces[k].push(TraceSample::of(t, applied[k], probe));
+                            }
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            if (0..n_tanks).all(|k| done[k] >= totals[k]) {
+                break outcomes;
+            }
+        };
+        let mut steps = Vec::with_capacity(n_tanks);
+        for (k, outcome) in last.into_iter().enumerate() {
+            let probe = match (trips[k].take(), outcome) {
+                (None, Ok(probe)) => probe,
+                (trip, outcome) => {
+                    let trip = trip.or(outcome.err()).expect("a tank without a probe tripped");
+                    let tank = &self.tanks[k];
+                    let message = format!(
+                        "{trip} (case {}, action {})",
+                        tank.prototype.case.name, tank.actions
+                    );
+                    tracing::warn!("blow-up, tank reset from its warm start: {message}");
+                    let obs = self.reset_tank(k)?;
+                    self.blow_ups += 1;
+                    steps.push(Step::blow_up(obs, message));
+                    continue;
+                }
+            };
+            let mut info = std::mem::take(&mut infos[k]);
+            let base = probe.baffle.as_ref().map_or(0.0, |b| b.base_displacement);
+            let command = act.end_of_interval(ramps[k].1, base, &mut info);
+            let tank = &mut self.tanks[k];
+            let layout = ObservationLayout::for_case(&tank.prototype.case);
+            let obs = layout.observe(&act, command, &probe);
+            let (eta_l, eta_r) = (probe.sample.eta_left() as f64, probe.sample.eta_right() as f64);
+            let d = tank.prototype.case.fluid.depth;
+            let r = reward(tank.prototype.eta_b, d, eta_l, eta_r) as f32;
+            tank.command = command;
+            tank.actions += 1;
+            info.eta_l = eta_l;
+            info.eta_r = eta_r;
+            info.command = command;
+            info.base_displacement = base;
+            if tank.actions >= self.episode_actions {
+                let first = self.reset_tank(k)?;
+                steps.push(Step::of_episode(first, r, Some(obs), info));
+            } else {
+                steps.push(Step::of_episode(obs, r, None, info));
+            }
+        }
         Ok(steps)
     }
 }
 
 impl TracedVecEnv for TankVecEnv {
     fn context(&self, k: usize) -> PolicyContext {
-        self.tanks[k].context()
+        let tank = &self.tanks[k];
+        let time = self.batch.tank_steps(k) as f64 * self.dt(k);
+        PolicyContext {
+            time,
+            control_time: time - tank.prototype.control_start,
+            command: tank.command,
+            actuator: self.actuator,
+        }
     }
 
     fn set_first_command(&mut self, k: usize, command: f64) {
@@ -384,10 +601,8 @@ impl TracedVecEnv for TankVecEnv {
     }
 
     fn take_traces(&mut self) -> Vec<Vec<TraceSample>> {
-        self.tanks
-            .iter_mut()
-            .map(|t| t.trace.as_mut().map(std::mem::take).unwrap_or_default())
-            .collect()
+        let traces = self.traces.iter_mut().flatten();
+        traces.map(std::mem::take).collect()
     }
 }
 

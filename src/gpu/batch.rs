@@ -460,6 +460,11 @@ impl GpuBatch {
         &self.tank_params[t]
     }
 
+    /// The points every tank is measured at.
+    pub fn probe_layout(&self) -> &ProbeLayout {
+        &self.probe_layout
+    }
+
     /// Advection steps taken (the same for every tank).
     pub fn steps(&self) -> u64 {
         self.steps

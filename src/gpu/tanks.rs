@@ -5,9 +5,9 @@
 use std::sync::Arc;
 
 use crate::batch::{
-    BatchError, BatchInfo, Commands, DeviceInfo, PassSeconds, TankBatch, TankProbe,
+    BatchError, BatchInfo, Commands, DeviceInfo, PassSeconds, TankBatch, TankOutcome, TankProbe,
 };
-use crate::case::Case;
+use crate::drive::BaffleDrive;
 use crate::gpu::{GpuBatch, GpuError, GpuRuntime};
 use crate::probes::ProbeLayout;
 use crate::sph::params::SimParams;
@@ -22,30 +22,38 @@ pub struct GpuTanks {
 }
 
 impl GpuTanks {
-    /// `tanks` copies of `case` at t = 0 on `runtime`'s device, in submissions of at most
-    /// `steps_per_submission` advection steps; refuses a batch the adapter cannot hold.
-    pub fn new(
+    /// The tanks `states` (of one case, their excitation may differ) on `runtime`'s device,
+    /// each measured at `layout`'s points, in submissions of at most `steps_per_submission`
+    /// advection steps.
+    pub fn of_states(
         runtime: Arc<GpuRuntime>,
-        case: &Case,
-        tanks: usize,
+        mut states: Vec<TankSimulation>,
+        layout: &ProbeLayout,
         steps_per_submission: usize,
     ) -> Result<Self, GpuError> {
-        let layout = ProbeLayout::from_case(case);
-        let host = crate::gpu::limits::build_batch_tanks(
-            &runtime,
-            case,
-            tanks,
-            &layout,
-            steps_per_submission,
-        )?;
-        let batch = GpuBatch::new(runtime, &host, &layout, steps_per_submission)?;
-        Ok(Self { batch, host })
+        for (k, sim) in states.iter_mut().enumerate() {
+            sim.tank = k;
+        }
+        let batch = GpuBatch::new(runtime, &states, layout, steps_per_submission)?;
+        Ok(Self { batch, host: states })
     }
 
     /// The batch on the device.
     pub fn batch(&self) -> &GpuBatch {
         &self.batch
     }
+}
+
+/// The value most of `values` hold (the first of the most frequent, in order).
+fn most_common(values: &[u64]) -> u64 {
+    let mut best = (0usize, values.first().copied().unwrap_or(0));
+    for &v in values {
+        let count = values.iter().filter(|&&w| w == v).count();
+        if count > best.0 {
+            best = (count, v);
+        }
+    }
+    best.1
 }
 
 /// Every tank's held command (0 without a driven baffle).
@@ -92,6 +100,65 @@ impl TankBatch for GpuTanks {
         self.advance(steps - last, &mut *command)?;
         let mut device_command = with_held(held_commands(&self.batch), command);
         Ok(self.batch.advance_and_probe_commanded(last as usize, &mut device_command)?)
+    }
+
+    fn tank_steps(&self, t: usize) -> u64 {
+        self.batch.tank_steps(t)
+    }
+
+    fn tank_params(&self, t: usize) -> &SimParams {
+        self.batch.params(t)
+    }
+
+    fn drive(&self, t: usize) -> Option<BaffleDrive> {
+        let drives = &self.batch.baffle.actuator.drives;
+        if self.batch.baffle.is_coupled() {
+            drives.get(t).copied()
+        } else {
+            None
+        }
+    }
+
+    fn step_counts(&self, wanted: &[u64]) -> Vec<u64> {
+        let n = most_common(wanted).min(self.batch.max_steps_per_submission as u64);
+        vec![n; wanted.len()]
+    }
+
+    fn advance_each(
+        &mut self,
+        steps: &[u64],
+        command: Commands,
+    ) -> Result<Vec<TankOutcome>, BatchError> {
+        let n = steps.first().copied().unwrap_or(0);
+        if steps.len() != self.batch.tanks() || steps.iter().any(|&s| s != n) {
+            return Err(BatchError::Refused(format!(
+                "the device advances its {} tanks by one count, not by {steps:?}",
+                self.batch.tanks()
+            )));
+        }
+        let mut device_command = with_held(held_commands(&self.batch), command);
+        let read = self.batch.advance_interval(n as usize, &mut device_command)?;
+        Ok(read
+            .trips
+            .into_iter()
+            .zip(read.probes)
+            .map(|(trip, p)| trip.map_or(Ok(p), Err))
+            .collect())
+    }
+
+    fn reset_tank(
+        &mut self,
+        t: usize,
+        state: &TankSimulation,
+        layout: &ProbeLayout,
+    ) -> Result<(), BatchError> {
+        if layout != self.batch.probe_layout() {
+            return Err(BatchError::Refused(format!(
+                "tank {t} would be measured at other points than its batch's (another depth?): \
+                 the device measures every tank of a batch at one layout"
+            )));
+        }
+        self.write_state(t, state)
     }
 
     fn read_state(&mut self) -> Result<&[TankSimulation], BatchError> {
@@ -147,3 +214,15 @@ impl TankBatch for GpuTanks {
 
 /// Dispatches of each pass that [`TankBatch::pass_seconds`] times on the device.
 const PASS_REPEATS: u32 = 10;
+
+#[cfg(test)]
+mod tests {
+    use super::most_common;
+
+    #[test]
+    fn the_device_takes_the_step_count_most_tanks_want() {
+        assert_eq!(most_common(&[36, 35, 36]), 36);
+        assert_eq!(most_common(&[35, 36]), 35);
+        assert_eq!(most_common(&[7]), 7);
+    }
+}

@@ -9,8 +9,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use slosh::case::Case;
 
 use crate::cli::progress::Progress;
+use slosh::batch::Backend;
 use slosh::env::tank::ACTION_INTERVAL;
-use slosh::env::{EnvOptions, GpuVecEnv, TankVecEnv, VecEnv};
+use slosh::env::{EnvOptions, TankVecEnv};
 use slosh::rl::config::TrainConfig;
 use slosh::rl::train::{self, EnvTiming, TrainEvent, TrainOptions};
 
@@ -110,13 +111,14 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
         true => Some(slosh::gpu::GpuRuntime::new(args.adapter.as_deref())?),
         false => None,
     };
-    let mut env: Box<dyn VecEnv> = match &runtime {
-        None => Box::new(TankVecEnv::new(case, env_opts)?),
+    let backend = match &runtime {
+        None => Backend::Cpu,
         Some(runtime) => {
             eprintln!("tanks on {} ({})", runtime.ctx.adapter.name, runtime.ctx.adapter.backend);
-            Box::new(GpuVecEnv::new(runtime.clone(), case, env_opts)?)
+            Backend::gpu(runtime.clone())
         }
     };
+    let mut env = TankVecEnv::on(&backend, case, env_opts)?;
     let opts = TrainOptions {
         out: out.clone(),
         resume,

@@ -139,10 +139,30 @@ impl GpuBatch {
         with_probes: bool,
         command: Option<&mut dyn FnMut(usize, f64) -> f64>,
     ) -> Result<Option<Vec<TankProbe>>, GpuError> {
+        let (words, guard_words) = self.submit_and_read(n, with_probes, command)?;
+        let first_step = self.steps;
+        self.steps += n as u64;
+        self.trip_from_words(&words[..guard_words], first_step)?;
+        if !with_probes {
+            return Ok(None);
+        }
+        let values: &[f32] = bytemuck::cast_slice(&words[guard_words..]);
+        Ok(Some(self.probe_blocks(values)))
+    }
+
+    /// Writes the step tables of `n` advection steps (with `command`'s commands), submits
+    /// them and reads back in one copy the guard block and, `with_probes`, the probe block:
+    /// the words read and how many of them are the guard block's. The clock is the caller's
+    /// to advance.
+    pub(super) fn submit_and_read(
+        &mut self,
+        n: usize,
+        with_probes: bool,
+        command: Option<&mut dyn FnMut(usize, f64) -> f64>,
+    ) -> Result<(Vec<u32>, usize), GpuError> {
         self.write_step_tables(n, command);
         let mut encoder = self.submit_advection_steps(n, with_probes);
         let ctx = &self.runtime.ctx;
-        // One staging buffer for the guard block and (optionally) the probe block.
         let guard_bytes = self.scratch.guard.size();
         let probe_bytes = if with_probes { self.scratch.probe.size() } else { 0 };
         let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
@@ -153,24 +173,11 @@ impl GpuBatch {
         });
         encoder.copy_buffer_to_buffer(&self.scratch.guard, 0, &staging, 0, guard_bytes);
         if with_probes {
-            encoder.copy_buffer_to_buffer(
-                &self.scratch.probe,
-                0,
-                &staging,
-                guard_bytes,
-                probe_bytes,
-            );
+            let probe = &self.scratch.probe;
+            encoder.copy_buffer_to_buffer(probe, 0, &staging, guard_bytes, probe_bytes);
         }
         ctx.queue.submit([encoder.finish()]);
-        let words: Vec<u32> = map_read(ctx, &staging)?;
-        let first_step = self.steps;
-        self.steps += n as u64;
-        self.trip_from_words(&words[..guard_bytes as usize / 4], first_step)?;
-        if !with_probes {
-            return Ok(None);
-        }
-        let values: &[f32] = bytemuck::cast_slice(&words[guard_bytes as usize / 4..]);
-        Ok(Some(self.probe_blocks(values)))
+        Ok((map_read(ctx, &staging)?, guard_bytes as usize / 4))
     }
 
     /// Clears the guards and submits advection steps `0..n` of the step table (written before)

@@ -1,9 +1,10 @@
-//! One tank of a batch at a time, for the GPU vector environment: each tank's clock, one tank's
-//! state uploaded from a CPU tank (a reset to the warm start), and an action interval advanced
-//! with per-step commands in one submission whose only read-back is the guard words, the probe
-//! block and a few baffle positions per tank (docs/method.md §7).
+//! One tank of a batch at a time, for the vector environment (through
+//! [`TankBatch::advance_each`](crate::batch::TankBatch::advance_each)): each tank's clock, one
+//! tank's state uploaded from a CPU tank (a reset to the warm start), and an action interval
+//! advanced with per-step commands in one submission whose only read-back is the guard words and
+//! the probe block (docs/method.md §7).
 
-use super::{map_read, shared_part, GpuBatch, GUARD_WORDS};
+use super::{shared_part, GpuBatch, GUARD_WORDS};
 use crate::batch::TankProbe;
 use crate::gpu::GpuError;
 use crate::math::Vec2;
@@ -17,21 +18,6 @@ pub struct IntervalReadBack {
     pub trips: Vec<Option<GuardError>>,
     /// Each tank's probe block at the end of the interval.
     pub probes: Vec<TankProbe>,
-    /// Each tank's baffle displacements `u = r - r0` (m) at the requested particles, in the
-    /// requested order.
-    pub baffle_displacement: Vec<Vec<Vec2>>,
-}
-
-/// Runs of consecutive indices `(first, length)` of `indices`, in their order.
-fn runs(indices: &[usize]) -> Vec<(usize, usize)> {
-    let mut out: Vec<(usize, usize)> = Vec::new();
-    for &i in indices {
-        match out.last_mut() {
-            Some((first, len)) if *first + *len == i => *len += 1,
-            _ => out.push((i, 1)),
-        }
-    }
-    out
 }
 
 impl GpuBatch {
@@ -144,50 +130,16 @@ impl GpuBatch {
     /// Advances every tank by `steps` advection steps (one submission, at most
     /// `max_steps_per_submission`), tank t's command for the step starting at its time s being
     /// `command(t, s)` (called in step order), then reads back in one copy each tank's guard
-    /// words, its probe block and the displacements of its baffle particles `baffle_points`
-    /// (indices within a tank's baffle). A trip in one tank is reported for that tank; the
-    /// others' results stand (no pass reads another tank's particles).
+    /// words and its probe block. A trip in one tank is reported for that tank; the others'
+    /// results stand (no pass reads another tank's particles).
     pub fn advance_interval(
         &mut self,
         steps: usize,
         command: &mut dyn FnMut(usize, f64) -> f64,
-        baffle_points: &[usize],
     ) -> Result<IntervalReadBack, GpuError> {
         assert!(steps <= self.max_steps_per_submission, "one submission per interval");
         let n_tanks = self.tanks.len();
-        if baffle_points.iter().any(|&i| i >= self.baffle.n) {
-            return Err(GpuError::Batch(format!(
-                "a baffle probe particle is past the baffle's {} particles",
-                self.baffle.n
-            )));
-        }
-        self.write_step_tables(steps, Some(command));
-        let mut encoder = self.submit_advection_steps(steps, true);
-        let ctx = &self.runtime.ctx;
-        let guard_bytes = self.scratch.guard.size();
-        let probe_bytes = self.scratch.probe.size();
-        let point_bytes = (n_tanks * baffle_points.len() * 8) as u64;
-        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("interval read-back"),
-            size: guard_bytes + probe_bytes + point_bytes.max(4),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        encoder.copy_buffer_to_buffer(&self.scratch.guard, 0, &staging, 0, guard_bytes);
-        encoder.copy_buffer_to_buffer(&self.scratch.probe, 0, &staging, guard_bytes, probe_bytes);
-        let point_runs = runs(baffle_points);
-        let mut at = guard_bytes + probe_bytes;
-        for t in 0..n_tanks {
-            for &(first, len) in &point_runs {
-                let from = ((t * self.baffle.n + first) * 8) as u64;
-                let source = &self.baffle.state.displacement;
-                encoder.copy_buffer_to_buffer(source, from, &staging, at, len as u64 * 8);
-                at += len as u64 * 8;
-            }
-        }
-        ctx.queue.submit([encoder.finish()]);
-        let words: Vec<u32> = map_read(ctx, &staging)?;
-        let guard_words = guard_bytes as usize / 4;
+        let (words, guard_words) = self.submit_and_read(steps, true, Some(command))?;
         let trips = (0..n_tanks)
             .map(|t| {
                 let mut mine = vec![u32::MAX; guard_words];
@@ -198,28 +150,7 @@ impl GpuBatch {
             .collect();
         self.steps += steps as u64;
         let values: &[f32] = bytemuck::cast_slice(&words[guard_words..]);
-        let probes = self.probe_blocks(&values[..probe_bytes as usize / 4]);
-        let points = &values[probe_bytes as usize / 4..];
-        let m = baffle_points.len();
-        let baffle_displacement = (0..n_tanks)
-            .map(|t| {
-                points[2 * t * m..2 * (t + 1) * m]
-                    .chunks(2)
-                    .map(|c| Vec2::new(c[0], c[1]))
-                    .collect()
-            })
-            .collect();
-        Ok(IntervalReadBack { trips, probes, baffle_displacement })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::runs;
-
-    #[test]
-    fn runs_group_consecutive_indices() {
-        assert_eq!(runs(&[3, 4, 5, 9, 10, 2]), vec![(3, 3), (9, 2), (2, 1)]);
-        assert!(runs(&[]).is_empty());
+        let probes = self.probe_blocks(values);
+        Ok(IntervalReadBack { trips, probes })
     }
 }
