@@ -112,11 +112,15 @@ pub fn hold(_tank: usize, _time: f64) -> Option<f64> {
     None
 }
 
-/// N tanks of one case, advanced in lockstep (the same advection steps for all).
+/// N tanks of one case. [`TankBatch::advance`] takes every tank the same advection steps;
+/// [`TankBatch::advance_each`] lets each tank take its own where the backend can (the CPU),
+/// for the vector environment, whose tanks keep their own clocks. A tank that trips a guard
+/// has an undefined state and stays tripped until it is written again.
 pub trait TankBatch: Send {
     /// Tanks in the batch.
     fn tanks(&self) -> usize;
-    /// The parameters the tanks share (tank 0's: time steps, U_ref, particle mass, ...).
+    /// Tank 0's parameters (time steps, U_ref, particle mass, ...), which every tank of a batch
+    /// built from one case shares ([`TankBatch::tank_params`] for a tank written since).
     fn params(&self) -> &SimParams;
     /// Advection steps taken.
     fn steps(&self) -> u64;
@@ -164,7 +168,7 @@ pub trait TankBatch: Send {
     ) -> Result<Vec<TankOutcome>, BatchError>;
     /// As [`TankBatch::write_state`], tank t measured at `layout`'s points from then on (the
     /// device measures every tank at its batch's points, and refuses others).
-    fn reset_tank(
+    fn write_tank(
         &mut self,
         t: usize,
         state: &TankSimulation,
@@ -284,30 +288,26 @@ impl CpuBatch {
         }
     }
 
-    /// One advection step of the tanks `live[t]` says, in parallel; each one's trip.
-    fn step_tanks(&mut self, live: &[bool]) -> Vec<Option<GuardError>> {
-        let step = |sim: &mut TankSimulation, go: bool, timings: Option<&mut PassTimings>| {
-            if go {
-                sim.step(timings).err()
-            } else {
-                None
+    /// One advection step, in parallel, of every tank `live(t)` picks that has not tripped; a
+    /// trip is kept in `self.trips`.
+    fn step_tanks(&mut self, live: impl Fn(usize) -> bool + Sync) {
+        let tanks = self.tanks.par_iter_mut().zip(self.trips.par_iter_mut()).enumerate();
+        let step = |t: usize, sim: &mut TankSimulation, trip: &mut Option<GuardError>, timings| {
+            if trip.is_none() && live(t) {
+                *trip = sim.step(timings).err();
             }
         };
         match self.timings.as_mut() {
-            Some(timings) => self
-                .tanks
-                .par_iter_mut()
+            Some(timings) => tanks
                 .zip(timings.par_iter_mut())
-                .zip(live.par_iter())
-                .map(|((sim, timings), &go)| step(sim, go, Some(timings)))
-                .collect(),
-            None => self
-                .tanks
-                .par_iter_mut()
-                .zip(live.par_iter())
-                .map(|(sim, &go)| step(sim, go, None))
-                .collect(),
+                .for_each(|((t, (sim, trip)), timings)| step(t, sim, trip, Some(timings))),
+            None => tanks.for_each(|(t, (sim, trip))| step(t, sim, trip, None)),
         }
+    }
+
+    /// The first trip, in tank order, of a tank not yet written again since.
+    fn first_trip(&self) -> Option<GuardError> {
+        self.trips.iter().flatten().next().cloned()
     }
 
     /// The tanks (their states are always at hand on the CPU).
@@ -344,14 +344,14 @@ impl TankBatch for CpuBatch {
     }
 
     fn advance(&mut self, steps: u64, command: Commands) -> Result<(), BatchError> {
-        let all = vec![true; self.tanks.len()];
         for _ in 0..steps {
             for (t, sim) in self.tanks.iter_mut().enumerate() {
                 if let Some(c) = command(t, sim.time()) {
                     sim.set_command(c);
                 }
             }
-            if let Some(trip) = self.step_tanks(&all).into_iter().flatten().next() {
+            self.step_tanks(|_| true);
+            if let Some(trip) = self.first_trip() {
                 return Err(trip.into());
             }
         }
@@ -394,19 +394,14 @@ impl TankBatch for CpuBatch {
             return Err(BatchError::Refused(format!("{} step counts for {n} tanks", steps.len())));
         }
         for s in 0..steps.iter().copied().max().unwrap_or(0) {
-            let live: Vec<bool> = (0..n).map(|t| s < steps[t] && self.trips[t].is_none()).collect();
             for (t, sim) in self.tanks.iter_mut().enumerate() {
-                if live[t] {
+                if s < steps[t] && self.trips[t].is_none() {
                     if let Some(c) = command(t, sim.time()) {
                         sim.set_command(c);
                     }
                 }
             }
-            for (t, trip) in self.step_tanks(&live).into_iter().enumerate() {
-                if trip.is_some() {
-                    self.trips[t] = trip;
-                }
-            }
+            self.step_tanks(|t| s < steps[t]);
         }
         let (layouts, trips) = (&self.layouts, &self.trips);
         Ok(self
@@ -419,7 +414,7 @@ impl TankBatch for CpuBatch {
             .collect())
     }
 
-    fn reset_tank(
+    fn write_tank(
         &mut self,
         t: usize,
         state: &TankSimulation,
@@ -583,7 +578,7 @@ mod tests {
         assert_eq!(again[2].as_ref().unwrap_err(), trip, "the trip stays the outcome");
         assert_eq!(batch.tank_steps(2), tripped_at, "a tripped tank is not stepped");
         assert_eq!(batch.tank_steps(0), 3);
-        batch.reset_tank(2, &start, &layout).unwrap();
+        batch.write_tank(2, &start, &layout).unwrap();
         assert!(batch.advance_each(&[0, 0, 1], &mut hold).unwrap()[2].is_ok());
         let refused = batch.advance_each(&[1, 1], &mut hold).unwrap_err().to_string();
         assert_eq!(refused, "2 step counts for 3 tanks");

@@ -13,7 +13,10 @@ use std::sync::{Mutex, OnceLock};
 use slosh::case::{BaffleMode, Case};
 use slosh::env::eval::{eval, EvalOptions};
 use slosh::env::policy::from_arg;
-use slosh::env::tank::{reward, ObservationLayout, BASE_BOUND, OBS_LEN_ELASTIC, OBS_LEN_RIGID};
+use slosh::env::tank::{
+    interval_steps, output_steps, reward, ObservationLayout, BASE_BOUND, OBS_LEN_ELASTIC,
+    OBS_LEN_RIGID,
+};
 use slosh::env::{EnvOptions, TankVecEnv, TracedVecEnv, Variation, VecEnv};
 use slosh::sph::measure::{free_surface_height, velocity_probe};
 
@@ -254,6 +257,46 @@ fn the_same_seed_gives_the_same_trajectories() {
         }
     }
     assert_eq!(seen.len(), 2);
+}
+
+/// Depth variants on the CPU: two tanks of different depths, so different time steps, in one
+/// batch, each taking its own interval's advection steps, tracing at its own output interval
+/// and measured at its own depth's probe points.
+#[test]
+#[ignore = "slow tier (a second warm start; 20 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
+fn depth_variants_keep_each_tanks_own_time_step_trace_and_probes() {
+    let case = quick();
+    let variation = Variation { frequencies: vec![], depths: vec![0.2, 0.15] };
+    let options = EnvOptions { num_envs: 2, variation, record_trace: true, ..Default::default() };
+    let mut e = env(&case, options);
+    let differ = |e: &TankVecEnv| e.tank_case(0).fluid.depth != e.tank_case(1).fluid.depth;
+    let seed = (0..32).find(|&s| e.reset(s).is_ok() && differ(&e)).expect("a seed for both depths");
+    e.reset(seed).unwrap();
+    e.take_traces();
+    let dts: Vec<f64> = (0..2).map(|k| e.batch().tank_params(k).advection_dt as f64).collect();
+    assert_ne!(dts[0], dts[1], "the depths' time steps differ");
+    let mut last = Vec::new();
+    for _ in 0..2 {
+        last = e.step(&[vec![0.1], vec![-0.1]]).unwrap();
+    }
+    let traces = e.take_traces();
+    let sims = e.batch_mut().read_state().unwrap().to_vec();
+    for k in 0..2 {
+        let (p, dt) = (e.tank_prototype(k).clone(), dts[k]);
+        let (_, end) = interval_steps(p.sim.steps(), 1, dt);
+        assert_eq!(sims[k].steps(), end, "tank {k} took its own intervals' advection steps");
+        let every = output_steps(&p.case, dt);
+        assert_eq!(traces[k].len() as u64, (end - p.sim.steps()) / every, "tank {k}'s samples");
+        for s in &traces[k] {
+            let n = (s.t / dt).round() as u64;
+            assert_eq!((n - p.sim.steps()) % every, 0, "tank {k} sampled off its output interval");
+        }
+        // The probe at (0.2 L, 0.5 d) of the tank's own depth.
+        let (sim, d) = (&sims[k], p.case.fluid.depth as f32);
+        let kernel = sim.params.kernel();
+        let v = velocity_probe(&sim.fluid, &kernel, slosh::math::Vec2::new(0.2, 0.5 * d));
+        assert_eq!((last[k].obs[4], last[k].obs[5]), (v.x, v.y), "tank {k}'s probe depth");
+    }
 }
 
 #[test]

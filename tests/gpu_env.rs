@@ -333,3 +333,30 @@ fn a_blow_up_resets_only_that_tank_and_is_reported() {
         assert!(d <= TOLERANCE, "tank 0 differs from the CPU by {d:.3e} after tank 1's blow-up");
     }
 }
+
+/// The device batch under the env keeps a tank's trip although the device clears its guards
+/// every submission and steps the tank on: its outcome stays the trip until it is written
+/// again, the other tanks' stand, and it advances its tanks by the one count most want.
+#[test]
+fn a_tripped_device_tank_stays_tripped_until_written_again() {
+    let Some(rt) = common::runtime("GPU env") else { return };
+    let case = Case::default_case().with_dp(0.02);
+    let mut batch = Backend::gpu(rt).batch(&case, 3).unwrap();
+    assert_eq!(batch.step_counts(&[3, 2, 3]), [3, 3, 3]);
+    let refused = batch.advance_each(&[1, 2, 1], &mut slosh::batch::hold).unwrap_err();
+    assert!(refused.to_string().contains("by one count"), "{refused}");
+    let start = batch.read_state().unwrap()[1].clone();
+    let mut fast = start.clone();
+    fast.fluid.vel[0].x = 100.0;
+    batch.write_state(1, &fast).unwrap();
+    let first = batch.advance_each(&[1, 1, 1], &mut slosh::batch::hold).unwrap();
+    let trip = first[1].as_ref().expect_err("tank 1's fast particle trips the speed guard");
+    assert_eq!(trip.tank, 1);
+    assert!(first[0].is_ok() && first[2].is_ok());
+    let again = batch.advance_each(&[1, 1, 1], &mut slosh::batch::hold).unwrap();
+    assert_eq!(again[1].as_ref().unwrap_err(), trip, "the trip stays the outcome");
+    assert!(again[0].is_ok() && again[2].is_ok(), "the other tanks go on");
+    batch.write_state(1, &start).unwrap();
+    let written = batch.advance_each(&[1, 1, 1], &mut slosh::batch::hold).unwrap();
+    assert!(written.iter().all(|o| o.is_ok()), "written again, tank 1 steps cleanly");
+}

@@ -21,8 +21,9 @@
 //!   blow-up restarted one mid-episode) that is exactly each tank's; a tank out of step may take
 //!   one advection step more or fewer than on the CPU (it keeps its own clock and ramp).
 //! - **Traces** (`record_trace`, for evaluation): the interval is then cut at every output
-//!   interval of each tank's clock and measured there (on the device, one read-back per cut),
-//!   so every tank gets its [`TraceSample`]s.
+//!   interval of a tank's clock and measured there (on the device, one submission and read-back
+//!   per cut), so every tank gets its [`TraceSample`]s; on the device only while the tanks are
+//!   in step (the cuts are the ones most tanks want: a tank out of step misses its samples).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -33,7 +34,7 @@ use rayon::prelude::*;
 
 use crate::case::Case;
 
-use crate::batch::{probe_of, Backend, TankBatch};
+use crate::batch::{probe_of, Backend, TankBatch, TankOutcome, TankProbe};
 use crate::drive::BaffleDrive;
 use crate::sph::simulation::GuardError;
 
@@ -224,17 +225,14 @@ pub fn prototypes(case: &Case, options: &EnvOptions) -> anyhow::Result<Vec<Arc<T
     Ok(out)
 }
 
-/// Tank k's generator after `reset(seed)` (both backends).
-pub fn tank_rng(seed: u64, k: usize) -> SplitMix64 {
+/// Tank k's generator after `reset(seed)`.
+fn tank_rng(seed: u64, k: usize) -> SplitMix64 {
     let mut seeder = SplitMix64(seed ^ (k as u64).wrapping_mul(0xa076_1d64_78bd_642f));
     SplitMix64(seeder.next_u64())
 }
 
-/// The prototype of a tank's next episode, drawn with its generator (both backends).
-pub fn draw_prototype(
-    rng: &mut SplitMix64,
-    prototypes: &[Arc<TankPrototype>],
-) -> Arc<TankPrototype> {
+/// The prototype of a tank's next episode, drawn with its generator.
+fn draw_prototype(rng: &mut SplitMix64, prototypes: &[Arc<TankPrototype>]) -> Arc<TankPrototype> {
     prototypes[rng.below(prototypes.len())].clone()
 }
 
@@ -262,6 +260,8 @@ impl SplitMix64 {
 struct Tank {
     /// The warm start its current episode started from.
     prototype: Arc<TankPrototype>,
+    /// The points of its observation (they follow the variant's depth).
+    layout: ObservationLayout,
     /// Command at the end of the last interval (m/s or χ).
     command: f64,
     /// Command at the start of control (default: the actuator's first command).
@@ -273,10 +273,14 @@ struct Tank {
 
 /// N tank environments over one [`TankBatch`] of either backend.
 pub struct TankVecEnv {
+    /// The tanks' physics.
     batch: Box<dyn TankBatch>,
+    /// The warm starts, one per variant.
     prototypes: Vec<Arc<TankPrototype>>,
     tanks: Vec<Tank>,
+    /// What an action changes (the case's baffle mode; the variants share it).
     actuator: Actuator,
+    /// Actions per episode (default: 200).
     episode_actions: usize,
     /// Each tank's trace of its current episode (with `record_trace`).
     traces: Option<Vec<Vec<TraceSample>>>,
@@ -303,8 +307,8 @@ impl TankVecEnv {
 
     /// As [`TankVecEnv::new`], on `backend`. The warm starts are computed or loaded on the CPU
     /// and written into a tank when it (re)starts. On the device an action interval is one
-    /// submission, and the tanks of a batch share their time steps, so depth variants are
-    /// refused there.
+    /// submission (one per output interval while traces are recorded), and the tanks of a
+    /// batch share their time steps, so depth variants are refused there.
     pub fn on(backend: &Backend, case: &Case, options: EnvOptions) -> anyhow::Result<Self> {
         anyhow::ensure!(options.num_envs >= 1, "the number of tanks (--envs) must be at least 1");
         anyhow::ensure!(options.episode_actions >= 1, "episodes must have at least 1 action");
@@ -323,12 +327,13 @@ impl TankVecEnv {
                 Backend::Gpu { runtime: runtime.clone(), steps_per_submission }
             }
         };
-        let layout = ObservationLayout::for_case(&p0.case).probe_layout();
-        let batch = backend.batch_of(vec![p0.sim.clone(); options.num_envs], &layout)?;
+        let probes = ObservationLayout::for_case(&p0.case).probe_layout();
+        let batch = backend.batch_of(vec![p0.sim.clone(); options.num_envs], &probes)?;
         let actuator = Actuator::for_case(&p0.case);
         let first_command = options.first_command.unwrap_or(actuator.first);
         let tanks = (0..options.num_envs)
             .map(|k| Tank {
+                layout: ObservationLayout::for_case(&p0.case),
                 prototype: p0.clone(),
                 command: first_command,
                 first_command,
@@ -387,12 +392,12 @@ impl TankVecEnv {
     /// from the warm start, by the CPU path's code on both backends.
     fn start_episode(&mut self, k: usize, p: Arc<TankPrototype>) -> anyhow::Result<Vec<f32>> {
         let tank = &mut self.tanks[k];
-        let layout = ObservationLayout::for_case(&p.case);
-        let probes = layout.probe_layout();
+        tank.layout = ObservationLayout::for_case(&p.case);
+        let probes = tank.layout.probe_layout();
         let mut sim = p.sim.clone();
         sim.tank = k;
         sim.set_command(tank.first_command);
-        self.batch.reset_tank(k, &sim, &probes)?;
+        self.batch.write_tank(k, &sim, &probes)?;
         let probe = probe_of(&probes, &sim);
         tank.prototype = p;
         tank.command = tank.first_command;
@@ -400,7 +405,7 @@ impl TankVecEnv {
         if let Some(traces) = self.traces.as_mut() {
             traces[k] = vec![TraceSample::of(sim.time(), tank.command, &probe)];
         }
-        Ok(layout.observe(&self.actuator, tank.command, &probe))
+        Ok(tank.layout.observe(&self.actuator, tank.command, &probe))
     }
 
     /// Restarts tank k from a warm start drawn with its generator; its first observation.
@@ -413,9 +418,15 @@ impl TankVecEnv {
     fn dt(&self, k: usize) -> f64 {
         self.batch.tank_params(k).advection_dt as f64
     }
+
+    /// Advection steps tank k has taken in its current episode (0 for a state planted before
+    /// the warm start's clock).
+    fn episode_steps(&self, k: usize) -> u64 {
+        self.batch.tank_steps(k).saturating_sub(self.tanks[k].prototype.sim.steps())
+    }
 }
 
-/// Checks that there is one action of one value per tank (both backends).
+/// Checks that there is one action of one value per tank.
 pub fn check_actions(actions: &[Vec<f32>], tanks: usize) -> anyhow::Result<()> {
     anyhow::ensure!(actions.len() == tanks, "got {} actions for {tanks} tanks", actions.len());
     for (k, a) in actions.iter().enumerate() {
@@ -430,7 +441,7 @@ impl VecEnv for TankVecEnv {
     }
 
     fn observation_len(&self) -> usize {
-        ObservationLayout::for_case(&self.tanks[0].prototype.case).len()
+        self.tanks[0].layout.len()
     }
 
     fn action_len(&self) -> usize {
@@ -462,16 +473,43 @@ impl VecEnv for TankVecEnv {
     fn step(&mut self, actions: &[Vec<f32>]) -> anyhow::Result<Vec<Step>> {
         let n_tanks = self.tanks.len();
         check_actions(actions, n_tanks)?;
-        let act = self.actuator;
-        let dt: Vec<f64> = (0..n_tanks).map(|k| self.dt(k)).collect();
         let mut infos = vec![StepInfo::default(); n_tanks];
-        let mut ramps = Vec::with_capacity(n_tanks);
-        let mut wanted = Vec::with_capacity(n_tanks);
-        for (k, tank) in self.tanks.iter().enumerate() {
-            ramps.push((tank.command, act.target(tank.command, actions[k][0], &mut infos[k])));
-            let (_, last) = interval_steps(tank.prototype.sim.steps(), tank.actions, dt[k]);
-            wanted.push(last.saturating_sub(self.batch.tank_steps(k)));
+        let ramps: Vec<(f64, f64)> = (0..n_tanks)
+            .map(|k| {
+                let previous = self.tanks[k].command;
+                (previous, self.actuator.target(previous, actions[k][0], &mut infos[k]))
+            })
+            .collect();
+        let outcomes = self.advance_interval(&ramps, &mut infos)?;
+        let mut steps = Vec::with_capacity(n_tanks);
+        for (k, (outcome, info)) in outcomes.into_iter().zip(infos).enumerate() {
+            steps.push(match outcome {
+                Ok(probe) => self.end_interval(k, ramps[k].1, &probe, info)?,
+                Err(trip) => self.blow_up(k, &trip)?,
+            });
         }
+        Ok(steps)
+    }
+}
+
+impl TankVecEnv {
+    /// Advances every tank through its action interval, ramping from `ramps[k].0` to
+    /// `ramps[k].1` (flags into `infos[k]`): each tank's measurements at the end, or its first
+    /// guard trip.
+    fn advance_interval(
+        &mut self,
+        ramps: &[(f64, f64)],
+        infos: &mut [StepInfo],
+    ) -> anyhow::Result<Vec<TankOutcome>> {
+        let n_tanks = self.tanks.len();
+        let dt: Vec<f64> = (0..n_tanks).map(|k| self.dt(k)).collect();
+        let wanted: Vec<u64> = (0..n_tanks)
+            .map(|k| {
+                let tank = &self.tanks[k];
+                let (_, last) = interval_steps(tank.prototype.sim.steps(), tank.actions, dt[k]);
+                last.saturating_sub(self.batch.tank_steps(k))
+            })
+            .collect();
         let totals = self.batch.step_counts(&wanted);
         // The base bound needs the base before each step: a copy of each tank's actuator,
         // advanced as the batch advances it.
@@ -480,107 +518,103 @@ impl VecEnv for TankVecEnv {
         let mut ramp_step = vec![0u64; n_tanks];
         let mut applied: Vec<f64> = ramps.iter().map(|r| r.0).collect();
         let mut done = vec![0u64; n_tanks];
-        let mut trips: Vec<Option<GuardError>> = vec![None; n_tanks];
-        let last = loop {
+        loop {
             // This round: to each tank's next trace sample, or to its interval's end.
             let chunk: Vec<u64> = (0..n_tanks)
-                .map(|k| {
-                    let left = totals[k].saturating_sub(done[k]);
-                    match self.traces {
-                        Some(_) => {
-                            let p = &self.tanks[k].prototype;
-                            let every = output_steps(&p.case, dt[k]);
-                            let since = self.batch.tank_steps(k) - p.sim.steps();
-                            left.min(every - since % every)
-                        }
-                        None => left,
-                    }
-                })
+                .map(|k| self.steps_to_sample(k).min(totals[k].saturating_sub(done[k])))
                 .collect();
             let counts = self.batch.step_counts(&chunk);
-            let outcomes = {
-                let infos = &mut infos;
-                let mut command = |t: usize, _time: f64| -> Option<f64> {
-                    let base = drives[t].map(|d| d.base_displacement);
-                    let a = act.applied(
-                        ramps[t],
-                        (ramp_step[t], totals[t]),
-                        base,
-                        dt[t],
-                        &mut infos[t],
-                    );
-                    ramp_step[t] += 1;
-                    if let Some(d) = drives[t].as_mut() {
-                        d.command = a;
-                        d.advance(dt[t]);
-                    }
-                    applied[t] = a;
-                    Some(a)
-                };
-                self.batch.advance_each(&counts, &mut command)?
+            let mut command = |t: usize, _time: f64| -> Option<f64> {
+                let base = drives[t].map(|d| d.base_displacement);
+                let ramp = (ramp_step[t], totals[t]);
+                let a = self.actuator.applied(ramps[t], ramp, base, dt[t], &mut infos[t]);
+                ramp_step[t] += 1;
+                if let Some(d) = drives[t].as_mut() {
+                    d.command = a;
+                    d.advance(dt[t]);
+                }
+                applied[t] = a;
+                Some(a)
             };
+            let outcomes = self.batch.advance_each(&counts, &mut command)?;
+            // A tripped tank's outcome stays its first trip (both backends keep it).
             for (k, outcome) in outcomes.iter().enumerate() {
                 done[k] += counts[k];
-                match outcome {
-                    Err(trip) if trips[k].is_none() => trips[k] = Some(trip.clone()),
-                    Ok(probe) if trips[k].is_none() && counts[k] > 0 => {
-                        let p = &self.tanks[k].prototype;
-                        let since = self.batch.tank_steps(k) - p.sim.steps();
-                        if let Some(traces) = self.traces.as_mut() {
-                            if since.is_multiple_of(output_steps(&p.case, dt[k])) {
-                                let t = self.batch.tank_steps(k) as f64 * dt[k];
-                                traces[k].push(TraceSample::of(t, applied[k], probe));
-                            }
-                        }
-                    }
-                    _ => {}
+                if let (Ok(probe), true) = (outcome, counts[k] > 0) {
+                    self.sample_trace(k, applied[k], probe);
                 }
             }
             if (0..n_tanks).all(|k| done[k] >= totals[k]) {
-                break outcomes;
+                return Ok(outcomes);
             }
-        };
-        let mut steps = Vec::with_capacity(n_tanks);
-        for (k, outcome) in last.into_iter().enumerate() {
-            let probe = match (trips[k].take(), outcome) {
-                (None, Ok(probe)) => probe,
-                (trip, outcome) => {
-                    let trip = trip.or(outcome.err()).expect("a tank without a probe tripped");
-                    let tank = &self.tanks[k];
-                    let message = format!(
-                        "{trip} (case {}, action {})",
-                        tank.prototype.case.name, tank.actions
-                    );
-                    tracing::warn!("blow-up, tank reset from its warm start: {message}");
-                    let obs = self.reset_tank(k)?;
-                    self.blow_ups += 1;
-                    steps.push(Step::blow_up(obs, message));
-                    continue;
-                }
-            };
-            let mut info = std::mem::take(&mut infos[k]);
-            let base = probe.baffle.as_ref().map_or(0.0, |b| b.base_displacement);
-            let command = act.end_of_interval(ramps[k].1, base, &mut info);
-            let tank = &mut self.tanks[k];
-            let layout = ObservationLayout::for_case(&tank.prototype.case);
-            let obs = layout.observe(&act, command, &probe);
-            let (eta_l, eta_r) = (probe.sample.eta_left() as f64, probe.sample.eta_right() as f64);
-            let d = tank.prototype.case.fluid.depth;
-            let r = reward(tank.prototype.eta_b, d, eta_l, eta_r) as f32;
-            tank.command = command;
-            tank.actions += 1;
-            info.eta_l = eta_l;
-            info.eta_r = eta_r;
-            info.command = command;
-            info.base_displacement = base;
-            if tank.actions >= self.episode_actions {
-                let first = self.reset_tank(k)?;
-                steps.push(Step::of_episode(first, r, Some(obs), info));
-            } else {
-                steps.push(Step::of_episode(obs, r, None, info));
-            }
+            anyhow::ensure!(
+                counts.iter().any(|&c| c > 0),
+                "the batch took no step of an unfinished interval (counts {counts:?})"
+            );
         }
-        Ok(steps)
+    }
+
+    /// Advection steps from tank k's clock to its next trace sample (unbounded without
+    /// traces).
+    fn steps_to_sample(&self, k: usize) -> u64 {
+        if self.traces.is_none() {
+            return u64::MAX;
+        }
+        let p = &self.tanks[k].prototype;
+        let every = output_steps(&p.case, self.dt(k));
+        every - self.episode_steps(k) % every
+    }
+
+    /// Appends tank k's trace sample, measured as `probe`, where its clock is at one
+    /// (`applied`: its command over the last step).
+    fn sample_trace(&mut self, k: usize, applied: f64, probe: &TankProbe) {
+        let (dt, since) = (self.dt(k), self.episode_steps(k));
+        let every = output_steps(&self.tanks[k].prototype.case, dt);
+        let t = self.batch.tank_steps(k) as f64 * dt;
+        if let (Some(traces), true) = (self.traces.as_mut(), since.is_multiple_of(every)) {
+            traces[k].push(TraceSample::of(t, applied, probe));
+        }
+    }
+
+    /// Tank k's step at the end of an interval that ramped to `target`, measured as `probe`:
+    /// its observation and reward, and a reset after the episode's last action.
+    fn end_interval(
+        &mut self,
+        k: usize,
+        target: f64,
+        probe: &TankProbe,
+        mut info: StepInfo,
+    ) -> anyhow::Result<Step> {
+        let base = probe.baffle.as_ref().map_or(0.0, |b| b.base_displacement);
+        let command = self.actuator.end_of_interval(target, base, &mut info);
+        let tank = &mut self.tanks[k];
+        let obs = tank.layout.observe(&self.actuator, command, probe);
+        let (eta_l, eta_r) = (probe.sample.eta_left() as f64, probe.sample.eta_right() as f64);
+        let d = tank.prototype.case.fluid.depth;
+        let r = reward(tank.prototype.eta_b, d, eta_l, eta_r) as f32;
+        tank.command = command;
+        tank.actions += 1;
+        info.eta_l = eta_l;
+        info.eta_r = eta_r;
+        info.command = command;
+        info.base_displacement = base;
+        Ok(if tank.actions >= self.episode_actions {
+            let first = self.reset_tank(k)?;
+            Step::of_episode(first, r, Some(obs), info)
+        } else {
+            Step::of_episode(obs, r, None, info)
+        })
+    }
+
+    /// Tank k tripped `trip`: it restarts from a warm start, and its step says why.
+    fn blow_up(&mut self, k: usize, trip: &GuardError) -> anyhow::Result<Step> {
+        let tank = &self.tanks[k];
+        let message =
+            format!("{trip} (case {}, action {})", tank.prototype.case.name, tank.actions);
+        tracing::warn!("blow-up, tank reset from its warm start: {message}");
+        let obs = self.reset_tank(k)?;
+        self.blow_ups += 1;
+        Ok(Step::blow_up(obs, message))
     }
 }
 

@@ -11,7 +11,7 @@ use crate::drive::BaffleDrive;
 use crate::gpu::{GpuBatch, GpuError, GpuRuntime};
 use crate::probes::ProbeLayout;
 use crate::sph::params::SimParams;
-use crate::sph::simulation::TankSimulation;
+use crate::sph::simulation::{GuardError, TankSimulation};
 
 /// N tanks on the device, with their host copies.
 #[derive(Debug)]
@@ -19,6 +19,9 @@ pub struct GpuTanks {
     batch: GpuBatch,
     /// The tanks as built on the CPU, refreshed by [`TankBatch::read_state`].
     host: Vec<TankSimulation>,
+    /// Each tank's first guard trip in [`TankBatch::advance_each`], kept until the tank is
+    /// written again (the device clears its guards every submission and steps it on).
+    trips: Vec<Option<GuardError>>,
 }
 
 impl GpuTanks {
@@ -35,7 +38,8 @@ impl GpuTanks {
             sim.tank = k;
         }
         let batch = GpuBatch::new(runtime, &states, layout, steps_per_submission)?;
-        Ok(Self { batch, host: states })
+        let trips = vec![None; states.len()];
+        Ok(Self { batch, host: states, trips })
     }
 
     /// The batch on the device.
@@ -138,15 +142,18 @@ impl TankBatch for GpuTanks {
         }
         let mut device_command = with_held(held_commands(&self.batch), command);
         let read = self.batch.advance_interval(n as usize, &mut device_command)?;
-        Ok(read
-            .trips
-            .into_iter()
-            .zip(read.probes)
-            .map(|(trip, p)| trip.map_or(Ok(p), Err))
+        let tanks = self.trips.iter_mut().zip(read.trips).zip(read.probes);
+        Ok(tanks
+            .map(|((kept, trip), probe)| {
+                if kept.is_none() {
+                    *kept = trip;
+                }
+                kept.clone().map_or(Ok(probe), Err)
+            })
             .collect())
     }
 
-    fn reset_tank(
+    fn write_tank(
         &mut self,
         t: usize,
         state: &TankSimulation,
@@ -171,8 +178,9 @@ impl TankBatch for GpuTanks {
 
     fn write_state(&mut self, t: usize, state: &TankSimulation) -> Result<(), BatchError> {
         self.batch.write_tank(t, state)?;
-        self.host[t] = state.clone();
+        self.host[t].clone_from(state);
         self.host[t].tank = t;
+        self.trips[t] = None;
         Ok(())
     }
 

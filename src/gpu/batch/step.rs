@@ -234,7 +234,7 @@ impl GpuBatch {
                 let w = &b[fluid..];
                 TankProbe {
                     sample: ProbeSample {
-                        t: self.time(),
+                        t: self.tank_steps(t) as f64 * self.tank_params[t].advection_dt as f64,
                         eta: b[..n_gauges].to_vec(),
                         velocity: vel.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect(),
                     },
