@@ -395,7 +395,6 @@ impl TankVecEnv {
         tank.layout = ObservationLayout::for_case(&p.case);
         let probes = tank.layout.probe_layout();
         let mut sim = p.sim.clone();
-        sim.tank = k;
         sim.set_command(tank.first_command);
         self.batch.write_tank(k, &sim, &probes)?;
         let probe = probe_of(&probes, &sim);
