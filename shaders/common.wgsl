@@ -189,7 +189,9 @@ struct SolidNeighbor {
 // Reference configuration, one tank's worth shared by all (indices within a tank's baffle).
 @group(0) @binding(47) var<storage, read_write> baffle_pos0: array<vec2<f32>>;
 @group(0) @binding(48) var<storage, read_write> baffle_normal0: array<vec2<f32>>;
-@group(0) @binding(49) var<storage, read_write> baffle_correction0: array<mat2x2<f32>>;
+// params.solid_capacity slots per particle, as baffle_neighbors: the pair's gradient weights
+// (g_ij.xy, g_ji.xy), ∇φ_i = Σ_j (φ_j - φ_i) ⊗ g_ij (src/solid/passes/solid_reference.rs).
+@group(0) @binding(49) var<storage, read_write> baffle_gradient0: array<vec4<f32>>;
 // 1: a prescribed (base) particle.
 @group(0) @binding(50) var<storage, read_write> baffle_constrained: array<u32>;
 // params.solid_capacity slots per particle, baffle_neighbor_count[s] of them used.

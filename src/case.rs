@@ -254,6 +254,11 @@ pub struct Baffle {
     /// Poisson ratio ν_s (default: 0.47).
     #[serde(default = "default_poisson_ratio")]
     pub poisson_ratio: f64,
+    /// The solid's gradient operator (docs/method.md §3.3): `"quadratic"` (default), exact for a
+    /// bent beam's displacement, or `"linear"`, SPHinXsys's kernel-gradient correction (the
+    /// only one before; a baffle 4 particles across is then too soft).
+    #[serde(default)]
+    pub gradient: crate::solid::SolidGradient,
 }
 
 fn default_mode() -> BaffleMode {

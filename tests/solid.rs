@@ -8,7 +8,7 @@ use slosh::math::{Mat2, Vec2};
 use slosh::solid::passes::solid_first_half::solid_first_half;
 use slosh::solid::passes::solid_second_half::solid_second_half;
 use slosh::solid::passes::solid_stress::solid_stress;
-use slosh::solid::{BaseMotion, Solid, SolidMaterial, SolidParams};
+use slosh::solid::{BaseMotion, Solid, SolidGradient, SolidMaterial, SolidParams};
 use slosh::validate::baffle_bending::{self, BeamTheory, K1L};
 use slosh::validate::oscillating_plate::{
     self, analytic_period, first_mode, PlateSetup, THICKNESS,
@@ -20,6 +20,7 @@ fn block(nx: usize, ny: usize, dp: f32, constrained_columns: usize) -> Solid {
         material: SolidMaterial { rho0: 1000.0, youngs_modulus: 2.0e6, poisson_ratio: 0.4 },
         kernel: WendlandC2::new(1.3 * dp),
         damping_factor: 0.25,
+        gradient: SolidGradient::default(),
     };
     let mut pos = Vec::new();
     let mut constrained = Vec::new();
@@ -50,6 +51,27 @@ fn corrected_gradient_reproduces_a_linear_field_on_every_particle() {
     for (i, df) in solid.body.deformation_rate.iter().enumerate() {
         assert!(norm(*df - a) < 1e-4, "particle {i}: Ḟ = {df:?}, expected {a:?}");
     }
+}
+
+/// The tank builds its baffle with the case's operator where the baffle can carry it, at that
+/// operator's sub-step (docs/method.md §3.6's table): the default case's elastic baffle, 4
+/// across, runs the quadratic one in 27 sub-steps (14 with `gradient = "linear"`); the tiny
+/// case's rigid baffle, all of it prescribed, the linear one in 3.
+#[test]
+fn each_tanks_baffle_runs_the_operator_it_can_carry_at_its_sub_step() {
+    use slosh::sph::simulation::TankSimulation;
+    let run = |case: &Case| {
+        let sim = TankSimulation::new(case);
+        let b = sim.baffle.expect("the case has a moving baffle");
+        (b.solid.params.gradient, b.sub_steps)
+    };
+    let default = Case::default_case();
+    assert_eq!(run(&default), (SolidGradient::Quadratic, 27));
+    let mut linear = default.clone();
+    linear.baffle.as_mut().unwrap().gradient = SolidGradient::Linear;
+    assert_eq!(run(&linear), (SolidGradient::Linear, 14));
+    let tiny = Case::load_or_builtin(std::path::Path::new("assets/cases/test_tiny.toml")).unwrap();
+    assert_eq!(run(&tiny), (SolidGradient::Linear, 3));
 }
 
 #[test]
@@ -145,6 +167,7 @@ fn slow_motion_in_tiny_sub_steps_is_not_rounded_away() {
         material: SolidMaterial { rho0: 1250.0, youngs_modulus: 30.0e6, poisson_ratio: 0.47 },
         kernel: WendlandC2::new(1.3 * dp),
         damping_factor: 0.25,
+        gradient: SolidGradient::default(),
     };
     let mut pos = Vec::new();
     for i in 0..4 {

@@ -57,7 +57,7 @@ fn active_stress_pk1(f: mat2x2<f32>, stretch: f32) -> mat2x2<f32> {
 
 // The tank's baffle in workgroup memory for the sub-cycle of one acoustic step, one thread per
 // particle: what a particle reads of its neighbours (displacement u, velocity v, H = F - I and
-// the corrected stress P̃) is loaded once per acoustic step and stored back at its end; what
+// the stress P) is loaded once per acoustic step and stored back at its end; what
 // only the particle itself reads (Ḟ, the displacement at the step's start, the fluid force,
 // the elastic force) stays in its thread's registers. The host compiles the pass for each
 // batch with SOLID_WORKGROUP_SIZE the baffle's particles per tank rounded up to a multiple of
@@ -105,14 +105,14 @@ fn solid_sub_cycle(
     let strains = active_table[tanks[t].step * params.n_tanks + t];
     for (var sub = 0u; sub < params.solid_sub_steps; sub++) {
         let base = base_table[table + sub];
-        // solid_stress: r += ½dt_s v, F += ½dt_s Ḟ (as u and H), P̃ = P B0ᵀ.
+        // solid_stress: r += ½dt_s v, F += ½dt_s Ḟ (as u and H), P = F S.
         if owner {
             solid_u[s] += solid_v[s] * half;
             let h = solid_h[s] + rate * half;
             solid_h[s] = h;
             let f = identity2() + h;
             let stretch = active_stretch(s, strains);
-            solid_stress[s] = mat_mul(active_stress_pk1(f, stretch), transpose(baffle_correction0[s]));
+            solid_stress[s] = active_stress_pk1(f, stretch);
         }
         workgroupBarrier();
         // solid_first_half: the elastic and damping force from the old velocities ...
@@ -125,6 +125,7 @@ fn solid_sub_cycle(
             let count = baffle_neighbor_count[s];
             for (var m = 0u; m < count; m++) {
                 let nb = baffle_neighbors[s * params.solid_capacity + m];
+                let g = baffle_gradient0[s * params.solid_capacity + m];
                 let j = nb.j;
                 let dr = pi - (baffle_pos0[j] + solid_u[j]);
                 let dv = vi - solid_v[j];
@@ -132,8 +133,8 @@ fn solid_sub_cycle(
                 let strain_rate = inv_r0 * inv_r0 * dot(dr, dv);
                 let damping_stress = (fi + (identity2() + solid_h[j]))
                     * (0.5 * params.solid_damping * nb.w * 0.5 * params.solid_rho_c_h * strain_rate);
-                let pair = si + solid_stress[j] + damping_stress;
-                force += mat_vec(pair, nb.e) * (nb.dw * params.baffle_volume);
+                force += mat_vec(si, g.xy) - mat_vec(solid_stress[j], g.zw)
+                    + mat_vec(damping_stress, nb.e) * (nb.dw * params.baffle_volume);
             }
             elastic = force * params.baffle_volume;
         }
@@ -161,12 +162,12 @@ fn solid_sub_cycle(
             let count = baffle_neighbor_count[s];
             for (var m = 0u; m < count; m++) {
                 let nb = baffle_neighbors[s * params.solid_capacity + m];
-                let g = nb.e * (nb.dw * params.baffle_volume);
-                let dv = vi - solid_v[nb.j];
-                // (v_i - v_j) ⊗ g, columns (dv g.x, dv g.y).
+                let g = baffle_gradient0[s * params.solid_capacity + m].xy;
+                let dv = solid_v[nb.j] - vi;
+                // (v_j - v_i) ⊗ g_ij, columns (dv g.x, dv g.y).
                 grad += mat2x2<f32>(dv.x * g.x, dv.y * g.x, dv.x * g.y, dv.y * g.y);
             }
-            rate = mat_mul(grad, baffle_correction0[s]) * -1.0;
+            rate = grad;
             solid_h[s] += rate * half;
         }
         workgroupBarrier();

@@ -293,6 +293,9 @@ fn rejects_wrong_type() {
     let msg =
         rejection(&format!("{MINIMAL}\n[baffle]\nmode = \"wobbly\"\nmodel_thickness = 0.01\n"));
     assert!(msg.contains("wobbly") && msg.contains("moving_elastic"), "{msg}");
+    let msg =
+        rejection(&format!("{MINIMAL}\n[baffle]\ngradient = \"cubic\"\nmodel_thickness = 0.01\n"));
+    assert!(msg.contains("gradient") && msg.contains("quadratic"), "{msg}");
     let msg = rejection(&MINIMAL.replace("[tank]\n", "[tank]\nwall_layers = 2.5\n"));
     assert!(msg.contains("wall_layers"), "{msg}");
 }

@@ -87,7 +87,8 @@ pub fn warmup_case(case: &Case) -> Case {
 }
 
 /// The cache key of a case's warm start: a hash of the warm-up case without what cannot change
-/// it (name, output settings, the sweep's variants, the extra probes, the fixed baffle's material),
+/// it (name, output settings, the sweep's variants, the extra probes, the fixed baffle's material
+/// and gradient operator),
 /// with [`PHYSICS_VERSION`] and [`FORMAT_VERSION`].
 pub fn warmup_key(case: &Case) -> u64 {
     let mut c = warmup_case(case);
@@ -102,6 +103,7 @@ pub fn warmup_key(case: &Case) -> u64 {
         b.youngs_modulus = defaults.youngs_modulus;
         b.density = defaults.density;
         b.poisson_ratio = defaults.poisson_ratio;
+        b.gradient = defaults.gradient;
     }
     let text = toml::to_string(&c).expect("a case serializes to TOML");
     let mut bytes =

@@ -65,7 +65,7 @@ pub struct GpuBaffleBuffers {
 pub struct GpuBaffleReference {
     pub pos0: wgpu::Buffer,
     pub normal0: wgpu::Buffer,
-    pub correction0: wgpu::Buffer,
+    pub gradient0: wgpu::Buffer,
     pub constrained: wgpu::Buffer,
     pub neighbors: wgpu::Buffer,
     pub neighbor_count: wgpu::Buffer,
@@ -181,7 +181,7 @@ impl GpuBaffleReference {
         Self {
             pos0: buf("baffle_pos0", n * 8),
             normal0: buf("baffle_normal0", n * 8),
-            correction0: buf("baffle_correction0", n * 16),
+            gradient0: buf("baffle_gradient0", n * SOLID_NEIGHBOR_CAPACITY * 16),
             constrained: buf("baffle_constrained", n * 4),
             neighbors: buf("baffle_neighbors", neighbor_bytes),
             neighbor_count: buf("baffle_neighbor_count", n * 4),
@@ -360,7 +360,7 @@ impl GpuBaffle {
             (46, &self.state.dissipation_force),
             (47, &self.reference.pos0),
             (48, &self.reference.normal0),
-            (49, &self.reference.correction0),
+            (49, &self.reference.gradient0),
             (50, &self.reference.constrained),
             (51, &self.reference.neighbors),
             (52, &self.reference.neighbor_count),
@@ -390,13 +390,13 @@ impl GpuBaffle {
         queue.write_buffer(&self.reference.row, 0, bytemuck::cast_slice(&self.reference.row_table));
     }
 
-    /// Uploads a solid's reference configuration: positions, normals, B0, the constrained
-    /// particles and the reference neighbours.
+    /// Uploads a solid's reference configuration: positions, normals, the pairs' gradient
+    /// weights, the constrained particles and the reference neighbours.
     pub fn write_solid_reference(&self, queue: &wgpu::Queue, r: &SolidReference) {
         queue.write_buffer(&self.reference.pos0, 0, bytemuck::cast_slice(&flat(&r.pos0)));
         queue.write_buffer(&self.reference.normal0, 0, bytemuck::cast_slice(&flat(&r.normal0)));
-        let b0: Vec<[f32; 4]> = r.correction0.iter().map(mat4).collect();
-        queue.write_buffer(&self.reference.correction0, 0, bytemuck::cast_slice(&b0));
+        let g: Vec<[f32; 4]> = r.gradient0.iter().map(|[a, b]| [a.x, a.y, b.x, b.y]).collect();
+        queue.write_buffer(&self.reference.gradient0, 0, bytemuck::cast_slice(&g));
         let fixed: Vec<u32> = r.constrained.iter().map(|&c| u32::from(c)).collect();
         queue.write_buffer(&self.reference.constrained, 0, bytemuck::cast_slice(&fixed));
         let cap = r.neighbors.capacity;

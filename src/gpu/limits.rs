@@ -190,7 +190,7 @@ impl BatchShape {
         add("fsi_count", f32s(all_b));
         add("baffle_pos0", vec2s(nb));
         add("baffle_normal0", vec2s(nb));
-        add("baffle_correction0", mat2s(nb));
+        add("baffle_gradient0", mat2s(nb * SOLID_NEIGHBOR_CAPACITY));
         add("baffle_constrained", f32s(nb));
         add(
             "baffle_neighbors",

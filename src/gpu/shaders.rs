@@ -40,7 +40,7 @@ impl ShaderFile {
     }
 }
 
-/// Workgroup memory of one baffle particle in `solid_sub_cycle` (u, v, H and P̃: 2 + 2 + 4 + 4
+/// Workgroup memory of one baffle particle in `solid_sub_cycle` (u, v, H and P: 2 + 2 + 4 + 4
 /// floats).
 pub const SOLID_BYTES_PER_PARTICLE: u32 = 48;
 /// Threads of the solid sub-cycle's workgroup: one per baffle particle, a multiple of this.

@@ -2,25 +2,26 @@
 //! integrated with its own sub-step `dt_s` (position–velocity Verlet, in two halves).
 //!
 //! One sub-step reads like the physics:
-//! 1. [`solid_stress`](passes::solid_stress): `r += ½dt v`, `F += ½dt Ḟ`, `P̃ = F S B0ᵀ`;
+//! 1. [`solid_stress`](passes::solid_stress): `r += ½dt v`, `F += ½dt Ḟ`, `P = F S`;
 //! 2. [`solid_first_half`](passes::solid_first_half): elastic and damping force,
 //!    `v += (f + f_fluid)/m dt + a_body dt`, the base imposed;
 //! 3. [`solid_second_half`](passes::solid_second_half): `r += ½dt v`, `Ḟ`, `F += ½dt Ḟ`.
 //!
-//! The reference neighbours and `B0` ([`solid_reference`](passes::solid_reference)) are built
-//! once; the normals ([`solid_normal`](passes::solid_normal)) follow the rotation of `F`.
+//! The reference neighbours and each pair's gradient weights
+//! ([`solid_reference`](passes::solid_reference)) are built once; the normals
+//! ([`solid_normal`](passes::solid_normal)) follow the rotation of `F`.
 
 pub mod material;
 pub mod passes;
 pub mod state;
 
 pub use material::SolidMaterial;
-pub use state::{BaseMotion, SolidBody, SolidParams, SolidReference, SolidScratch};
+pub use state::{BaseMotion, SolidBody, SolidGradient, SolidParams, SolidReference, SolidScratch};
 
 use crate::math::{Mat2, Vec2};
 use passes::solid_first_half::solid_first_half;
 use passes::solid_normal::solid_normal;
-use passes::solid_reference::{reference_normals, solid_reference};
+use passes::solid_reference::{pair_gradients, reference_normals, solid_reference};
 use passes::solid_second_half::solid_second_half;
 use passes::solid_stress::solid_stress;
 
@@ -46,23 +47,30 @@ impl Solid {
     /// A body at rest in its reference configuration `pos0` with particle volumes `volume0`;
     /// `constrained[i]` marks the base particles. The reference normals come from the
     /// kernel-gradient sum (see [`reference_normals`]); override `reference.normal0` (and call
-    /// [`Solid::update_normals`]) where the geometry knows better.
+    /// [`Solid::update_normals`]) where the geometry knows better. `params.gradient` becomes the
+    /// operator in use: the linear one where no free particle carries the quadratic fit.
     pub fn new(
-        params: SolidParams,
+        mut params: SolidParams,
         pos0: Vec<Vec2>,
         volume0: Vec<f32>,
         constrained: Vec<bool>,
     ) -> Result<Self, SolidError> {
         let n = pos0.len();
         assert!(volume0.len() == n && constrained.len() == n, "Solid::new: field lengths differ");
-        let (neighbors, correction0) =
-            solid_reference(&params.kernel, &pos0, &volume0).map_err(|(particle, count)| {
-                SolidError::NeighborOverflow {
-                    particle,
-                    count,
-                    capacity: passes::solid_reference::SOLID_NEIGHBOR_CAPACITY,
-                }
-            })?;
+        let neighbors = solid_reference(&params.kernel, &pos0).map_err(|(particle, count)| {
+            SolidError::NeighborOverflow {
+                particle,
+                count,
+                capacity: passes::solid_reference::SOLID_NEIGHBOR_CAPACITY,
+            }
+        })?;
+        let (gradient0, fitted) =
+            pair_gradients(&params.kernel, &neighbors, &volume0, params.gradient);
+        // The operator in use: a body whose free particles all keep the linear weights (2
+        // across, or all of it prescribed) runs as the linear one, at its sub-step.
+        if !fitted.iter().zip(&constrained).any(|(&fit, &fixed)| fit && !fixed) {
+            params.gradient = SolidGradient::Linear;
+        }
         let normal0 = reference_normals(&params.kernel, &neighbors, &volume0, 0.3);
         let mass = volume0.iter().map(|v| v * params.material.rho0).collect();
         let body = SolidBody {
@@ -80,7 +88,7 @@ impl Solid {
             active_stretch: vec![1.0; n],
         };
         let reference =
-            SolidReference { pos0, normal0, volume0, mass, correction0, constrained, neighbors };
+            SolidReference { pos0, normal0, volume0, mass, gradient0, constrained, neighbors };
         Ok(Self { params, body, reference, scratch: SolidScratch::default() })
     }
 

@@ -57,8 +57,9 @@ pub struct SolidReference {
     pub volume0: Vec<f32>,
     /// Mass `ρ_s V0` (kg).
     pub mass: Vec<f32>,
-    /// Kernel-gradient correction `B0_i = (-Σ_j r0_ij ⊗ ∇W0_ij V_j)⁻¹`.
-    pub correction0: Vec<Mat2>,
+    /// Gradient weights `[g_ij, g_ji]` of each reference pair, laid out as `neighbors.entries`
+    /// (see [`SolidGradient`]).
+    pub gradient0: Vec<[Vec2; 2]>,
     /// Whether a particle is clamped: its position and velocity are prescribed (the base).
     pub constrained: Vec<bool>,
     /// Neighbours in the reference configuration, with `W0`, `dW0`, `r0`, `e0`.
@@ -68,8 +69,8 @@ pub struct SolidReference {
 /// Per-sub-step scratch, rebuilt every sub-step.
 #[derive(Debug, Clone, Default)]
 pub struct SolidScratch {
-    /// Corrected first Piola–Kirchhoff stress `P̃ = P B0ᵀ` (Pa).
-    pub stress_pk1_b: Vec<Mat2>,
+    /// First Piola–Kirchhoff stress `P` (Pa).
+    pub stress_pk1: Vec<Mat2>,
     /// Internal elastic and damping force of the last first half (N).
     pub force: Vec<Vec2>,
 }
@@ -90,6 +91,42 @@ pub struct SolidParams {
     pub kernel: WendlandC2,
     /// Factor of the artificial damping (default: 0.25, as SPHinXsys).
     pub damping_factor: f32,
+    /// How the deformation gradient and the elastic force are discretised.
+    pub gradient: SolidGradient,
+}
+
+/// The solid's gradient operator in the reference configuration (docs/method.md §3.3): every
+/// pass reads it as per-pair weights `g_ij`, `∇φ_i = Σ_j (φ_j - φ_i) ⊗ g_ij`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SolidGradient {
+    /// SPHinXsys's kernel-gradient correction, `g_ij = B0_iᵀ ∇W0_ij V_j`: exact for a linear
+    /// field only, so a bent beam's strain near its faces is that of a point nearer its middle,
+    /// and a baffle 4 particles across is too soft (0.63 of beam theory's stiffness).
+    Linear,
+    /// A least-squares fit by a full quadratic around each particle (weights `V_j W0_ij`): exact
+    /// for a bent beam's displacement; its one-sided weights at the faces are larger, so it
+    /// needs the smaller sub-step [`SOLID_CFL_QUADRATIC`](crate::sph::scheme::SOLID_CFL_QUADRATIC).
+    #[default]
+    Quadratic,
+}
+
+impl SolidGradient {
+    /// The CFL number of the solid sub-step for this operator.
+    pub fn cfl(self) -> f32 {
+        match self {
+            Self::Linear => crate::sph::scheme::SOLID_CFL,
+            Self::Quadratic => crate::sph::scheme::SOLID_CFL_QUADRATIC,
+        }
+    }
+
+    /// As a case file writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Linear => "linear",
+            Self::Quadratic => "quadratic",
+        }
+    }
 }
 
 impl SolidParams {
@@ -101,7 +138,7 @@ impl SolidParams {
     /// Fixed solid sub-step `dt_s = 0.6 h_s/(c_s + v_max)` (s) for a reference speed `v_max`
     /// (m/s), docs/method.md §3.6.
     pub fn time_step(&self, v_max: f32) -> f32 {
-        crate::sph::scheme::SOLID_CFL * self.kernel.h / (self.sound_speed() + v_max)
+        self.gradient.cfl() * self.kernel.h / (self.sound_speed() + v_max)
     }
 }
 

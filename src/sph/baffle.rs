@@ -81,7 +81,8 @@ impl TankBaffle {
         // The solid's own spacing dp_s (scene.baffle_dp) sets its kernel, h_s = (h/dp) dp_s, its
         // particle volume dp_s² and, through h_s, its sub-step; the fluid keeps its own.
         let kernel = WendlandC2::new((case.resolution.smoothing_ratio * scene.baffle_dp) as f32);
-        let solid_params = SolidParams { material, kernel, damping_factor: 0.25 };
+        let solid_params =
+            SolidParams { material, kernel, damping_factor: 0.25, gradient: b.gradient };
         let volume0 = scene.baffle_volume();
         let pos0 = scene.baffle.pos.clone();
         let n = pos0.len();
@@ -92,7 +93,7 @@ impl TankBaffle {
         // The geometry knows the normals exactly (nearest face, diagonal at the tip corners).
         solid.reference.normal0.clone_from(&scene.baffle.normal);
         solid.update_normals();
-        let sub_cfl = solid_params.time_step(params.u_ref);
+        let sub_cfl = solid.params.time_step(params.u_ref);
         let sub_steps = (params.acoustic_dt / sub_cfl).ceil().max(1.0) as u32;
         let active = (b.mode == BaffleMode::ActiveStrain).then(|| {
             let (x_center, height) = (b.x_center as f32, b.height as f32);

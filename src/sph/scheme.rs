@@ -15,10 +15,14 @@ pub const VISCOUS_REGULARISER: f32 = 0.01;
 pub const RIEMANN_LIMITER: f32 = 3.0;
 
 /// The CFL numbers of the fixed steps (docs/method.md §3.6): advection `Dt = 0.25 h / U`,
-/// acoustic `dt = 0.6 h / (c0 + U)`, solid `dt_s = 0.6 h_s / (c_s + U)`.
+/// acoustic `dt = 0.6 h / (c0 + U)`, solid `dt_s = 0.6 h_s / (c_s + U)` with the linear
+/// gradient and `0.3 h_s / (c_s + U)` with the quadratic one (`SolidGradient`): the dry
+/// baffle of the default case holds at 0.4 and blows up at 0.5 with the quadratic weights, and
+/// 0.3 keeps a margin under the fluid's load.
 pub const ADVECTION_CFL: f32 = 0.25;
 pub const ACOUSTIC_CFL: f32 = 0.6;
 pub const SOLID_CFL: f32 = 0.6;
+pub const SOLID_CFL_QUADRATIC: f32 = 0.3;
 
 /// The constants the shaders use directly, as WGSL declarations (each f32 written so that it
 /// parses back to the same value).

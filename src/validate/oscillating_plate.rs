@@ -18,7 +18,7 @@ use super::{interpolate, read_table, ValidateError, ValidationReport};
 use crate::batch::Backend;
 use crate::kernel::WendlandC2;
 use crate::math::Vec2;
-use crate::solid::{Solid, SolidMaterial, SolidParams};
+use crate::solid::{Solid, SolidGradient, SolidMaterial, SolidParams};
 
 /// Analytical tip deflection (Euler–Bernoulli), time (s) against deflection (m).
 pub const REFERENCE: &str =
@@ -97,6 +97,8 @@ pub struct PlateSetup {
     pub damping_factor: f32,
     /// Particle columns of the clamp (default: [`CLAMP_LAYERS`]).
     pub clamp_layers: usize,
+    /// The solid's gradient operator (default: the quadratic one).
+    pub gradient: SolidGradient,
 }
 
 impl Default for PlateSetup {
@@ -106,6 +108,7 @@ impl Default for PlateSetup {
             h_over_dp: H_OVER_DP,
             damping_factor: 0.25,
             clamp_layers: CLAMP_LAYERS,
+            gradient: SolidGradient::default(),
         }
     }
 }
@@ -137,6 +140,7 @@ pub fn build_plate(setup: &PlateSetup) -> Result<(Solid, usize), ValidateError> 
         material: material(),
         kernel: WendlandC2::new((setup.h_over_dp * dp) as f32),
         damping_factor: setup.damping_factor,
+        gradient: setup.gradient,
     };
     let n = pos.len();
     let volume = vec![(dp * dp) as f32; n];

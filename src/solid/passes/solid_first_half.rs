@@ -1,5 +1,8 @@
 //! First half of the solid sub-step (docs/method.md §3.3), after `solid_stress`: the elastic force
-//! `f_i = V_i Σ_j (P̃_i + P̃_j + D_ij) ∇W0_ij V_j`, `∇W0_ij = dW0(r0_ij) e0_ij`, then
+//! `f_i = Σ_j (V_i P_i g_ij - V_j P_j g_ji) + V_i Σ_j D_ij ∇W0_ij V_j`, the derivative of the
+//! strain energy `-∂/∂r_i Σ_k V_k ψ(F_k)` for the pair weights `g` of `solid_reference` (with the
+//! linear weights it is SPHinXsys's `V_i Σ_j (P_i B0_iᵀ + P_j B0_jᵀ) ∇W0_ij V_j`),
+//! `∇W0_ij = dW0(r0_ij) e0_ij`, then
 //! `v += (f + f_fluid)/m dt_s + a_body dt_s`, then the base: constrained particles get the
 //! prescribed position and velocity of the middle of the sub-step.
 //!
@@ -31,23 +34,27 @@ pub fn solid_first_half(
     let rho_c_h = params.material.rho0 * params.sound_speed() * params.kernel.h;
     let damping = params.damping_factor / params.kernel.w0();
     scratch.force.resize(body.len(), Vec2::ZERO);
-    let (pos, deformation, stress) = (&body.pos, &body.deformation, &scratch.stress_pk1_b);
+    let (pos, deformation, stress) = (&body.pos, &body.deformation, &scratch.stress_pk1);
     let vel_old = &body.vel;
     // The force reads every velocity, so it is computed apart from the velocity update.
     scratch.force.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, force)| {
         let mut f = Vec2::ZERO;
-        for n in reference.neighbors.of(i) {
+        let base = i * reference.neighbors.capacity;
+        let vi = reference.volume0[i];
+        for (m, n) in reference.neighbors.of(i).iter().enumerate() {
             let j = n.j as usize;
+            let [g_ij, g_ji] = reference.gradient0[base + m];
             let dr = pos[i] - pos[j];
             let dv = vel_old[i] - vel_old[j];
             let inv_r0 = 2.0 / n.r;
             let strain_rate = inv_r0 * inv_r0 * dr.dot(dv);
             let damping_stress = (deformation[i] + deformation[j])
                 * (0.5 * damping * n.w * 0.5 * rho_c_h * strain_rate);
-            let pair = stress[i] + stress[j] + damping_stress;
-            f += pair.mul_vec(n.e) * (n.dw * reference.volume0[j]);
+            let vj = reference.volume0[j];
+            f += stress[i].mul_vec(g_ij) * vi - stress[j].mul_vec(g_ji) * vj
+                + damping_stress.mul_vec(n.e) * (n.dw * vj * vi);
         }
-        *force = f * reference.volume0[i];
+        *force = f;
     });
     let force = &scratch.force;
     body.vel

@@ -1,7 +1,7 @@
 //! Second half of the solid sub-step (docs/method.md §3.3): `r += ½dt_s v` (constrained particles:
 //! the prescribed position at `t + dt_s`), the rate of the deformation gradient
-//! `Ḟ_i = -Σ_j (v_i - v_j) ⊗ ∇W0_ij V_j B0_i`, and `F += ½dt_s Ḟ`; integrated as `u` and
-//! `H = F - I` (see `SolidBody`).
+//! `Ḟ_i = Σ_j (v_j - v_i) ⊗ g_ij` (the pair weights of `solid_reference`), and `F += ½dt_s Ḟ`;
+//! integrated as `u` and `H = F - I` (see `SolidBody`).
 
 use rayon::prelude::*;
 
@@ -32,11 +32,12 @@ pub fn solid_second_half(
             }
             *pos = reference.pos0[i] + *u;
             let mut grad = Mat2::ZERO;
-            for n in reference.neighbors.of(i) {
+            let base = i * reference.neighbors.capacity;
+            for (m, n) in reference.neighbors.of(i).iter().enumerate() {
                 let j = n.j as usize;
-                grad += (vel[i] - vel[j]).outer(n.e * (n.dw * reference.volume0[j]));
+                grad += (vel[j] - vel[i]).outer(reference.gradient0[base + m][0]);
             }
-            *df = grad * reference.correction0[i] * -1.0;
+            *df = grad;
             *h += *df * (0.5 * dt);
             *f = Mat2::IDENTITY + *h;
         });
