@@ -41,7 +41,8 @@ fn norm(m: Mat2) -> f32 {
 
 #[test]
 fn corrected_gradient_reproduces_a_linear_field_on_every_particle() {
-    // v = A r0 gives Ḟ = A exactly with B0, on the surface and corner particles too.
+    // v = A r0 gives Ḟ = A exactly with the quadratic weights, on the surface and corner
+    // particles too.
     let mut solid = block(9, 7, 0.01, 0);
     let a = Mat2::new(0.3, -0.2, 0.15, -0.1);
     for i in 0..solid.len() {
@@ -55,8 +56,9 @@ fn corrected_gradient_reproduces_a_linear_field_on_every_particle() {
 
 /// The tank builds its baffle with the case's operator where the baffle can carry it, at that
 /// operator's sub-step (docs/method.md §3.6's table): the default case's elastic baffle, 4
-/// across, runs the quadratic one in 27 sub-steps (14 with `gradient = "linear"`); the tiny
-/// case's rigid baffle, all of it prescribed, the linear one in 3.
+/// across, runs the quadratic one in 27 sub-steps (14 with `gradient = "linear"`); a rigid
+/// baffle, all of it prescribed, the linear one: the coarse rigid case's 4 across in 14, the
+/// tiny case's 2 across in 3.
 #[test]
 fn each_tanks_baffle_runs_the_operator_it_can_carry_at_its_sub_step() {
     use slosh::sph::simulation::TankSimulation;
@@ -70,8 +72,9 @@ fn each_tanks_baffle_runs_the_operator_it_can_carry_at_its_sub_step() {
     let mut linear = default.clone();
     linear.baffle.as_mut().unwrap().gradient = SolidGradient::Linear;
     assert_eq!(run(&linear), (SolidGradient::Linear, 14));
-    let tiny = Case::load_or_builtin(std::path::Path::new("assets/cases/test_tiny.toml")).unwrap();
-    assert_eq!(run(&tiny), (SolidGradient::Linear, 3));
+    let builtin = |name: &str| Case::load_or_builtin(std::path::Path::new(name)).unwrap();
+    assert_eq!(run(&builtin("baseline_coarse_rigid")), (SolidGradient::Linear, 14));
+    assert_eq!(run(&builtin("test_tiny")), (SolidGradient::Linear, 3));
 }
 
 #[test]

@@ -64,12 +64,15 @@ impl Solid {
                 capacity: passes::solid_reference::SOLID_NEIGHBOR_CAPACITY,
             }
         })?;
-        let (gradient0, fitted) =
+        let (mut gradient0, fitted) =
             pair_gradients(&params.kernel, &neighbors, &volume0, params.gradient);
         // The operator in use: a body whose free particles all keep the linear weights (2
-        // across, or all of it prescribed) runs as the linear one, at its sub-step.
-        if !fitted.iter().zip(&constrained).any(|(&fit, &fixed)| fit && !fixed) {
+        // across, or all of it prescribed) runs the linear one everywhere, at its sub-step.
+        if params.gradient != SolidGradient::Linear
+            && !fitted.iter().zip(&constrained).any(|(&fit, &fixed)| fit && !fixed)
+        {
             params.gradient = SolidGradient::Linear;
+            gradient0 = pair_gradients(&params.kernel, &neighbors, &volume0, params.gradient).0;
         }
         let normal0 = reference_normals(&params.kernel, &neighbors, &volume0, 0.3);
         let mass = volume0.iter().map(|v| v * params.material.rho0).collect();

@@ -135,8 +135,8 @@ impl SolidParams {
         self.material.sound_speed()
     }
 
-    /// Fixed solid sub-step `dt_s = 0.6 h_s/(c_s + v_max)` (s) for a reference speed `v_max`
-    /// (m/s), docs/method.md §3.6.
+    /// Fixed solid sub-step `dt_s = C_s h_s/(c_s + v_max)` (s) for a reference speed `v_max`
+    /// (m/s), `C_s` the operator's CFL number ([`SolidGradient::cfl`]), docs/method.md §3.6.
     pub fn time_step(&self, v_max: f32) -> f32 {
         self.gradient.cfl() * self.kernel.h / (self.sound_speed() + v_max)
     }

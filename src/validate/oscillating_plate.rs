@@ -167,6 +167,8 @@ pub fn build_plate(setup: &PlateSetup) -> Result<(Solid, usize), ValidateError> 
 pub struct PlateRun {
     pub dp: f64,
     pub particles: usize,
+    /// The solid's gradient operator in use.
+    pub gradient: SolidGradient,
     pub sub_steps: usize,
     pub dt_s: f64,
     /// Sample times (s).
@@ -209,6 +211,7 @@ pub fn simulate(
     disp.push(0.0);
     let energy_start = solid.kinetic_energy() + solid.strain_energy();
     let particles = solid.len();
+    let gradient = solid.params.gradient;
     let mut dry = DrySolid::new(solid, dt, backend)?;
     let (mut done, mut finite) = (0, true);
     while done < steps {
@@ -229,6 +232,7 @@ pub fn simulate(
     Ok(PlateRun {
         dp: setup.dp,
         particles,
+        gradient,
         sub_steps: steps,
         dt_s: dt as f64,
         t,
@@ -261,6 +265,7 @@ fn summary(run: &PlateRun, exact: f64) -> (serde_json::Value, f64, usize) {
         "dp": run.dp,
         "thickness_over_dp": THICKNESS / run.dp,
         "particles": run.particles,
+        "gradient": run.gradient.name(),
         "dt_s": run.dt_s,
         "sub_steps": run.sub_steps,
         "period_s": period,
