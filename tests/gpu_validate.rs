@@ -24,7 +24,7 @@ use common::runtime;
 
 /// Relative gap allowed between the backends' dry solids: their sub-steps are not bitwise the
 /// same on lavapipe (tests/gpu_baffle_parity.rs), and tens of thousands of them part slowly
-/// (measured: 1.7e-4 for the dry baffle's frequency error, 4.9e-6 for the plate's figures); the
+/// (measured: 1.7e-4 for the dry baffle's frequency error, 1.3e-5 for the plate's figures); the
 /// bound of the coupled ring-downs below.
 const DRY_BOUND: f64 = 1e-3;
 
