@@ -119,13 +119,15 @@ impl SolidGradient {
             Self::Quadratic => crate::sph::scheme::SOLID_CFL_QUADRATIC,
         }
     }
+}
 
-    /// As a case file writes it.
-    pub fn name(self) -> &'static str {
-        match self {
+impl std::fmt::Display for SolidGradient {
+    /// As the case file writes it (`quadratic`, `linear`).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
             Self::Linear => "linear",
             Self::Quadratic => "quadratic",
-        }
+        })
     }
 }
 

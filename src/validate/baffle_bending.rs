@@ -282,7 +282,7 @@ pub fn measure(
         "clamp_height_m": clamp,
         "clamp_height_discrete_m": dry.discrete_clamp(),
         "tip_row_height_above_clamp_m": tip_s,
-        "gradient": dry.baffle.solid.params.gradient.name(),
+        "gradient": dry.baffle.solid.params.gradient.to_string(),
         "sub_dt_s": dry.baffle.sub_dt,
         "frequency_hz": frequency,
         "frequency_theory_hz": frequency_theory,

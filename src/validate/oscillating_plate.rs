@@ -265,7 +265,7 @@ fn summary(run: &PlateRun, exact: f64) -> (serde_json::Value, f64, usize) {
         "dp": run.dp,
         "thickness_over_dp": THICKNESS / run.dp,
         "particles": run.particles,
-        "gradient": run.gradient.name(),
+        "gradient": run.gradient.to_string(),
         "dt_s": run.dt_s,
         "sub_steps": run.sub_steps,
         "period_s": period,

@@ -40,7 +40,7 @@ pub fn solid_first_half(
     scratch.force.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, force)| {
         let mut f = Vec2::ZERO;
         let base = i * reference.neighbors.capacity;
-        let vi = reference.volume0[i];
+        let vol_i = reference.volume0[i];
         for (m, n) in reference.neighbors.of(i).iter().enumerate() {
             let j = n.j as usize;
             let [g_ij, g_ji] = reference.gradient0[base + m];
@@ -50,9 +50,9 @@ pub fn solid_first_half(
             let strain_rate = inv_r0 * inv_r0 * dr.dot(dv);
             let damping_stress = (deformation[i] + deformation[j])
                 * (0.5 * damping * n.w * 0.5 * rho_c_h * strain_rate);
-            let vj = reference.volume0[j];
-            f += stress[i].mul_vec(g_ij) * vi - stress[j].mul_vec(g_ji) * vj
-                + damping_stress.mul_vec(n.e) * (n.dw * vj * vi);
+            let vol_j = reference.volume0[j];
+            f += stress[i].mul_vec(g_ij) * vol_i - stress[j].mul_vec(g_ji) * vol_j
+                + damping_stress.mul_vec(n.e) * (n.dw * vol_j * vol_i);
         }
         *force = f;
     });

@@ -52,23 +52,19 @@ pub fn pair_gradients(
     gradient: SolidGradient,
 ) -> (Vec<[Vec2; 2]>, Vec<bool>) {
     let n = lists.count.len();
-    let own: Vec<Option<Vec<Vec2>>> = (0..n)
+    let (own, fitted): (Vec<Vec<Vec2>>, Vec<bool>) = (0..n)
         .into_par_iter()
         .with_min_len(64)
         .map(|i| {
             let neighbors = lists.of(i);
-            match gradient {
+            let fit = match gradient {
                 SolidGradient::Linear => None,
                 SolidGradient::Quadratic => quadratic_weights(kernel.h, neighbors, volume0),
-            }
+            };
+            let fitted = fit.is_some();
+            (fit.unwrap_or_else(|| linear_weights(neighbors, volume0)), fitted)
         })
-        .collect();
-    let fitted: Vec<bool> = own.iter().map(Option::is_some).collect();
-    let own: Vec<Vec<Vec2>> = own
-        .into_iter()
-        .enumerate()
-        .map(|(i, w)| w.unwrap_or_else(|| linear_weights(lists.of(i), volume0)))
-        .collect();
+        .unzip();
     let mut out = vec![[Vec2::ZERO; 2]; lists.entries.len()];
     for i in 0..n {
         for (m, nb) in lists.of(i).iter().enumerate() {
