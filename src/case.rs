@@ -367,15 +367,24 @@ pub struct Control {
     /// cases shorten it).
     #[serde(default = "default_warmup_time")]
     pub warmup_time: f64,
+    /// Whether the observation ends with the excitation's phase, `cos ω_e t` and `sin ω_e t` on
+    /// its clock (docs/method.md §5; default false: the 65 or 61 values without it). Written to
+    /// TOML only when set, so that a case without it keeps its hashes.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub observe_phase: bool,
 }
 
 fn default_warmup_time() -> f64 {
     20.0
 }
 
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
 impl Default for Control {
     fn default() -> Self {
-        Self { warmup_time: default_warmup_time() }
+        Self { warmup_time: default_warmup_time(), observe_phase: false }
     }
 }
 

@@ -99,6 +99,36 @@ fn observation_has_the_documented_length_order_and_finite_values() {
     assert_eq!(ObservationLayout::for_case(&elastic).len(), OBS_LEN_ELASTIC);
 }
 
+/// `control.observe_phase` appends `cos ω_e t`, `sin ω_e t` at each observation's instant on
+/// the excitation's clock (the expert's: the tank's advection steps times Dt), the rest the same
+/// values as without it; the warm start is shared.
+#[test]
+fn the_excitation_phase_ends_each_observation_when_the_case_asks_for_it() {
+    let plain = quick();
+    let mut case = plain.clone();
+    case.control.observe_phase = true;
+    let (mut e, mut p) = (one(&case), one(&plain));
+    assert_eq!(e.observation_len(), OBS_LEN_RIGID + 2);
+    let omega = 2.0 * std::f64::consts::PI * case.excitation.frequency;
+    let phase_at = |e: &TankVecEnv| {
+        let t = e.batch().tank_steps(0) as f64 * e.batch().tank_params(0).advection_dt as f64;
+        let (sin, cos) = (omega * t).sin_cos();
+        [cos as f32, sin as f32]
+    };
+    let (first, first_plain) = (e.reset(0).unwrap().remove(0), p.reset(0).unwrap().remove(0));
+    assert_eq!(first.len(), OBS_LEN_RIGID + 2);
+    assert_eq!(first[..OBS_LEN_RIGID], first_plain[..]);
+    assert_eq!(first[OBS_LEN_RIGID..], phase_at(&e));
+    // 2 s of warm-up at 1.1 Hz: 2.2 periods, so the phase is not a trivial one.
+    assert!(first[OBS_LEN_RIGID + 1].abs() > 0.5, "{:?}", &first[OBS_LEN_RIGID..]);
+    for _ in 0..3 {
+        let s = e.step(&[vec![0.3]]).unwrap().remove(0);
+        let s_plain = p.step(&[vec![0.3]]).unwrap().remove(0);
+        assert_eq!(s.obs[..OBS_LEN_RIGID], s_plain.obs[..]);
+        assert_eq!(s.obs[OBS_LEN_RIGID..], phase_at(&e));
+    }
+}
+
 #[test]
 fn reward_is_eta_b_minus_the_larger_gauge_elevation() {
     let case = quick();

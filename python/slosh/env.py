@@ -109,7 +109,8 @@ class VecEnv(gym.vector.VectorEnv):
 
     ``info`` holds one array per key of :data:`INFO_KEYS` (one value per tank) besides
     ``final_obs``/``_final_obs``. Observations are float32, shape ``(N, 65)`` with the elastic
-    baffle, ``(N, 61)`` with a rigid one or active strain.
+    baffle, ``(N, 61)`` with a rigid one or active strain, two more (the excitation's phase,
+    ``cos ω_e t`` and ``sin ω_e t``) with ``observe_phase = true`` in the case's ``[control]``.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}

@@ -12,7 +12,8 @@
 //! gauge (0.968) | | 59     | 1  | base velocity `u_x` (m/s) commanded at the end of the interval
 //! (active strain: χ) | | 60     | 1  | base displacement `X_b` (m) (active strain: 0) | | 61..65 |
 //! 4  | moving elastic baffle only: deflection of the centre line relative to the base (m) at
-//! heights `0.05, 0.10, 0.15, 0.195` m above the bottom |
+//! heights `0.05, 0.10, 0.15, 0.195` m above the bottom | | last 2 | 2 | only with
+//! `control.observe_phase`: the excitation's phase `cos ω_e t`, `sin ω_e t` (t on its clock) |
 //!
 //! The probe heights follow the tank's own depth `d`, so tanks of another depth keep the layout.
 //!
@@ -46,7 +47,8 @@ pub const EVAL_ACTIONS: usize = 400;
 pub const BASE_BOUND: f64 = 0.2;
 /// Heights of the deformation probes above the tank bottom (m).
 pub const DEFLECTION_HEIGHTS: [f32; 4] = [0.05, 0.10, 0.15, 0.195];
-/// Observation length of a moving elastic baffle, and of the other modes.
+/// Observation length of a moving elastic baffle, and of the other modes (2 more with
+/// `control.observe_phase`).
 pub const OBS_LEN_ELASTIC: usize = 65;
 pub const OBS_LEN_RIGID: usize = 61;
 
@@ -146,6 +148,9 @@ pub struct ObservationLayout {
     pub gauges: Vec<f32>,
     /// Deformation probe heights (empty unless the baffle is moving elastic).
     pub deflection: Vec<f32>,
+    /// The excitation's angular frequency ω_e (rad/s) when the observation ends with its phase
+    /// (`control.observe_phase`).
+    pub phase_omega: Option<f64>,
 }
 
 impl ObservationLayout {
@@ -165,22 +170,28 @@ impl ObservationLayout {
         gauges.push(case.probes.right_gauge as f32);
         let elastic = case.baffle.as_ref().is_some_and(|b| b.mode == BaffleMode::MovingElastic);
         let deflection = if elastic { DEFLECTION_HEIGHTS.to_vec() } else { Vec::new() };
-        Self { velocity, gauges, deflection }
+        let omega = 2.0 * std::f64::consts::PI * case.excitation.frequency;
+        let phase_omega = case.control.observe_phase.then_some(omega);
+        Self { velocity, gauges, deflection, phase_omega }
     }
 
     pub fn len(&self) -> usize {
-        2 * self.velocity.len() + self.gauges.len() + 2 + self.deflection.len()
+        let phase = if self.phase_omega.is_some() { 2 } else { 0 };
+        2 * self.velocity.len() + self.gauges.len() + 2 + self.deflection.len() + phase
     }
 
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
-    /// The observation in the documented order from its measured parts: the velocity at
-    /// `self.velocity`, η at `self.gauges`, the command, the base displacement and the
-    /// deflections at `self.deflection`.
+    /// The observation in the documented order from its measured parts, at time `t` (s, on the
+    /// excitation's clock): the velocity at `self.velocity`, η at `self.gauges`, the command,
+    /// the base displacement, the deflections at `self.deflection`, and with `phase_omega` the
+    /// excitation's phase `cos ω_e t`, `sin ω_e t`.
+    #[allow(clippy::too_many_arguments)]
     pub fn assemble(
         &self,
+        t: f64,
         velocity: &[Vec2],
         eta: &[f32],
         actuator: &Actuator,
@@ -196,6 +207,10 @@ impl ObservationLayout {
         let x = if actuator.moves_base() { base_displacement as f32 } else { 0.0 };
         obs.extend([command as f32, x]);
         obs.extend_from_slice(deflection);
+        if let Some(omega) = self.phase_omega {
+            let (sin, cos) = (omega * t).sin_cos();
+            obs.extend([cos as f32, sin as f32]);
+        }
         debug_assert_eq!(obs.len(), self.len());
         obs
     }
@@ -218,7 +233,7 @@ impl ObservationLayout {
             None => (0.0, vec![0.0; self.deflection.len()]),
         };
         let s = &probe.sample;
-        self.assemble(&s.velocity, &s.eta, actuator, command, base, &deflection)
+        self.assemble(s.t, &s.velocity, &s.eta, actuator, command, base, &deflection)
     }
 
     /// Names of the observation's values, in order (for CSV headers and documentation).
@@ -232,6 +247,9 @@ impl ObservationLayout {
         n.push("base_velocity_or_chi".into());
         n.push("base_displacement".into());
         n.extend(self.deflection.iter().map(|y| format!("deflection_y{y:.3}")));
+        if self.phase_omega.is_some() {
+            n.extend(["excitation_cos".into(), "excitation_sin".into()]);
+        }
         n
     }
 }
@@ -372,5 +390,32 @@ mod tests {
         let r = ObservationLayout::for_case(&case);
         assert_eq!(r.len(), OBS_LEN_RIGID);
         assert!((r.velocity[4].y - 0.225).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_excitation_phase_ends_the_observation_only_when_asked() {
+        let mut case = Case::default_case();
+        let plain = ObservationLayout::for_case(&case);
+        assert_eq!(plain.phase_omega, None);
+        case.control.observe_phase = true;
+        let l = ObservationLayout::for_case(&case);
+        assert_eq!((l.len(), l.names().len()), (OBS_LEN_ELASTIC + 2, OBS_LEN_ELASTIC + 2));
+        assert_eq!(l.names()[OBS_LEN_ELASTIC..], ["excitation_cos", "excitation_sin"]);
+        let a = Actuator::for_case(&case);
+        let (velocity, eta) = (vec![Vec2::ZERO; 24], vec![0.2; 11]);
+        let deflection = [0.0; 4];
+        // A quarter period after 20 s (22 whole periods at 1.1 Hz): cos 0, sin 1.
+        let t = 20.0 + 0.25 / 1.1;
+        let obs = l.assemble(t, &velocity, &eta, &a, 0.15, 0.0, &deflection);
+        let without = plain.assemble(t, &velocity, &eta, &a, 0.15, 0.0, &deflection);
+        assert_eq!(obs[..OBS_LEN_ELASTIC], without[..]);
+        assert!(obs[OBS_LEN_ELASTIC].abs() < 1e-5 && (obs[OBS_LEN_ELASTIC + 1] - 1.0).abs() < 1e-5);
+        // The warm start does not see it.
+        let mut other = case.clone();
+        other.control.observe_phase = false;
+        use crate::env::warmup::warmup_key;
+        assert_eq!(warmup_key(&case), warmup_key(&other));
+        // A case without it serializes as before the field existed.
+        assert!(!toml::to_string(&other.control).unwrap().contains("observe_phase"));
     }
 }

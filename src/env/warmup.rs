@@ -88,7 +88,7 @@ pub fn warmup_case(case: &Case) -> Case {
 
 /// The cache key of a case's warm start: a hash of the warm-up case without what cannot change
 /// it (name, output settings, the sweep's variants, the extra probes, the fixed baffle's material
-/// and gradient operator),
+/// and gradient operator, whether the observation carries the excitation's phase),
 /// with [`PHYSICS_VERSION`] and [`FORMAT_VERSION`].
 pub fn warmup_key(case: &Case) -> u64 {
     let mut c = warmup_case(case);
@@ -97,6 +97,7 @@ pub fn warmup_key(case: &Case) -> u64 {
     c.sweep = Default::default();
     c.probes.heights.clear();
     c.probes.velocity.clear();
+    c.control.observe_phase = false;
     if let Some(b) = c.baffle.as_mut() {
         let defaults: crate::case::Baffle =
             toml::from_str("").expect("every baffle field has a default");
