@@ -1,10 +1,11 @@
 """The examples run as written: the README's quickstart and the evaluation of the expert and a
 random policy (fast tier); Stable-Baselines3's TD3 and the local Ray cluster (slow tier, in
-.venv-examples: ``pytest -m slow``)."""
+.venv-examples: ``pytest -m slow``), and the expert's clones (slow tier, in .venv too)."""
 
 from __future__ import annotations
 
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -80,3 +81,25 @@ def test_ray_local_cluster_with_two_runners(workdir, quick_file):
     assert "120 gradient steps" in out, out
     rows = [line.split()[0] for line in out.splitlines() if line.startswith(("td3", "expert"))]
     assert rows == ["td3", "expert"]
+
+
+
+@pytest.mark.slow
+def test_the_expert_cloned_from_the_observation_alone_drifts_and_with_its_phase_holds(workdir):
+    out = run(
+        "expert_clone.py", "--case", "test_tiny", "--actions", "200", cwd=workdir, timeout=1800,
+    )
+    # The fit recovers the expert's exact law on (u, X_b): a = (cos θ - 1)/0.1 u
+    # - 2 tan(θ/2) sin θ/(0.1 t_a) X_b with θ = ω_e t_a, -0.5913 and -23.648 at 1.1 Hz.
+    fit = re.search(r"a = (\S+) u \+ (\S+) X_b", out)
+    assert fit, out
+    assert abs(float(fit[1]) + 0.5913) < 0.01 and abs(float(fit[2]) + 23.648) < 0.3, out
+    rows = {
+        m[1]: float(m[2])
+        for m in re.finditer(r"^(\S.*?)\s+[\d.]+\s+[\d.]+\s+(-?[\d.]+)%", out, re.MULTILINE)
+    }
+    # The exact clones hold the expert's reduction; the same +3 % gain error ruins the clone
+    # that has to carry the phase itself and not the one that is given it.
+    assert abs(rows["obs-only exact"] - rows["expert"]) < 5.0, out
+    assert abs(rows["with phase exact"] - rows["expert"]) < 1.0, out
+    assert rows["with phase +3 %"] - rows["obs-only +3 %"] > 20.0, out
