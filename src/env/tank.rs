@@ -31,7 +31,7 @@ use crate::batch::TankProbe;
 use crate::case::{BaffleMode, Case};
 use crate::control::NEUTRAL_CHI;
 use crate::math::Vec2;
-use crate::probes::ProbeLayout;
+use crate::probes::{ProbeLayout, ProbeSample};
 use crate::sph::simulation::TankSimulation;
 
 use super::warmup::WarmStart;
@@ -184,31 +184,28 @@ impl ObservationLayout {
         self.len() == 0
     }
 
-    /// The observation in the documented order from its measured parts, at time `t` (s, on the
-    /// excitation's clock): the velocity at `self.velocity`, η at `self.gauges`, the command,
-    /// the base displacement, the deflections at `self.deflection`, and with `phase_omega` the
-    /// excitation's phase `cos ω_e t`, `sin ω_e t`.
-    #[allow(clippy::too_many_arguments)]
+    /// The observation in the documented order from its measured parts: the velocity at
+    /// `self.velocity` and η at `self.gauges` (`sample`), the command, the base displacement, the
+    /// deflections at `self.deflection`, and with `phase_omega` the excitation's phase
+    /// `cos ω_e t`, `sin ω_e t` at the sample's time (s, on the excitation's clock).
     pub fn assemble(
         &self,
-        t: f64,
-        velocity: &[Vec2],
-        eta: &[f32],
+        sample: &ProbeSample,
         actuator: &Actuator,
         command: f64,
         base_displacement: f64,
         deflection: &[f32],
     ) -> Vec<f32> {
         let mut obs = Vec::with_capacity(self.len());
-        for v in velocity {
+        for v in &sample.velocity {
             obs.extend([v.x, v.y]);
         }
-        obs.extend_from_slice(eta);
+        obs.extend_from_slice(&sample.eta);
         let x = if actuator.moves_base() { base_displacement as f32 } else { 0.0 };
         obs.extend([command as f32, x]);
         obs.extend_from_slice(deflection);
         if let Some(omega) = self.phase_omega {
-            let (sin, cos) = (omega * t).sin_cos();
+            let (sin, cos) = (omega * sample.t).sin_cos();
             obs.extend([cos as f32, sin as f32]);
         }
         debug_assert_eq!(obs.len(), self.len());
@@ -232,8 +229,7 @@ impl ObservationLayout {
             Some(b) => (b.base_displacement, b.deflection.clone()),
             None => (0.0, vec![0.0; self.deflection.len()]),
         };
-        let s = &probe.sample;
-        self.assemble(s.t, &s.velocity, &s.eta, actuator, command, base, &deflection)
+        self.assemble(&probe.sample, actuator, command, base, &deflection)
     }
 
     /// Names of the observation's values, in order (for CSV headers and documentation).
@@ -402,12 +398,15 @@ mod tests {
         assert_eq!((l.len(), l.names().len()), (OBS_LEN_ELASTIC + 2, OBS_LEN_ELASTIC + 2));
         assert_eq!(l.names()[OBS_LEN_ELASTIC..], ["excitation_cos", "excitation_sin"]);
         let a = Actuator::for_case(&case);
-        let (velocity, eta) = (vec![Vec2::ZERO; 24], vec![0.2; 11]);
-        let deflection = [0.0; 4];
         // A quarter period after 20 s (22 whole periods at 1.1 Hz): cos 0, sin 1.
-        let t = 20.0 + 0.25 / 1.1;
-        let obs = l.assemble(t, &velocity, &eta, &a, 0.15, 0.0, &deflection);
-        let without = plain.assemble(t, &velocity, &eta, &a, 0.15, 0.0, &deflection);
+        let sample = ProbeSample {
+            t: 20.0 + 0.25 / 1.1,
+            eta: vec![0.2; 11],
+            velocity: vec![Vec2::ZERO; 24],
+        };
+        let deflection = [0.0; 4];
+        let obs = l.assemble(&sample, &a, 0.15, 0.0, &deflection);
+        let without = plain.assemble(&sample, &a, 0.15, 0.0, &deflection);
         assert_eq!(obs[..OBS_LEN_ELASTIC], without[..]);
         assert!(obs[OBS_LEN_ELASTIC].abs() < 1e-5 && (obs[OBS_LEN_ELASTIC + 1] - 1.0).abs() < 1e-5);
         // The warm start does not see it.
