@@ -11,7 +11,7 @@ use slosh::env::VecEnv;
 use slosh::rl::config::{TrainConfig, WarmupPolicy};
 use slosh::rl::normalizer::Normalizer;
 use slosh::rl::point_mass::PointMassVecEnv;
-use slosh::rl::policy::{PolicyMeta, TrainedPolicy};
+use slosh::rl::policy::{on_expert, PolicyMeta, TrainedPolicy};
 use slosh::rl::rng::Rng;
 use slosh::rl::td3::Td3;
 use slosh::rl::train::{train, Counters, EnvTiming, TrainOptions, CHECKPOINT_FILE, PROGRESS_FILE};
@@ -102,6 +102,7 @@ fn a_stored_policy_acts_exactly_as_the_trained_actor() {
         normalizer: normalizer.clone(),
         episodes: 7,
         eval_return: Some(-1.5),
+        residual_gain: 0.0,
     };
     TrainedPolicy::save(dir.path(), &agent.actor, &meta).unwrap();
     let loaded = TrainedPolicy::load(dir.path()).unwrap();
@@ -513,4 +514,102 @@ fn the_expert_warm_up_is_the_experts_episodes_and_pretraining_clones_it() {
     eprintln!("largest gap to the expert's action {worst:.3}; returns {learned:.3} vs {expert:.3}");
     assert!(worst < 0.35, "the cloned policy is far from the expert: {worst}");
     assert!(learned > 1.25 * expert, "learned {learned:.3}, expert {expert:.3}");
+}
+
+#[test]
+fn a_residual_policy_acts_on_top_of_the_expert_in_training_evaluation_and_when_stored() {
+    let (n, seed, gain) = (2, 4, 0.5);
+    let pd = |o: &[f32]| (-1.5 * o[0] - 1.2 * o[1]).clamp(-1.0, 1.0);
+    let config = TrainConfig {
+        hidden: vec![32, 32],
+        batch_size: 64,
+        warmup_transitions: n as u64 * PointMassVecEnv::EPISODE_LEN as u64,
+        warmup_noise: 0.0,
+        pretrain_steps: 300,
+        updates_per_transition: 1,
+        episodes: 2 * n as u64,
+        eval_every_rounds: 1,
+        residual_gain: gain,
+        torch_threads: 1,
+        ..TrainConfig::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let s = train(&mut PointMassVecEnv::new(n), &config, &options(dir.path(), seed), &mut |_| {})
+        .unwrap();
+    // The warm-up's residual is 0 without noise: its round is the expert's own.
+    let rows = progress_without_time(dir.path());
+    let returns: Vec<f64> =
+        rows.iter().skip(1).map(|l| l.split(',').nth(4).unwrap().parse().unwrap()).collect();
+    let first = slosh::rl::train::round_seed(seed, 0);
+    let mut env = PointMassVecEnv::new(n);
+    let mut obs = env.reset(first).unwrap();
+    let mut expert = vec![0.0f64; n];
+    for _ in 0..PointMassVecEnv::EPISODE_LEN {
+        let actions: Vec<Vec<f32>> = obs.iter().map(|o| vec![pd(o)]).collect();
+        let steps = env.step(&actions).unwrap();
+        steps.iter().enumerate().for_each(|(k, s)| expert[k] += s.reward as f64);
+        obs = steps.into_iter().map(|s| s.obs).collect();
+    }
+    for (k, want) in expert.iter().enumerate() {
+        let close = (returns[k] - want).abs() < 1e-5 * want.abs();
+        assert!(close, "env {k}: warm-up return {} vs the expert's {want}", returns[k]);
+    }
+    // The stored policy knows it is a residual; its evaluation return is that of
+    // `clip(expert + g π(s))` from the evaluation's start states, not of `π(s)` alone.
+    let policy = TrainedPolicy::load(&s.best_policy).unwrap();
+    assert_eq!(policy.meta.residual_gain, gain);
+    let eval_seed = slosh::rl::train::eval_seed(seed);
+    let composed = round_return(n, eval_seed, |o| on_expert(pd(o), gain, policy.act(o)[0]));
+    let alone = round_return(n, eval_seed, |o| policy.act(o)[0]);
+    let stored = policy.meta.eval_return.unwrap();
+    eprintln!("evaluation {stored:.5}: composed {composed:.5}, the residual alone {alone:.5}");
+    assert!((composed - stored).abs() < 1e-4 * stored.abs(), "{composed} vs {stored}");
+    assert!((alone - stored).abs() > 1e-2 * stored.abs(), "{alone} vs {stored}");
+    // Cloning the zero residual keeps the policy near the expert.
+    let expert_return = round_return(16, 99, pd);
+    let learned = round_return(16, 99, |o| on_expert(pd(o), gain, policy.act(o)[0]));
+    assert!(learned > 1.25 * expert_return, "learned {learned:.3}, expert {expert_return:.3}");
+}
+
+#[test]
+fn a_stored_residual_policy_acts_on_the_cases_expert_and_is_refused_without_one() {
+    use slosh::env::policy::{Expert, Policy, PolicyContext};
+    use slosh::env::tank::{Actuator, ObservationLayout};
+    let case_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cases/test_tiny.toml");
+    let case = slosh::case::Case::load(&case_path).unwrap();
+    let obs_len = ObservationLayout::for_case(&case).len();
+    let mut rng = Rng::new(8);
+    let config = TrainConfig { hidden: vec![16], ..TrainConfig::default() };
+    let agent = Td3::new(obs_len, 1, &config, tch::Device::Cpu, &mut rng);
+    let meta = PolicyMeta {
+        obs_len,
+        action_len: 1,
+        sizes: agent.actor.sizes.clone(),
+        normalizer: Normalizer::new(obs_len, 10.0),
+        episodes: 1,
+        eval_return: None,
+        residual_gain: 0.3,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    TrainedPolicy::save(dir.path(), &agent.actor, &meta).unwrap();
+    let own = TrainedPolicy::load(dir.path()).unwrap();
+    let mut stored = slosh::rl::policy::load_for_case(dir.path(), &case).unwrap();
+    let mut expert = Expert::for_case(&case, None);
+    let actuator = Actuator::for_case(&case);
+    for k in 0..8 {
+        let obs: Vec<f32> = (0..obs_len).map(|_| rng.normal() as f32).collect();
+        let ctx = PolicyContext {
+            time: 20.0 + 0.05 * k as f64,
+            control_time: 0.05 * k as f64,
+            command: 0.02 * k as f64 - 0.08,
+            actuator,
+        };
+        let want = on_expert(expert.act(&obs, &ctx), 0.3, own.act(&obs)[0]);
+        assert_eq!(stored.act(&obs, &ctx), want, "step {k}");
+        assert_ne!(want, own.act(&obs)[0]);
+    }
+    let mut fixed = case.clone();
+    fixed.baffle.as_mut().unwrap().mode = slosh::case::BaffleMode::Fixed;
+    let err = slosh::rl::policy::load_for_case(dir.path(), &fixed).map(|_| ()).unwrap_err();
+    assert!(err.to_string().contains("no expert"), "{err}");
 }

@@ -94,6 +94,15 @@ pub struct TrainConfig {
     /// and their targets, which keeps TD3 stable at high `updates_per_transition` (default:
     /// true).
     pub critic_layer_norm: bool,
+    /// Residual policy on the expert (Johannink et al. 2019, docs/method.md §6):
+    /// with `g > 0` the environment takes `clip(a_e + g r, -1, 1)`, `a_e` the environment's
+    /// expert action (the cosine of docs/method.md §5, which steps the command to
+    /// `A_b cos ω_e t`) and `r ∈ [-1, 1]` the actor's output; the replay, the critics, the
+    /// exploration and target noise and behaviour cloning all act on `r`, and the expert warm-up
+    /// is `r = clip(N(0, σ_w²))`. Since `a_e` steps the command back onto the cosine, `g r`
+    /// is an offset of the command from it (`g r` times the actuator's step, 0.1 m/s), not an
+    /// increment that accumulates. 0 is the plain policy `a = π(s)` (default: 0).
+    pub residual_gain: f64,
 
     // --- replay ---
     /// `prioritized` (default) or `uniform`.
@@ -157,6 +166,7 @@ impl Default for TrainConfig {
             bc_decay_transitions: 800,
             critic_layer_norm: true,
             n_step: 1,
+            residual_gain: 0.0,
             replay: ReplayChoice::Prioritized,
             replay_capacity: 200_000,
             per_alpha: 0.6,
@@ -191,6 +201,11 @@ impl TrainConfig {
     /// Whether the warm-up comes from the expert (and so pre-training and BC apply).
     pub fn demonstrations(&self) -> bool {
         self.warmup_policy == WarmupPolicy::Expert
+    }
+
+    /// Whether the policy is a residual on the expert (`residual_gain > 0`).
+    pub fn residual(&self) -> bool {
+        self.residual_gain > 0.0
     }
 
     /// The behaviour-cloning weight β once `transitions` transitions were collected: 0 without
@@ -263,6 +278,12 @@ impl TrainConfig {
             return Err(format!("train.n_step must be in 1..=100, got {}", self.n_step));
         }
         nonneg("bc_weight", self.bc_weight)?;
+        if !(0.0..=2.0).contains(&self.residual_gain) {
+            return Err(format!(
+                "train.residual_gain must be in [0, 2], got {}",
+                self.residual_gain
+            ));
+        }
         if self.pretrain_steps > 10_000_000 {
             return Err(format!(
                 "train.pretrain_steps must be in 0..=10000000, got {}",
@@ -365,6 +386,10 @@ mod tests {
         assert!(err.contains("gamma_typo"), "{err}");
         let err = TrainConfig::from_toml_str("[train]\ntau = 0.0\n").unwrap_err();
         assert!(err.contains("train.tau"), "{err}");
+        let err = TrainConfig::from_toml_str("[train]\nresidual_gain = -0.1\n").unwrap_err();
+        assert!(err.contains("train.residual_gain"), "{err}");
+        let residual = TrainConfig::from_toml_str("[train]\nresidual_gain = 0.1\n").unwrap();
+        assert!(residual.residual() && !TrainConfig::default().residual());
         assert_eq!(TrainConfig::from_toml_str("").unwrap(), TrainConfig::default());
     }
 }

@@ -26,6 +26,16 @@ pub struct PolicyMeta {
     pub episodes: u64,
     /// Its deterministic evaluation return, when it was evaluated.
     pub eval_return: Option<f64>,
+    /// `g` of a residual policy on the expert (`TrainConfig::residual_gain`): the action is
+    /// [`on_expert`]`(a_e, g, π(s))`; 0 (and files written before it existed) is `π(s)` itself.
+    #[serde(default)]
+    pub residual_gain: f64,
+}
+
+/// The action a residual policy takes: `clip(a_e + g r, -1, 1)` for the expert's action `a_e`
+/// and the actor's output `r`.
+pub fn on_expert(expert: f32, gain: f64, residual: f32) -> f32 {
+    (expert as f64 + gain * residual as f64).clamp(-1.0, 1.0) as f32
 }
 
 /// A deterministic policy on the CPU.
@@ -100,18 +110,24 @@ impl TrainedPolicy {
 }
 
 /// A stored policy behind the environment's [`crate::env::policy::Policy`] trait, for
-/// `slosh eval --policy DIR/best` and `simulate --policy DIR/best`.
+/// `slosh eval --policy DIR/best` and `simulate --policy DIR/best`; a residual one acts on top
+/// of the case's expert.
 pub struct CheckpointPolicy {
     name: String,
     policy: TrainedPolicy,
+    expert: Option<crate::env::policy::Expert>,
 }
 
 impl crate::env::policy::Policy for CheckpointPolicy {
     fn name(&self) -> &str {
         &self.name
     }
-    fn act(&mut self, obs: &[f32], _ctx: &crate::env::policy::PolicyContext) -> f32 {
-        self.policy.act(obs)[0]
+    fn act(&mut self, obs: &[f32], ctx: &crate::env::policy::PolicyContext) -> f32 {
+        let own = self.policy.act(obs)[0];
+        match &mut self.expert {
+            Some(expert) => on_expert(expert.act(obs, ctx), self.policy.meta.residual_gain, own),
+            None => own,
+        }
     }
 }
 
@@ -130,7 +146,16 @@ pub fn load_for_case(
         policy.meta.action_len,
         case.name
     );
-    Ok(Box::new(CheckpointPolicy { name: path.display().to_string(), policy }))
+    let residual = policy.meta.residual_gain > 0.0;
+    anyhow::ensure!(
+        !residual || crate::env::tank::Actuator::for_case(case).moves_base(),
+        "{}: a residual policy on the expert, and case {}'s baffle does not move its base, so it \
+         has no expert (docs/method.md §5)",
+        policy_file(path).display(),
+        case.name
+    );
+    let expert = residual.then(|| crate::env::policy::Expert::for_case(case, None));
+    Ok(Box::new(CheckpointPolicy { name: path.display().to_string(), policy, expert }))
 }
 
 /// Registers [`load_for_case`] as the environment's checkpoint loader (call once at start-up).

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use anyhow::{bail, ensure, Context, Result};
+use anyhow::{ensure, Context, Result};
 use serde::{Deserialize, Serialize};
 
 use crate::env::VecEnv;
@@ -31,19 +31,21 @@ use crate::env::VecEnv;
 use super::checkpoint;
 use super::config::TrainConfig;
 use super::normalizer::Normalizer;
-use super::policy::{PolicyMeta, TrainedPolicy};
+use super::policy::{on_expert, PolicyMeta, TrainedPolicy};
 use super::replay::{Batch, ReplayBuffer};
 use super::rng::Rng;
 use super::td3::{ActorObjective, BatchTensors, Td3};
 
 use super::progress::truncate_progress;
 
+mod evaluate;
 mod snapshot;
 mod steps;
 pub use super::progress::{
     read_progress, write_learning_curve, EpisodeRecord, CURVE_FILE, FINAL_FILE, PROGRESS_FILE,
     PROGRESS_HEADER,
 };
+use evaluate::evaluate;
 use steps::{LossSums, NStep};
 
 /// Archive kind of a training checkpoint.
@@ -172,7 +174,8 @@ pub fn round_seed(seed: u64, round: u64) -> u64 {
     r.next_u64()
 }
 
-fn eval_seed(seed: u64) -> u64 {
+/// The reset seed of every evaluation round of a run with seed `seed`.
+pub fn eval_seed(seed: u64) -> u64 {
     round_seed(seed ^ 0x5EED_E7A1, u64::MAX)
 }
 
@@ -224,16 +227,18 @@ impl Learner {
         self.counters.transitions < self.config.warmup_transitions
     }
 
-    /// Training actions: during warm-up `clip(expert + N(0, σ_w²), -1, 1)` from the
-    /// environment's expert actions `expert` (demonstrations) or uniform ones (random warm-up),
-    /// else `clip(π(s) + N(0, σ²), -1, 1)`.
-    fn explore_actions(
-        &mut self,
-        obs: &[Vec<f32>],
-        expert: Option<Vec<Vec<f32>>>,
-    ) -> Vec<Vec<f32>> {
+    /// Training actions (the actor's, which a residual policy adds to the expert's): during
+    /// warm-up `clip(expert + N(0, σ_w²), -1, 1)` from the environment's expert actions
+    /// `expert` (demonstrations; a residual policy's expert is the residual 0) or uniform ones
+    /// (random warm-up), else `clip(π(s) + N(0, σ²), -1, 1)`.
+    fn explore_actions(&mut self, obs: &[Vec<f32>], expert: Option<&[Vec<f32>]>) -> Vec<Vec<f32>> {
         let action_len = self.agent.action_len;
-        if let (true, Some(mut actions)) = (self.warming_up(), expert) {
+        let demonstrations = self.config.demonstrations() && self.warming_up();
+        let expert = match expert {
+            Some(_) if self.config.residual() => Some(vec![vec![0.0; action_len]; obs.len()]),
+            e => e.map(<[Vec<f32>]>::to_vec),
+        };
+        if let (true, Some(mut actions)) = (demonstrations, expert) {
             let sigma = self.config.warmup_noise;
             for a in actions.iter_mut().flatten() {
                 *a = (*a as f64 + sigma * self.rng.normal()).clamp(-1.0, 1.0) as f32;
@@ -252,6 +257,31 @@ impl Learner {
             *a = (*a as f64 + sigma * self.rng.normal()).clamp(-1.0, 1.0) as f32;
         }
         actions
+    }
+
+    /// What the environment takes for the actor's actions `own`: themselves, or for a residual
+    /// policy [`on_expert`] of the environment's expert actions.
+    fn executed(&self, own: &[Vec<f32>], expert: Option<&[Vec<f32>]>) -> Vec<Vec<f32>> {
+        match expert {
+            Some(expert) if self.config.residual() => own
+                .iter()
+                .zip(expert)
+                .map(|(r, e)| {
+                    r.iter()
+                        .zip(e)
+                        .map(|(&r, &e)| on_expert(e, self.config.residual_gain, r))
+                        .collect()
+                })
+                .collect(),
+            _ => own.to_vec(),
+        }
+    }
+
+    /// The environment's expert actions where this step needs them: a residual policy's every
+    /// step, the demonstrations' warm-up.
+    fn expert_for<E: VecEnv>(&self, env: &E) -> Option<Vec<Vec<f32>>> {
+        let needed = self.config.residual() || (self.config.demonstrations() && self.warming_up());
+        needed.then(|| env.expert_actions()).flatten()
     }
 
     /// The actor's objective for the next update after the warm-up (TD3, or TD3+BC while β > 0).
@@ -316,60 +346,9 @@ impl Learner {
             normalizer: self.normalizer.clone(),
             episodes: self.counters.episodes,
             eval_return: self.counters.last_eval_return,
+            residual_gain: self.config.residual_gain,
         }
     }
-}
-
-/// Per-period amplitude mean of `eta_l` samples taken every `dt` (docs/method.md §4's η_mean over
-/// the last 10 periods, or all complete ones when fewer).
-fn eta_mean(eta: &[f64], timing: &EnvTiming) -> Option<f64> {
-    let (dt, period) = (timing.action_interval_s?, timing.excitation_period_s?);
-    let t: Vec<f64> = (0..eta.len()).map(|k| (k + 1) as f64 * dt).collect();
-    let amps =
-        crate::analysis::period_amplitudes(&t, eta, period, t.first().copied().unwrap_or(0.0));
-    crate::analysis::eta_mean(&amps, amps.len().min(10))
-}
-
-/// One deterministic evaluation round: mean return and mean η_mean over the environments.
-fn evaluate<E: VecEnv>(
-    env: &mut E,
-    learner: &Learner,
-    timing: &EnvTiming,
-) -> Result<(f64, Option<f64>, u64)> {
-    let n = env.num_envs();
-    let mut obs = env.reset(eval_seed(learner.seed))?;
-    let mut returns = vec![0.0f64; n];
-    let mut done = vec![false; n];
-    let mut eta: Vec<Vec<f64>> = vec![Vec::new(); n];
-    let mut steps = 0u64;
-    while done.iter().any(|d| !d) {
-        let actions = learner.policy_actions(&obs);
-        let results = env.step(&actions)?;
-        ensure!(
-            results.len() == n,
-            "the environment returned {} steps for {n} envs",
-            results.len()
-        );
-        steps += 1;
-        for (k, s) in results.iter().enumerate() {
-            if done[k] {
-                continue;
-            }
-            if let Some(msg) = &s.info.blow_up {
-                bail!("evaluation: tank {k} blew up: {msg}");
-            }
-            returns[k] += s.reward as f64;
-            eta[k].push(s.info.eta_l);
-            if s.terminated || s.truncated {
-                done[k] = true;
-            }
-        }
-        obs = results.into_iter().map(|s| s.obs).collect();
-    }
-    let mean_return = returns.iter().sum::<f64>() / n as f64;
-    let etas: Vec<f64> = eta.iter().filter_map(|e| eta_mean(e, timing)).collect();
-    let eta_mean = (!etas.is_empty()).then(|| etas.iter().sum::<f64>() / etas.len() as f64);
-    Ok((mean_return, eta_mean, steps))
 }
 
 /// Trains on `env` as configured; see the module documentation.
@@ -436,6 +415,12 @@ pub fn train<E: VecEnv>(
          has none (the tank's expert moves the baffle's base: a fixed or active-strain baffle has \
          no expert); set warmup_policy = \"random\""
     );
+    ensure!(
+        !learner.config.residual() || env.expert_actions().is_some(),
+        "train.residual_gain > 0 acts on top of the environment's expert, and this environment \
+         has none (the tank's expert moves the baffle's base: a fixed or active-strain baffle has \
+         no expert); set residual_gain = 0"
+    );
     if learner.config.torch_threads > 0 {
         tch::set_num_threads(learner.config.torch_threads as i32);
     }
@@ -474,12 +459,12 @@ pub fn train<E: VecEnv>(
         let (steps_n, gamma) = (learner.config.n_step as usize, learner.config.gamma);
 
         while finished.iter().any(|f| f.is_none()) {
-            let expert = (learner.config.demonstrations() && learner.warming_up())
-                .then(|| env.expert_actions())
-                .flatten();
-            let actions = learner.explore_actions(&obs, expert);
+            let expert = learner.expert_for(env);
+            let actions = learner.explore_actions(&obs, expert.as_deref());
             let t_env = Instant::now();
-            let steps = env.step(&actions).with_context(|| failed(saved))?;
+            let steps = env
+                .step(&learner.executed(&actions, expert.as_deref()))
+                .with_context(|| failed(saved))?;
             learner.counters.env_time_s += t_env.elapsed().as_secs_f64();
             ensure!(
                 steps.len() == n,
