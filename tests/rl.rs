@@ -451,6 +451,21 @@ fn random_warmup_reproduces_the_loop_before_demonstrations() {
 /// With `warmup_policy = "expert"` and no noise the warm-up episodes are the expert's (the point
 /// mass's PD controller) exactly; then pre-training clones it, so the first policy after the
 /// warm-up already acts close to the expert, where the random warm-up's first policy does not.
+/// Each point mass's return over one episode of the PD expert from the reset with `seed`.
+fn pd_episode_returns(n: usize, seed: u64) -> Vec<f64> {
+    let pd = |o: &[f32]| (-1.5 * o[0] - 1.2 * o[1]).clamp(-1.0, 1.0);
+    let mut env = PointMassVecEnv::new(n);
+    let mut obs = env.reset(seed).unwrap();
+    let mut returns = vec![0.0f64; n];
+    for _ in 0..PointMassVecEnv::EPISODE_LEN {
+        let actions: Vec<Vec<f32>> = obs.iter().map(|o| vec![pd(o)]).collect();
+        let steps = env.step(&actions).unwrap();
+        steps.iter().enumerate().for_each(|(k, s)| returns[k] += s.reward as f64);
+        obs = steps.into_iter().map(|s| s.obs).collect();
+    }
+    returns
+}
+
 #[test]
 fn the_expert_warm_up_is_the_experts_episodes_and_pretraining_clones_it() {
     let n = 2;
@@ -485,15 +500,7 @@ fn the_expert_warm_up_is_the_experts_episodes_and_pretraining_clones_it() {
     let header: Vec<&str> = rows[0].split(',').collect();
     assert_eq!(&header[header.len() - 2..], ["gradient_steps", "bc_weight"]);
     for round in 0..2 {
-        let mut env = PointMassVecEnv::new(n);
-        let mut obs = env.reset(slosh::rl::train::round_seed(3, round)).unwrap();
-        let mut expert = vec![0.0f64; n];
-        for _ in 0..PointMassVecEnv::EPISODE_LEN {
-            let actions: Vec<Vec<f32>> = obs.iter().map(|o| vec![pd(o)]).collect();
-            let steps = env.step(&actions).unwrap();
-            steps.iter().enumerate().for_each(|(k, s)| expert[k] += s.reward as f64);
-            obs = steps.into_iter().map(|s| s.obs).collect();
-        }
+        let expert = pd_episode_returns(n, slosh::rl::train::round_seed(3, round));
         for (k, want) in expert.iter().enumerate() {
             let got = returns[round as usize * n + k];
             // The env's expert reads its f64 state, `pd` here the f32 observation.
@@ -540,16 +547,7 @@ fn a_residual_policy_acts_on_top_of_the_expert_in_training_evaluation_and_when_s
     let rows = progress_without_time(dir.path());
     let returns: Vec<f64> =
         rows.iter().skip(1).map(|l| l.split(',').nth(4).unwrap().parse().unwrap()).collect();
-    let first = slosh::rl::train::round_seed(seed, 0);
-    let mut env = PointMassVecEnv::new(n);
-    let mut obs = env.reset(first).unwrap();
-    let mut expert = vec![0.0f64; n];
-    for _ in 0..PointMassVecEnv::EPISODE_LEN {
-        let actions: Vec<Vec<f32>> = obs.iter().map(|o| vec![pd(o)]).collect();
-        let steps = env.step(&actions).unwrap();
-        steps.iter().enumerate().for_each(|(k, s)| expert[k] += s.reward as f64);
-        obs = steps.into_iter().map(|s| s.obs).collect();
-    }
+    let expert = pd_episode_returns(n, slosh::rl::train::round_seed(seed, 0));
     for (k, want) in expert.iter().enumerate() {
         let close = (returns[k] - want).abs() < 1e-5 * want.abs();
         assert!(close, "env {k}: warm-up return {} vs the expert's {want}", returns[k]);
