@@ -60,6 +60,7 @@ fn td3_learns_to_bring_the_point_mass_to_rest() {
         warmup_policy: WarmupPolicy::Random,
         updates_per_transition: 1,
         critic_layer_norm: false,
+        residual_gain: 0.0,
         ..TrainConfig::default()
     };
     let summary =
@@ -398,6 +399,7 @@ fn random_warmup_reproduces_the_loop_before_demonstrations() {
         warmup_policy: WarmupPolicy::Random,
         updates_per_transition: 1,
         critic_layer_norm: false,
+        residual_gain: 0.0,
         ..small_config()
     };
     let s =
@@ -481,6 +483,8 @@ fn the_expert_warm_up_is_the_experts_episodes_and_pretraining_clones_it() {
         episodes: 3 * n as u64,
         eval_every_rounds: 1,
         torch_threads: 1,
+        // The plain policy clones the expert itself.
+        residual_gain: 0.0,
         ..TrainConfig::default()
     };
     let dir = tempfile::tempdir().unwrap();

@@ -51,8 +51,10 @@ pub struct TrainCmd {
     /// Excitation periods averaged in the final evaluation's eta_mean (the last ones).
     #[arg(long, default_value_t = 10)]
     eval_periods: usize,
-    /// Actions per training episode (docs/method.md §5: 200); shorter for quick checks.
-    #[arg(long, default_value_t = 200)]
+    /// Actions per training episode (default 400, the final evaluation's 20 s: a policy trained
+    /// on docs/method.md §5's 200-action episodes did better than the expert over their 10 s
+    /// and worse over the next 10; README "Training"); shorter for quick checks.
+    #[arg(long, default_value_t = 400)]
     episode_actions: usize,
     /// Cache folder: warm starts, and the final evaluation's uncontrolled and expert runs.
     #[arg(long, default_value = "cache")]

@@ -101,7 +101,9 @@ pub struct TrainConfig {
     /// exploration and target noise and behaviour cloning all act on `r`, and the expert warm-up
     /// is `r = clip(N(0, σ_w²))`. Since `a_e` steps the command back onto the cosine, `g r`
     /// is an offset of the command from it (`g r` times the actuator's step, 0.1 m/s), not an
-    /// increment that accumulates. 0 is the plain policy `a = π(s)` (default: 0).
+    /// increment that accumulates. 0 is the plain policy `a = π(s)` (default: 0.1: on the tiny
+    /// tank 0.1 kept the expert's reduction within 2 points over 200-action episodes where 0.3
+    /// lost 20, and over 400-action ones beat it in both seeds; README "Training").
     pub residual_gain: f64,
 
     // --- replay ---
@@ -120,19 +122,19 @@ pub struct TrainConfig {
 
     // --- loop ---
     /// The run stops after this many finished training episodes, counted over all tanks
-    /// (default: 6). Sized for about an hour on a 2-core machine without a GPU on the default
-    /// case (2 tanks): before demonstrations, `./scripts/main` on a fresh clone took 1 h 03 min
-    /// (set-up and build ~5 min, warm start ~13 min, three rounds of 2 episodes with one
-    /// evaluation round 28 min, the final evaluation of 3 runs ~17 min). Now the first round is
-    /// the expert's, learning starts in the second, and two evaluation rounds run (after rounds
-    /// 2 and 3), about 7 min more; a later run on the same cache skips two of the final
-    /// evaluation's three runs. Train longer with `--episodes`; on a GPU, name the paper case and
+    /// (default: 2, one round of the default 2 tanks of `slosh train`'s 400-action episodes:
+    /// the first 200 actions of both tanks are the expert warm-up, then pre-training, then the
+    /// policy acts and learns for the other 200 of each, then one evaluation round). Sized for
+    /// about an hour of `./scripts/main` on a 2-core machine without a GPU on the default case
+    /// (the loop before demonstrations took 1 h 03 min for 1,200 training and 800 evaluation
+    /// env-steps and a final evaluation of 3 runs; this is 800, 800 and the same). On the tiny
+    /// tank the policy after this round was the best of 4-episode runs in both seeds measured
+    /// (README "Training"). Train longer with `--episodes`; on a GPU, name the paper case and
     /// many tanks.
     pub episodes: u64,
     /// A deterministic evaluation round (every tank, no noise, no learning) after every this
-    /// many training rounds and after the last; 0 disables it (default: 2: with the default
-    /// settings the policy after round 2 evaluated better than the one after round 3, so the
-    /// best is kept only when round 2 is evaluated; README "Training" has the figures).
+    /// many training rounds and after the last; 0 disables it (default: 2; the default run has
+    /// one round, evaluated as the last).
     pub eval_every_rounds: u64,
     /// A checkpoint after every this many training rounds (default: 1).
     pub checkpoint_every_rounds: u64,
@@ -166,13 +168,13 @@ impl Default for TrainConfig {
             bc_decay_transitions: 800,
             critic_layer_norm: true,
             n_step: 1,
-            residual_gain: 0.0,
+            residual_gain: 0.1,
             replay: ReplayChoice::Prioritized,
             replay_capacity: 200_000,
             per_alpha: 0.6,
             per_beta: 0.4,
             obs_clip: 10.0,
-            episodes: 6,
+            episodes: 2,
             eval_every_rounds: 2,
             checkpoint_every_rounds: 1,
             torch_threads: 1,
@@ -348,6 +350,7 @@ mod tests {
         );
         assert_eq!((c.pretrain_steps, c.bc_weight, c.bc_decay_transitions), (2000, 0.4, 800));
         assert!(c.critic_layer_norm);
+        assert_eq!((c.residual_gain, c.episodes), (0.1, 2));
         assert_eq!(c.replay_kind(), ReplayKind::Prioritized { alpha: 0.6, beta: 0.4 });
         c.validate().unwrap();
     }
@@ -389,7 +392,9 @@ mod tests {
         let err = TrainConfig::from_toml_str("[train]\nresidual_gain = -0.1\n").unwrap_err();
         assert!(err.contains("train.residual_gain"), "{err}");
         let residual = TrainConfig::from_toml_str("[train]\nresidual_gain = 0.1\n").unwrap();
-        assert!(residual.residual() && !TrainConfig::default().residual());
+        assert!(residual.residual() && TrainConfig::default().residual());
+        let plain = TrainConfig::from_toml_str("[train]\nresidual_gain = 0\n").unwrap();
+        assert!(!plain.residual());
         assert_eq!(TrainConfig::from_toml_str("").unwrap(), TrainConfig::default());
     }
 }
