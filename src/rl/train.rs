@@ -233,12 +233,11 @@ impl Learner {
     /// (random warm-up), else `clip(π(s) + N(0, σ²), -1, 1)`.
     fn explore_actions(&mut self, obs: &[Vec<f32>], expert: Option<&[Vec<f32>]>) -> Vec<Vec<f32>> {
         let action_len = self.agent.action_len;
-        let demonstrations = self.config.demonstrations() && self.warming_up();
-        let expert = match expert {
-            Some(_) if self.config.residual() => Some(vec![vec![0.0; action_len]; obs.len()]),
-            e => e.map(<[Vec<f32>]>::to_vec),
-        };
-        if let (true, Some(mut actions)) = (demonstrations, expert) {
+        if let (true, Some(expert)) = (self.config.demonstrations() && self.warming_up(), expert) {
+            let mut actions = match self.config.residual() {
+                true => vec![vec![0.0; action_len]; obs.len()],
+                false => expert.to_vec(),
+            };
             let sigma = self.config.warmup_noise;
             for a in actions.iter_mut().flatten() {
                 *a = (*a as f64 + sigma * self.rng.normal()).clamp(-1.0, 1.0) as f32;
@@ -409,17 +408,14 @@ pub fn train<E: VecEnv>(
         )?;
         l
     };
+    let c = &learner.config;
     ensure!(
-        !learner.config.demonstrations() || env.expert_actions().is_some(),
-        "train.warmup_policy = \"expert\" needs the environment's expert, and this environment \
-         has none (the tank's expert moves the baffle's base: a fixed or active-strain baffle has \
-         no expert); set warmup_policy = \"random\""
-    );
-    ensure!(
-        !learner.config.residual() || env.expert_actions().is_some(),
-        "train.residual_gain > 0 acts on top of the environment's expert, and this environment \
-         has none (the tank's expert moves the baffle's base: a fixed or active-strain baffle has \
-         no expert); set residual_gain = 0"
+        !(c.demonstrations() || c.residual()) || env.expert_actions().is_some(),
+        "this environment has no expert (the tank's expert moves the baffle's base: a fixed or \
+         active-strain baffle has none), and the [train] settings use it (warmup_policy = \"{}\", \
+         residual_gain = {}); set warmup_policy = \"random\" and residual_gain = 0",
+        if c.demonstrations() { "expert" } else { "random" },
+        c.residual_gain
     );
     if learner.config.torch_threads > 0 {
         tch::set_num_threads(learner.config.torch_threads as i32);
