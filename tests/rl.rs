@@ -614,4 +614,13 @@ fn a_stored_residual_policy_acts_on_the_cases_expert_and_is_refused_without_one(
     fixed.baffle.as_mut().unwrap().mode = slosh::case::BaffleMode::Fixed;
     let err = slosh::rl::policy::load_for_case(dir.path(), &fixed).map(|_| ()).unwrap_err();
     assert!(err.to_string().contains("no expert"), "{err}");
+    // Another observation layout is refused, naming what sets it.
+    let mut phased = case.clone();
+    phased.control.observe_phase = true;
+    let err = slosh::rl::policy::load_for_case(dir.path(), &phased).map(|_| ()).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains(&format!("length {obs_len}")) && text.contains("observe_phase"),
+        "{text}"
+    );
 }

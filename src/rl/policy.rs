@@ -140,7 +140,8 @@ pub fn load_for_case(
     let want = crate::env::tank::ObservationLayout::for_case(case).len();
     anyhow::ensure!(
         policy.meta.obs_len == want && policy.meta.action_len == 1,
-        "{}: trained on observations of length {} (actions {}), case {} has {want} (1)",
+        "{}: trained on observations of length {} (actions {}), case {} has {want} (1); the \
+         length follows the baffle's mode and `[control] observe_phase` (docs/method.md §5)",
         policy_file(path).display(),
         policy.meta.obs_len,
         policy.meta.action_len,
