@@ -364,10 +364,16 @@ fn train_writes_final_json_and_reuses_the_cached_uncontrolled_and_expert_runs() 
         let (ok, stdout, err) = run(&mut c);
         assert!(ok, "{err}");
         let text = std::fs::read_to_string(dir.path().join(out).join("eval/final.json")).unwrap();
-        (stdout, serde_json::from_str::<serde_json::Value>(&text).unwrap())
+        (stdout, err, serde_json::from_str::<serde_json::Value>(&text).unwrap())
     };
-    let (stdout, a) = train("a", "1");
+    let (stdout, err, a) = train("a", "1");
     assert!(stdout.contains("trained (best)") && stdout.contains("expert"), "{stdout}");
+    // A log (no terminal) gets a line at every tenth of the env-steps; the run's one
+    // evaluation round, after its last, is skipped for the final evaluation, and says so.
+    let skipped = "round 1: no evaluation round, its policy is the run's only one";
+    for line in ["train: 1 of 8 env-steps", "train: 8 of 8 env-steps", skipped] {
+        assert!(err.contains(line), "missing {line:?}: {err}");
+    }
     for key in ["eta_mean_uncontrolled", "wall_time_s", "training_wall_time_s"] {
         assert!(a[key].as_f64().unwrap() > 0.0, "{key}: {a}");
     }
@@ -394,7 +400,7 @@ fn train_writes_final_json_and_reuses_the_cached_uncontrolled_and_expert_runs() 
     assert_eq!(a["trained"]["cached"].as_bool(), Some(false));
     assert!(dir.path().join("a/learning_curve.png").exists());
 
-    let (stdout, b) = train("b", "2");
+    let (stdout, _, b) = train("b", "2");
     assert!(stdout.contains("(cached run)"), "{stdout}");
     assert_eq!(
         (b["uncontrolled_cached"].as_bool(), b["expert"]["cached"].as_bool()),

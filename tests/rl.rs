@@ -26,6 +26,7 @@ fn options(out: &Path, seed: u64) -> TrainOptions {
         timing: EnvTiming::default(),
         device: Some(tch::Device::Cpu),
         environment: None,
+        final_evaluation_follows: false,
     }
 }
 
@@ -386,6 +387,55 @@ fn a_blow_up_in_training_is_logged_counted_and_the_tank_reset() {
     assert!(rows.iter().all(|r| r[col("length")] == "10"), "{text}");
 }
 
+#[test]
+#[ignore = "slow tier (9 s measured): ./scripts/test runs it, or cargo test -- --ignored"]
+fn a_blow_up_in_an_evaluation_round_is_counted_and_costs_that_policy_its_candidacy() {
+    use slosh::rl::train::TrainEvent;
+    let (cache, out) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (_, inner) = tiny_tanks("test_rl_eval_blow_up", 0.5, cache.path());
+    // Round 0 is vector steps 1..=10, its evaluation 11..=20: tank 1 trips at the 5th.
+    let mut env = PlantedBlowUp { inner, steps: 0, at: 15 };
+    let config = TrainConfig {
+        hidden: vec![16, 16],
+        batch_size: 8,
+        warmup_transitions: 8,
+        pretrain_steps: 4,
+        episodes: 2 * 2,
+        eval_every_rounds: 1,
+        torch_threads: 1,
+        ..TrainConfig::default()
+    };
+    let (mut trips, mut evals) = (Vec::new(), Vec::new());
+    let summary = train(&mut env, &config, &options(out.path(), 4), &mut |e| match e {
+        TrainEvent::BlowUp { env, round, message } => trips.push((env, round, message)),
+        TrainEvent::Eval { round, mean_return, best, .. } => evals.push((round, mean_return, best)),
+        _ => {}
+    })
+    .unwrap();
+    assert!(summary.finished, "the run carries on after the evaluation's blow-up");
+    assert_eq!(trips.len(), 1, "{trips:?}");
+    let (tank, round, message) = &trips[0];
+    assert_eq!((*tank, *round), (1, 0));
+    assert!(
+        message.starts_with("evaluation: ") && message.contains("reference speed"),
+        "{message}"
+    );
+    let c = &summary.counters;
+    assert_eq!((c.blow_ups, c.eval_rounds, c.env_steps), (1, 2, 2 * 20), "{c:?}");
+    // Round 0's policy lost its candidacy; round 1's is the best, whatever the two returns.
+    assert_eq!((evals[0].0, evals[0].2, evals[1].0, evals[1].2), (0, false, 1, true), "{evals:?}");
+    assert_eq!(c.best_eval_return, Some(evals[1].1));
+    let stored = TrainedPolicy::load(&summary.best_policy).unwrap();
+    assert_eq!(stored.meta.eval_return, Some(evals[1].1));
+    // progress.csv counts the trip on round 0's last row.
+    let text = std::fs::read_to_string(out.path().join(PROGRESS_FILE)).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "blow_ups").unwrap();
+    let blow_ups: Vec<&str> =
+        text.lines().skip(1).map(|l| l.split(',').nth(col).unwrap()).collect();
+    assert_eq!(blow_ups, ["0", "1", "0", "0"], "{text}");
+}
+
 /// `warmup_policy = "random"` with one update per transition and plain critics (every later
 /// addition at its neutral value) is the loop as it was before demonstrations, behaviour cloning,
 /// layer normalisation and n-step returns existed: the figures below
@@ -623,4 +673,43 @@ fn a_stored_residual_policy_acts_on_the_cases_expert_and_is_refused_without_one(
         text.contains(&format!("length {obs_len}")) && text.contains("observe_phase"),
         "{text}"
     );
+}
+
+/// With a final evaluation to follow (`slosh train`'s), a run's one evaluation round, after its
+/// last round, is skipped and the final policy is stored as the best; an evaluation that has
+/// something to choose between still runs, the one after the last round included.
+#[test]
+fn a_lone_evaluation_round_is_skipped_when_a_final_evaluation_follows() {
+    use slosh::rl::train::TrainEvent;
+    let run = |episodes: u64, every: u64| {
+        let dir = tempfile::tempdir().unwrap();
+        let config = TrainConfig {
+            episodes,
+            eval_every_rounds: every,
+            warmup_transitions: 40,
+            pretrain_steps: 10,
+            ..small_config()
+        };
+        let opts = TrainOptions { final_evaluation_follows: true, ..options(dir.path(), 3) };
+        let (mut skipped, mut evaluated) = (Vec::new(), Vec::new());
+        let s = train(&mut PointMassVecEnv::new(3), &config, &opts, &mut |e| match e {
+            TrainEvent::EvaluationSkipped { round } => skipped.push(round),
+            TrainEvent::Evaluating { round } => evaluated.push(round),
+            _ => {}
+        })
+        .unwrap();
+        let stored = TrainedPolicy::load(&s.best_policy).unwrap();
+        (s.counters, skipped, evaluated, stored.meta.eval_return, dir)
+    };
+    // One round: nothing to choose between.
+    let (c, skipped, evaluated, stored, _dir) = run(3, 2);
+    assert_eq!((c.eval_rounds, c.best_eval_return), (0, None), "{c:?}");
+    assert_eq!((skipped, evaluated, stored), (vec![0], vec![], None));
+    // Evaluated after round 0, so the one after the last round has a policy to beat.
+    let (c, skipped, evaluated, stored, _dir) = run(6, 1);
+    assert_eq!((c.eval_rounds, skipped, evaluated), (2, vec![], vec![0, 1]), "{c:?}");
+    assert_eq!(stored, c.best_eval_return);
+    // Every 2 rounds over 2: the only evaluation would be the last round's.
+    let (c, skipped, evaluated, _, _dir) = run(6, 2);
+    assert_eq!((c.eval_rounds, skipped, evaluated), (0, vec![1], vec![]), "{c:?}");
 }

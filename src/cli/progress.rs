@@ -43,9 +43,7 @@ impl Progress {
 
     pub fn set(&mut self, x: f64, message: String) {
         self.bar.set_position((x * 1000.0).round() as u64);
-        let tenth = (10.0 * x / self.total).floor() as u64;
-        if self.bar.is_hidden() && tenth > self.tenths {
-            self.tenths = tenth;
+        if self.bar.is_hidden() && crossed_tenth(&mut self.tenths, x, self.total) {
             let elapsed = self.started.elapsed().as_secs_f64();
             eprintln!("{}: {message}{}, {elapsed:.0} s elapsed", self.bar.prefix(), self.unit);
         }
@@ -55,4 +53,15 @@ impl Progress {
     pub fn finish(self) {
         self.bar.finish_and_clear();
     }
+}
+
+/// Whether `x` of `total` has reached a tenth of the way past `tenths` (the last one a line was
+/// printed for), which it then becomes: a log's progress lines.
+pub fn crossed_tenth(tenths: &mut u64, x: f64, total: f64) -> bool {
+    let tenth = (10.0 * x / total).floor() as u64;
+    let crossed = tenth > *tenths;
+    if crossed {
+        *tenths = tenth;
+    }
+    crossed
 }

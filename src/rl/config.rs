@@ -133,8 +133,9 @@ pub struct TrainConfig {
     /// many tanks.
     pub episodes: u64,
     /// A deterministic evaluation round (every tank, no noise, no learning) after every this
-    /// many training rounds and after the last; 0 disables it (default: 2; the default run has
-    /// one round, evaluated as the last).
+    /// many training rounds and after the last; 0 disables it (default: 2). The default run has
+    /// one round, and `slosh train` skips its evaluation: the final evaluation measures the
+    /// run's only policy (`TrainOptions::final_evaluation_follows`).
     pub eval_every_rounds: u64,
     /// A checkpoint after every this many training rounds (default: 1).
     pub checkpoint_every_rounds: u64,

@@ -86,6 +86,10 @@ pub struct TrainOptions {
     /// What the environment is (case and episode settings, as text), stored in the checkpoint;
     /// a resume whose environment differs from the stored one is refused (default: unchecked).
     pub environment: Option<String>,
+    /// The caller measures the best policy after the run (`slosh train`'s final evaluation), so
+    /// an evaluation round with nothing to choose between, the run's first after its last
+    /// round, is skipped and the final policy is the best (the default runs one round).
+    pub final_evaluation_follows: bool,
 }
 
 /// Counters and running figures, all in the checkpoint.
@@ -126,6 +130,15 @@ pub enum TrainEvent {
         env_steps: u64,
     },
     Episode(EpisodeRecord),
+    /// The deterministic evaluation round after round `round` begins.
+    Evaluating {
+        round: u64,
+    },
+    /// The evaluation round after round `round`, the run's last, is skipped: its policy is the
+    /// only one of the run and the caller's final evaluation measures it.
+    EvaluationSkipped {
+        round: u64,
+    },
     Eval {
         round: u64,
         mean_return: f64,
@@ -545,19 +558,37 @@ pub fn train<E: VecEnv>(
         let every = learner.config.eval_every_rounds;
         let last_round = learner.counters.episodes + n as u64 >= learner.config.episodes;
         let mut eval_now = None;
-        if every > 0 && (learner.counters.rounds.is_multiple_of(every) || last_round) {
-            let (ret, eta, steps) =
+        let due = every > 0 && (learner.counters.rounds.is_multiple_of(every) || last_round);
+        let lone = last_round && learner.counters.eval_rounds == 0 && opts.final_evaluation_follows;
+        if due && lone {
+            on_event(TrainEvent::EvaluationSkipped { round });
+        } else if due {
+            on_event(TrainEvent::Evaluating { round });
+            let evaluation =
                 evaluate(env, &learner, &opts.timing).with_context(|| failed(saved))?;
+            let (ret, eta) = (evaluation.mean_return, evaluation.eta_mean);
+            for (k, msg) in &evaluation.blow_ups {
+                // Counted with the round's; the next round resets every tank anyway.
+                learner.counters.blow_ups += 1;
+                blow_ups_round += 1;
+                tracing::warn!("round {round}, evaluation, tank {k}: blow-up: {msg}");
+                on_event(TrainEvent::BlowUp {
+                    env: *k,
+                    round,
+                    message: format!("evaluation: {msg}"),
+                });
+            }
             learner.counters.eval_rounds += 1;
             learner.counters.last_eval_return = Some(ret);
             learner.counters.last_eval_eta_mean = eta;
-            let best = learner.counters.best_eval_return.is_none_or(|b| ret > b);
+            // A policy that blew a tank up in its evaluation is no candidate.
+            let best = evaluation.blow_ups.is_empty()
+                && learner.counters.best_eval_return.is_none_or(|b| ret > b);
             if best {
                 learner.counters.best_eval_return = Some(ret);
                 TrainedPolicy::save(&best_dir, &learner.agent.actor, &learner.policy_meta())
                     .with_context(|| format!("writing {}", best_dir.display()))?;
             }
-            let _ = steps;
             on_event(TrainEvent::Eval { round, mean_return: ret, eta_mean: eta, best });
             eval_now = Some((ret, eta));
         }
@@ -614,7 +645,8 @@ pub fn train<E: VecEnv>(
     }
 
     if !best_dir.join(super::policy::POLICY_FILE).exists() {
-        // No evaluation ran (eval_every_rounds = 0): the final policy is the best known.
+        // No evaluation ran (eval_every_rounds = 0, or the run's one evaluation was skipped for
+        // the caller's final one) or every one blew a tank up: the final policy is the best known.
         TrainedPolicy::save(&best_dir, &learner.agent.actor, &learner.policy_meta())?;
     }
     if let Err(e) = write_learning_curve(&opts.out) {

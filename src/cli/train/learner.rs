@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use slosh::case::Case;
 
-use crate::cli::progress::Progress;
+use crate::cli::progress::{crossed_tenth, Progress};
 use slosh::batch::Backend;
 use slosh::env::tank::ACTION_INTERVAL;
 use slosh::env::{EnvOptions, TankVecEnv};
@@ -131,6 +131,7 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
         },
         device: None,
         environment: Some(environment(case, args)),
+        final_evaluation_follows: !args.no_eval,
     };
     // SAFETY: installs a handler that only stores to an atomic flag.
     unsafe {
@@ -153,12 +154,17 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
     // Without a terminal the bar is hidden (and drops its lines): a run logged to a file
     // still gets every line, and one per episode in place of the bar.
     let say = |line: String| if bar.is_hidden() { eprintln!("{line}") } else { bar.println(line) };
+    // In a log, a line at every tenth of the run's env-steps too (an episode of the default
+    // case is half an hour here).
+    let (started, mut tenths) = (std::time::Instant::now(), 0u64);
     let summary = train::train(&mut env, &config, &opts, &mut |event| match event {
         TrainEvent::Start { counters, total_episodes, resumed } => {
             episodes = counters.episodes;
             total = total_episodes;
             bar.set_length(total_episodes * args.episode_actions as u64);
             bar.set_position(counters.env_steps / args.envs as u64 * args.envs as u64);
+            let length = bar.length().unwrap_or(0) as f64;
+            crossed_tenth(&mut tenths, bar.position() as f64, length);
             if resumed {
                 say(format!(
                     "resumed {} at episode {}, round {}, {} env-steps",
@@ -170,7 +176,14 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
             }
             bar.set_message(message(episodes, total, None, None));
         }
-        TrainEvent::Step { env_steps } => bar.set_position(env_steps),
+        TrainEvent::Step { env_steps } => {
+            bar.set_position(env_steps);
+            let length = bar.length().unwrap_or(0);
+            if bar.is_hidden() && crossed_tenth(&mut tenths, env_steps as f64, length as f64) {
+                let elapsed = started.elapsed().as_secs_f64();
+                eprintln!("train: {env_steps} of {length} env-steps, {elapsed:.0} s elapsed");
+            }
+        }
         TrainEvent::Episode(rec) => {
             episodes = rec.episode;
             last_return = Some(rec.episode_return);
@@ -190,6 +203,13 @@ pub fn run(case: &Case, args: &TrainArgs) -> Result<()> {
         TrainEvent::BlowUp { env, round, message } => {
             say(format!("round {round}, tank {env}: blow-up, tank reset ({message})"));
         }
+        TrainEvent::Evaluating { round } => {
+            say(format!("round {round}: evaluating, {} actions of each tank", args.episode_actions))
+        }
+        TrainEvent::EvaluationSkipped { round } => say(format!(
+            "round {round}: no evaluation round, its policy is the run's only one and the final \
+             evaluation measures it"
+        )),
         TrainEvent::Checkpoint { .. } => {}
     })?;
     bar.finish_and_clear();

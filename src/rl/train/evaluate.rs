@@ -1,7 +1,7 @@
 //! The deterministic evaluation round: every tank from the evaluation seed's reset, the
 //! policy without noise (on the expert for a residual one), no learning.
 
-use anyhow::{bail, ensure, Result};
+use anyhow::{ensure, Result};
 
 use crate::env::VecEnv;
 
@@ -17,18 +17,31 @@ fn eta_mean(eta: &[f64], timing: &EnvTiming) -> Option<f64> {
     crate::analysis::eta_mean(&amps, amps.len().min(10))
 }
 
-/// One deterministic evaluation round: mean return and mean η_mean over the environments.
+/// What an evaluation round measured.
+pub(super) struct Evaluation {
+    /// Mean return over the environments (a tripped tank's up to its trip).
+    pub mean_return: f64,
+    /// Mean η_mean over the environments that have one.
+    pub eta_mean: Option<f64>,
+    /// The guard trips, as `(tank, message)`: the policy drove a tank past a guard, so this
+    /// evaluation is no candidate for the best policy.
+    pub blow_ups: Vec<(usize, String)>,
+}
+
+/// One deterministic evaluation round. A tank that trips a guard ends its episode there (the
+/// environment reset it) and the round goes on; the trips are returned, not raised, so a
+/// policy that blows a tank up loses its candidacy instead of the whole run.
 pub(super) fn evaluate<E: VecEnv>(
     env: &mut E,
     learner: &Learner,
     timing: &EnvTiming,
-) -> Result<(f64, Option<f64>, u64)> {
+) -> Result<Evaluation> {
     let n = env.num_envs();
     let mut obs = env.reset(eval_seed(learner.seed))?;
     let mut returns = vec![0.0f64; n];
     let mut done = vec![false; n];
     let mut eta: Vec<Vec<f64>> = vec![Vec::new(); n];
-    let mut steps = 0u64;
+    let mut blow_ups = Vec::new();
     while done.iter().any(|d| !d) {
         let expert = learner.config.residual().then(|| env.expert_actions()).flatten();
         let actions = learner.executed(&learner.policy_actions(&obs), expert.as_deref());
@@ -38,13 +51,14 @@ pub(super) fn evaluate<E: VecEnv>(
             "the environment returned {} steps for {n} envs",
             results.len()
         );
-        steps += 1;
         for (k, s) in results.iter().enumerate() {
             if done[k] {
                 continue;
             }
             if let Some(msg) = &s.info.blow_up {
-                bail!("evaluation: tank {k} blew up: {msg}");
+                blow_ups.push((k, msg.clone()));
+                done[k] = true;
+                continue;
             }
             returns[k] += s.reward as f64;
             eta[k].push(s.info.eta_l);
@@ -57,5 +71,5 @@ pub(super) fn evaluate<E: VecEnv>(
     let mean_return = returns.iter().sum::<f64>() / n as f64;
     let etas: Vec<f64> = eta.iter().filter_map(|e| eta_mean(e, timing)).collect();
     let eta_mean = (!etas.is_empty()).then(|| etas.iter().sum::<f64>() / etas.len() as f64);
-    Ok((mean_return, eta_mean, steps))
+    Ok(Evaluation { mean_return, eta_mean, blow_ups })
 }
